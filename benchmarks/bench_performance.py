@@ -267,7 +267,7 @@ def bench_exact(repeats: int, baseline_gcd: bool) -> None:
     except ImportError:
         print("   admissible_T: not available")
         return
-    from kharitonov_ude import _exactpoly
+    from kharitonov_ude.exact import _exactpoly
 
     med, lo, hi = per_call(lambda: admissible_T(n10), 1, repeats)
     result = admissible_T(n10)

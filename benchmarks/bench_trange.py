@@ -35,7 +35,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from kharitonov_ude import IntervalPlant, ReferenceModel, UDEDesign, admissible_T, is_hurwitz_batch  # noqa: E402
-from kharitonov_ude._cli import main as cli_main  # noqa: E402
+from kharitonov_ude.cli._cli import main as cli_main  # noqa: E402
 
 
 def make_design(n: int, tries: int = 50) -> tuple[UDEDesign, int]:

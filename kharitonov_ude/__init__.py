@@ -10,11 +10,11 @@ only; sympy, cvxpy and matplotlib are imported by the functions that need them.
 """
 
 from ._errors import KharitonovError, KharitonovWarning, OutputError, SpecError
-from ._interval import IntervalPolynomial
+from .families._interval import IntervalPolynomial
 from ._io import atomic_write_bytes, atomic_write_text
-from ._margins import Margins, box_scaling, decay_rate, decays_faster_than, margins, segment_is_stable
-from ._model import IntervalPlant, ReferenceModel, TransferFunction, UDEDesign
-from ._paper import (
+from .analysis._margins import Margins, box_scaling, decay_rate, decays_faster_than, margins, segment_is_stable
+from .families._model import IntervalPlant, ReferenceModel, TransferFunction, UDEDesign
+from .simulation._paper import (
     PAPER_FIGURES,
     PAPER_SCENARIOS,
     PaperScenario,
@@ -24,9 +24,9 @@ from ._paper import (
     plot_signal,
     run_paper_scenarios,
 )
-from ._montecarlo import MonteCarloResult, companion_roots, monte_carlo, sample_members, sample_roots
-from ._robust import RobustVerdict, VertexVerdict, check_design, check_interval_polynomial
-from ._routh import (
+from .analysis._montecarlo import MonteCarloResult, companion_roots, monte_carlo, sample_members, sample_roots
+from .analysis._robust import RobustVerdict, VertexVerdict, check_design, check_interval_polynomial
+from .stability._routh import (
     RouthResult,
     hurwitz_matrix,
     is_hurwitz,
@@ -35,7 +35,7 @@ from ._routh import (
     root_counts_exact,
     routh_array,
 )
-from ._simulate import (
+from .simulation._simulate import (
     LowPassFilter,
     SimulationResult,
     StructuralConstraintError,
@@ -47,9 +47,9 @@ from ._simulate import (
     simulate,
     total_variation,
 )
-from ._spec import Spec, example, example_names, load_spec, parse_spec
-from ._synthesis import SynthesisResult, synthesize
-from ._trange import AdmissibleT, ParameterRange, admissible_T, common_parameter_range, parameter_range
+from .spec._spec import Spec, example, example_names, load_spec, parse_spec
+from .synthesis._synthesis import SynthesisResult, synthesize
+from .analysis._trange import AdmissibleT, ParameterRange, admissible_T, common_parameter_range, parameter_range
 
 __version__ = "0.1.0"
 
@@ -57,16 +57,16 @@ __version__ = "0.1.0"
 def __getattr__(name):
     # The symbolic layer needs sympy: load it only when asked for.
     if name in _SYMBOLIC:
-        from . import _symbolic
+        from .symbolic import _symbolic
 
         return getattr(_symbolic, name)
     if name in _SYMBOLIC_TRANGE:
-        from . import _symbolic_trange
+        from .symbolic import _symbolic_trange
 
         return getattr(_symbolic_trange, name)
     # The pictures need matplotlib (the drawing functions import it): load them only when asked for.
     if name in _PLOTTING:
-        from . import _plotting
+        from .plotting import _plotting
 
         return getattr(_plotting, name)
     raise AttributeError(f"module 'kharitonov_ude' has no attribute {name!r}")

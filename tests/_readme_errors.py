@@ -19,7 +19,7 @@ import re
 from dataclasses import dataclass
 from pathlib import Path
 
-from kharitonov_ude._spec import example_text
+from kharitonov_ude.spec._spec import example_text
 
 README = Path(__file__).resolve().parent.parent / "README.md"
 

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from kharitonov_ude._cli import main
+from kharitonov_ude.cli._cli import main
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -104,7 +104,7 @@ def test_warning_for_unstable_reference(capsys, tmp_path):
 
 def test_plain_check_imports_no_optional_layer():
     code = (
-        "import sys; from kharitonov_ude._cli import main; rc = main(['--example', 'servo']); "
+        "import sys; from kharitonov_ude.cli._cli import main; rc = main(['--example', 'servo']); "
         "heavy = [m for m in ('sympy', 'cvxpy', 'matplotlib', 'scipy', 'dask') if m in sys.modules]; "
         "print(rc, heavy)"
     )

@@ -26,7 +26,7 @@ from kharitonov_ude import (
     root_counts_exact,
     routh_array,
 )
-from kharitonov_ude._routh import hurwitz_float_verdicts
+from kharitonov_ude.stability._routh import hurwitz_float_verdicts
 
 P = np.polynomial.polynomial
 

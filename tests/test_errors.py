@@ -30,8 +30,8 @@ from kharitonov_ude import (
     load_spec,
     parse_spec,
 )
-from kharitonov_ude._cli import main
-from kharitonov_ude._spec import example_text
+from kharitonov_ude.cli._cli import main
+from kharitonov_ude.spec._spec import example_text
 from kharitonov_ude._validate import MAX_ORDER, real_number, real_vector
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -242,7 +242,7 @@ def test_no_eval_exec_or_sympify_in_the_package():
 def test_spec_parsing_does_not_import_sympy():
     code = (
         "import sys; from kharitonov_ude import parse_spec, check_design; "
-        "from kharitonov_ude._spec import example_text; "
+        "from kharitonov_ude.spec._spec import example_text; "
         "check_design(parse_spec(example_text('servo')).design); "
         "print(sorted(m for m in ('sympy', 'cvxpy', 'matplotlib', 'scipy', 'dask') if m in sys.modules))"
     )

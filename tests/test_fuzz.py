@@ -43,8 +43,8 @@ from kharitonov_ude import (
     monte_carlo,
     root_counts_exact,
 )
-from kharitonov_ude._cli import main
-from kharitonov_ude._spec import example_names, example_text
+from kharitonov_ude.cli._cli import main
+from kharitonov_ude.spec._spec import example_names, example_text
 
 settings.register_profile(
     "kharitonov-fuzz",
@@ -490,7 +490,7 @@ def test_float_fraction_and_int_inputs_agree(c):
 def test_spec_error_never_escapes_as_another_type():
     # A few hand-made inputs that used to take other exception paths.
     for bad in ({"plant": {"a": {}, "f_lower": [], "f_upper": []}, "reference": {"am": []}},):
-        from kharitonov_ude._spec import spec_from_dict
+        from kharitonov_ude.spec._spec import spec_from_dict
 
         with pytest.raises(SpecError):
             spec_from_dict(bad)

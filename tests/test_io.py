@@ -145,14 +145,14 @@ def test_bad_data_and_encodings(tmp_path):
 @pytest.fixture()
 def cheap_paper(monkeypatch):
     # The writer is under test here, not the simulations (tests/test_paper.py runs those).
-    from kharitonov_ude import _paper
+    from kharitonov_ude.simulation import _paper
 
     monkeypatch.setattr(_paper, "run_paper_scenarios", lambda: "results")
     monkeypatch.setattr(_paper, "paper_metrics", lambda results: {"run": results})
 
 
 def test_paper_cli_does_not_overwrite_without_force(tmp_path, capsys, cheap_paper):
-    from kharitonov_ude import _paper_cli
+    from kharitonov_ude.cli import _paper_cli
 
     assert _paper_cli.main([str(tmp_path), "--no-figures", "--quiet"]) == 0
     metrics = tmp_path / "metrics.json"
@@ -167,7 +167,7 @@ def test_paper_cli_does_not_overwrite_without_force(tmp_path, capsys, cheap_pape
 
 
 def test_paper_cli_write_failure_is_exit_1(tmp_path, capsys, cheap_paper, monkeypatch):
-    from kharitonov_ude import _paper_cli
+    from kharitonov_ude.cli import _paper_cli
 
     def full(*args):
         raise OSError(28, "No space left on device")

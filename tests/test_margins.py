@@ -26,7 +26,7 @@ from kharitonov_ude import (
     margins,
     segment_is_stable,
 )
-from kharitonov_ude._cli import main
+from kharitonov_ude.cli._cli import main
 
 from test_trange import ROOT, designs
 
@@ -325,7 +325,7 @@ def test_decay_rate_of_a_stiff_family_is_resolved_relatively(X):
 
 
 def test_margins_with_a_subnormal_T_is_one_line_exit_2(capsys, tmp_path):
-    from kharitonov_ude._cli import main
+    from kharitonov_ude.cli._cli import main
 
     spec = tmp_path / "tiny.toml"
     spec.write_text(

@@ -3,7 +3,7 @@
 import numpy as np
 
 from kharitonov_ude import IntervalPolynomial, example, monte_carlo, sample_members, sample_roots
-from kharitonov_ude import _montecarlo
+from kharitonov_ude.analysis import _montecarlo
 
 
 def test_same_seed_same_answer_and_seed_matters():

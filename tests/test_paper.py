@@ -13,7 +13,8 @@ import numpy as np
 import pytest
 
 import kharitonov_ude as ku
-from kharitonov_ude import _paper_cli
+import kharitonov_ude.simulation._paper  # noqa: F401  (patched below)
+from kharitonov_ude.cli import _paper_cli
 
 ROOT = Path(__file__).resolve().parents[1]
 J = 4.0e-4  # servo inertia of section 4.2, kg m^2
@@ -133,7 +134,7 @@ def test_scenarios_do_not_import_matplotlib():
     code = (
         "import sys, kharitonov_ude as ku\n"
         "ku.paper_scenario('first_order_f1_T100ms').run()\n"
-        "import kharitonov_ude._paper_cli\n"
+        "import kharitonov_ude.cli._paper_cli\n"
         "print(sorted(m for m in ('matplotlib', 'scipy', 'sympy', 'cvxpy', 'control') if m in sys.modules))\n"
     )
     out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, check=True)
@@ -162,7 +163,7 @@ def test_figures_have_labels_legends_and_the_reference(results):
 @pytest.fixture()
 def quick_cli(monkeypatch, results):
     # The CLI's own simulation is the same deterministic code as the fixture's.
-    monkeypatch.setattr(ku._paper, "run_paper_scenarios", lambda: results)
+    monkeypatch.setattr(ku.simulation._paper, "run_paper_scenarios", lambda: results)
 
 
 def test_cli_writes_figures_and_metrics(tmp_path, capsys, quick_cli, metrics):
@@ -209,7 +210,7 @@ def test_cli_refuses_names_outside_outdir(tmp_path):
 
 def test_console_script_is_declared():
     scripts = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["scripts"]
-    assert scripts["kharitonov-paper"] == "kharitonov_ude._paper_cli:main"
+    assert scripts["kharitonov-paper"] == "kharitonov_ude.cli._paper_cli:main"
 
 
 # ----------------------------------------------------------------------------

@@ -17,8 +17,11 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from kharitonov_ude import IntervalPolynomial, example, is_hurwitz_batch, monte_carlo, root_counts_exact
-from kharitonov_ude import _cli, _montecarlo, _parallel, _routh
-from kharitonov_ude._routh import (
+from kharitonov_ude import _parallel
+from kharitonov_ude.analysis import _montecarlo
+from kharitonov_ude.cli import _cli
+from kharitonov_ude.stability import _routh
+from kharitonov_ude.stability._routh import (
     SMALL_BATCH,
     _float_verdicts_normalised,
     _small_float_verdicts,
@@ -423,7 +426,7 @@ def test_progress_bar_on_a_terminal_only(monkeypatch, capsys):
 def test_plain_check_imports_no_optional_layer():
     code = (
         "import sys\n"
-        "from kharitonov_ude._cli import main\n"
+        "from kharitonov_ude.cli._cli import main\n"
         "code = main(['--example', 'servo', '--samples', '1000'])\n"
         "heavy = ('sympy', 'cvxpy', 'scipy', 'matplotlib', 'dask', 'distributed', 'tqdm', 'control')\n"
         "print(sorted(m for m in heavy if m in sys.modules), code)\n"
@@ -468,7 +471,7 @@ def test_tmax_map_on_dask_is_the_same(client):
 
 
 def test_strips_cover_the_grid_in_whole_rows():
-    from kharitonov_ude._plotting import _strips
+    from kharitonov_ude.plotting._plotting import _strips
 
     for size, row in [(37 * 29, 37), (11, 1), (5, 5), (1, 1)]:
         bounds = _strips(size, row)
@@ -484,7 +487,7 @@ def test_strips_cover_the_grid_in_whole_rows():
 
 def _euclid_gcd(a, b):
     """gcd_poly without the modular certificate (the Fraction Euclid it falls back to)."""
-    from kharitonov_ude import _exactpoly as xp
+    from kharitonov_ude.exact import _exactpoly as xp
 
     a, b = xp.trim(a), xp.trim(b)
     while b:
@@ -505,7 +508,7 @@ def _mul(a, b):
 
 @given(poly, poly, poly)
 def test_gcd_certificate_agrees_with_euclid(a, b, common):
-    from kharitonov_ude import _exactpoly as xp
+    from kharitonov_ude.exact import _exactpoly as xp
 
     p, q = xp.trim(a), xp.trim(b)
     if xp.coprime_mod_p(p, q):
@@ -521,7 +524,8 @@ def test_gcd_certificate_agrees_with_euclid(a, b, common):
 
 
 def test_admissible_T_is_the_same_without_the_certificate(monkeypatch):
-    from kharitonov_ude import _exactpoly, admissible_T
+    from kharitonov_ude import admissible_T
+    from kharitonov_ude.exact import _exactpoly
 
     design = example("servo")
     fast = admissible_T(design)

@@ -34,7 +34,7 @@ from kharitonov_ude import (  # noqa: E402
     sample_members,
     sample_roots,
 )
-from kharitonov_ude._cli import main  # noqa: E402
+from kharitonov_ude.cli._cli import main  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -69,7 +69,7 @@ def test_import_and_data_functions_do_not_import_matplotlib():
         "k.value_set_data(k.example('servo'))\n"
         "k.root_cloud_data(k.example('servo'), 10)\n"
         "assert 'matplotlib' not in sys.modules, 'data'\n"
-        "from kharitonov_ude._cli import main\n"
+        "from kharitonov_ude.cli._cli import main\n"
         "assert main(['--example', 'servo']) == 0\n"
         "assert 'matplotlib' not in sys.modules, 'cli'\n"
     )
@@ -562,7 +562,7 @@ def test_cli_plot_bad_targets(tmp_path, capsys, args, message):
 
 
 def test_save_is_atomic_a_failed_save_leaves_the_old_file(tmp_path, monkeypatch):
-    from kharitonov_ude import _plotting
+    from kharitonov_ude.plotting import _plotting
 
     out = tmp_path / "fig.png"
     out.write_bytes(b"old")

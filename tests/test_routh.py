@@ -15,7 +15,7 @@ from kharitonov_ude import (
     root_counts_exact,
     routh_array,
 )
-from kharitonov_ude._routh import hurwitz_float_verdicts
+from kharitonov_ude.stability._routh import hurwitz_float_verdicts
 
 
 def asc(*descending):
@@ -182,7 +182,7 @@ def test_the_two_exact_tests_agree(low, lead):
     # Two independent exact methods: Bareiss pivots of the Hurwitz matrix (the verdict used for
     # rows in doubt) and the Sturm/Cauchy-index root counts.  Small integers hit the zero-pivot
     # and zero-row special cases often.
-    from kharitonov_ude._routh import hurwitz_exact
+    from kharitonov_ude.stability._routh import hurwitz_exact
 
     coeffs = low + [lead]
     assert hurwitz_exact(coeffs) == (root_counts_exact(coeffs)[0] == len(coeffs) - 1)

@@ -14,9 +14,9 @@ import numpy as np
 import pytest
 
 from kharitonov_ude import IntervalPlant, ReferenceModel, UDEDesign, check_design, synthesize
-from kharitonov_ude import _synthesis as syn
-from kharitonov_ude._cli import main
-from kharitonov_ude._routh import root_counts_exact
+from kharitonov_ude.synthesis import _synthesis as syn
+from kharitonov_ude.cli._cli import main
+from kharitonov_ude.stability._routh import root_counts_exact
 
 REAL_SOLVE = cp.Problem.solve
 

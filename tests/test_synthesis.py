@@ -25,8 +25,8 @@ from kharitonov_ude import (
     example,
     synthesize,
 )
-from kharitonov_ude import _synthesis as syn
-from kharitonov_ude._cli import main
+from kharitonov_ude.synthesis import _synthesis as syn
+from kharitonov_ude.cli._cli import main
 
 # The paper's servo (section 4.2: J = 4e-4, b = 1/J, Pm = s^2 + 10 s + 25) with a
 # softened spring box: ks/J in [-100, 425] (a spring that can also push, down to

@@ -26,9 +26,9 @@ from kharitonov_ude import (
     is_hurwitz,
     parameter_range,
 )
-from kharitonov_ude import _realroots as rr
-from kharitonov_ude._cli import main
-from kharitonov_ude._symbolic_trange import solve_T_conditions, vertex_conditions
+from kharitonov_ude.exact import _realroots as rr
+from kharitonov_ude.cli._cli import main
+from kharitonov_ude.symbolic._symbolic_trange import solve_T_conditions, vertex_conditions
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -345,7 +345,7 @@ def test_common_range_is_the_intersection(families):
 
 
 def test_coprime_basis_splits_shared_factors():
-    from kharitonov_ude._trange import _coprime_basis
+    from kharitonov_ude.analysis._trange import _coprime_basis
 
     def mul(*ps):
         out = [1]
@@ -415,7 +415,7 @@ def test_cli_t_range_bad_input(capsys, tmp_path):
 
 def test_cli_t_range_does_not_import_sympy():
     code = (
-        "import sys; from kharitonov_ude._cli import main; rc = main(['--example', 'first-order', '--t-range']);"
+        "import sys; from kharitonov_ude.cli._cli import main; rc = main(['--example', 'first-order', '--t-range']);"
         "print(rc, 'sympy' in sys.modules)"
     )
     out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, check=True)

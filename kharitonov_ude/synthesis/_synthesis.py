@@ -43,10 +43,10 @@ from fractions import Fraction
 
 import numpy as np
 
-from ._errors import SpecError
-from ._model import UDEDesign
-from ._routh import is_hurwitz, is_hurwitz_batch, max_real_part, root_counts_exact
-from ._validate import real_number, real_vector
+from .._errors import SpecError
+from ..families._model import UDEDesign
+from ..stability._routh import is_hurwitz, is_hurwitz_batch, max_real_part, root_counts_exact
+from .._validate import real_number, real_vector
 
 __all__ = ["SynthesisResult", "synthesize"]
 
@@ -174,7 +174,7 @@ class SynthesisResult:
             lines.append(f"certificate: smallest Gram eigenvalue {self.certificate_min_eigenvalue:.3g}; "
                          f"{self.solves} SDP solves, {self.solver_time:.3f} s in the solver")
         if symbolic:
-            from ._symbolic import symbolic_pc
+            from ..symbolic._symbolic import symbolic_pc
 
             poly = symbolic_pc(d, keep=("T", "f"))
             lines.append(f"Pc(s) with these gains (T, f free): {poly.as_expr().evalf(6)}")
@@ -449,7 +449,7 @@ def _decay_ok_exact(design: UDEDesign, T: float, alpha: float) -> bool:
     in doubt: the predicate whose bisection in ``alpha`` is
     :func:`kharitonov_ude.decay_rate` (one evaluation instead of a bisection).
     """
-    from ._margins import _box, _family_test
+    from ..analysis._margins import _box, _family_test
 
     design = design.with_T(T)
     box = _box(design)
@@ -858,7 +858,7 @@ def _no_design(search: _Search, kb, alpha) -> SynthesisResult:
 
 
 def _finish(search: _Search, k, Tc, eig, status, kb, alpha, backoff) -> SynthesisResult:
-    from ._trange import admissible_T
+    from ..analysis._trange import admissible_T
 
     d = search.gains(k)
     intervals = admissible_T(d).intervals
@@ -877,7 +877,7 @@ def _finish(search: _Search, k, Tc, eig, status, kb, alpha, backoff) -> Synthesi
     eig = got[2] if got is not None else None
     rate = None
     if alpha is not None:
-        from ._margins import decay_rate
+        from ..analysis._margins import decay_rate
 
         rate = decay_rate(d.with_T(T_design))
     if T_sup is not None:

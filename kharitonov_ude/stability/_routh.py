@@ -17,8 +17,8 @@ from fractions import Fraction
 
 import numpy as np
 
-from . import _exactpoly as xp
-from ._errors import SpecError
+from ..exact import _exactpoly as xp
+from .._errors import SpecError
 
 __all__ = [
     "RouthResult",

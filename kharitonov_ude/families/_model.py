@@ -17,10 +17,10 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from ._errors import KharitonovWarning, SpecError
+from .._errors import KharitonovWarning, SpecError
 from ._interval import IntervalPolynomial
-from ._routh import is_hurwitz
-from ._validate import MAX_ORDER, describe, finite_coefficients, real_number, real_vector
+from ..stability._routh import is_hurwitz
+from .._validate import MAX_ORDER, describe, finite_coefficients, real_number, real_vector
 
 __all__ = ["IntervalPlant", "ReferenceModel", "UDEDesign", "TransferFunction", "VERTEX_NAMES"]
 

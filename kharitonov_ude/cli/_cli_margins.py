@@ -8,7 +8,7 @@ from __future__ import annotations
 import json
 import sys
 
-from ._errors import SpecError
+from .._errors import SpecError
 
 
 def _fmt(x) -> str:
@@ -39,7 +39,7 @@ def _require_design(spec, option: str):
 
 def t_range_report(spec, exact: bool):
     """``(dict for JSON, text)`` of the admissible ``T`` of a spec's design."""
-    from ._trange import admissible_T
+    from ..analysis._trange import admissible_T
 
     design = _require_design(spec, "--t-range")
     result = admissible_T(design, exact=exact)
@@ -69,7 +69,7 @@ def t_range_report(spec, exact: bool):
 
 def margins_report(spec, exact: bool):
     """``(dict for JSON, text)`` of the decay rate and box scaling of a spec's design."""
-    from ._margins import margins
+    from ..analysis._margins import margins
 
     design = _require_design(spec, "--margins")
     if design.T is None:

@@ -10,9 +10,9 @@ from fractions import Fraction
 
 import sympy as sp
 
-from ._errors import SpecError
-from ._model import UDEDesign
-from ._routh import hurwitz_matrix
+from .._errors import SpecError
+from ..families._model import UDEDesign
+from ..stability._routh import hurwitz_matrix
 
 __all__ = ["symbolic_pc", "symbolic_vertex_polynomials", "hurwitz_conditions", "exact"]
 

@@ -14,8 +14,8 @@ import json
 import os
 import sys
 
-from ._errors import KharitonovError, OutputError
-from ._io import atomic_write_bytes
+from .._errors import KharitonovError, OutputError
+from .._io import atomic_write_bytes
 
 EXIT_OK, EXIT_WRITE_FAILED, EXIT_USAGE = 0, 1, 2
 PROG = "kharitonov-paper"
@@ -100,7 +100,7 @@ def main(argv=None) -> int:
     try:
         args = build_parser().parse_args(argv)
         root = _prepare(args.outdir)
-        from ._paper import PAPER_FIGURES, paper_metrics, run_paper_scenarios
+        from ..simulation._paper import PAPER_FIGURES, paper_metrics, run_paper_scenarios
 
         figures = [] if args.no_figures else sorted(PAPER_FIGURES)
         if not args.force:
@@ -108,7 +108,7 @@ def main(argv=None) -> int:
         results = run_paper_scenarios()
         written = []
         if figures:
-            from ._paper import paper_figure
+            from ..simulation._paper import paper_figure
 
             for number in figures:
                 png = _png(paper_figure(number, results), args.dpi)

@@ -20,12 +20,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._errors import KharitonovWarning, SpecError
-from ._interval import IntervalPolynomial
-from ._model import UDEDesign
-from ._montecarlo import companion_roots, sample_members
-from ._routh import is_hurwitz_batch
-from ._validate import real_number, real_vector
+from .._errors import KharitonovWarning, SpecError
+from ..families._interval import IntervalPolynomial
+from ..families._model import UDEDesign
+from ..analysis._montecarlo import companion_roots, sample_members
+from ..stability._routh import is_hurwitz_batch
+from .._validate import real_number, real_vector
 
 __all__ = [
     "StabilityRegion",
@@ -299,7 +299,7 @@ def stability_region_data(
     if dask is None:
         verdicts, abscissa = _region_points(design, K, Tgrid, F)
     else:
-        from ._parallel import map_chunks
+        from .._parallel import map_chunks
 
         bounds = _strips(N, X.shape[1])
         parts = map_chunks(_region_points, [(design, K[a:b], Tgrid[a:b], F) for a, b in bounds], dask=dask)
@@ -494,7 +494,7 @@ def tmax_map_data(
     if dask is None:
         T_max, disconnected = _tmax_rows(design, ix, iy, xs, ys)
     else:
-        from ._parallel import map_chunks
+        from .._parallel import map_chunks
 
         bounds = _strips(ys.size, 1)
         parts = map_chunks(_tmax_rows, [(design, ix, iy, xs, ys[a:b]) for a, b in bounds], dask=dask)
@@ -505,7 +505,7 @@ def tmax_map_data(
 
 def _tmax_rows(design: UDEDesign, ix: int, iy: int, xs: np.ndarray, ys: np.ndarray):
     """``T_max`` and the disconnected flag on the grid rows ``ys`` (one :func:`admissible_T` per point)."""
-    from ._trange import admissible_T
+    from ..analysis._trange import admissible_T
 
     T_max = np.empty((ys.size, xs.size))
     disconnected = np.zeros((ys.size, xs.size), dtype=bool)
@@ -982,7 +982,7 @@ def root_cloud_data(target, samples: int = 2000, seed: int = 0, *, alpha=None, T
     if alpha == "exact":
         if kind != "ude":
             raise SpecError("alpha", "the exact decay rate is computed for UDE designs; use 'sampled' or a number")
-        from ._margins import decay_rate
+        from ..analysis._margins import decay_rate
 
         alpha, source = float(decay_rate(target)), "exact"
     elif alpha == "sampled":
@@ -1083,7 +1083,7 @@ def check_figure(target, samples: int = 1000, seed: int = 0, omegas=None):
     """
     from matplotlib.figure import Figure
 
-    from ._robust import check_design, check_interval_polynomial
+    from ..analysis._robust import check_design, check_interval_polynomial
 
     target = _target(target)
     with warnings.catch_warnings():  # the verdict only titles the figure; callers report warnings themselves
@@ -1150,7 +1150,7 @@ def save_figure(fig, path, force: bool = False, dpi: int = 110) -> None:
     """
     import io
 
-    from ._io import atomic_write_bytes
+    from .._io import atomic_write_bytes
 
     ext = check_plot_path(path, force)
     buffer = io.BytesIO()

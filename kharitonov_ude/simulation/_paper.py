@@ -23,8 +23,8 @@ from typing import Callable
 
 import numpy as np
 
-from ._errors import SpecError
-from ._model import IntervalPlant, ReferenceModel, UDEDesign
+from .._errors import SpecError
+from ..families._model import IntervalPlant, ReferenceModel, UDEDesign
 from ._simulate import SimulationResult, TDCController, UDEController, simulate
 
 __all__ = [

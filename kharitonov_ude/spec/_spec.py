@@ -11,10 +11,10 @@ from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
 
-from ._errors import SpecError
-from ._interval import IntervalPolynomial
-from ._model import IntervalPlant, ReferenceModel, UDEDesign
-from ._validate import describe, quote, real_number
+from .._errors import SpecError
+from ..families._interval import IntervalPolynomial
+from ..families._model import IntervalPlant, ReferenceModel, UDEDesign
+from .._validate import describe, quote, real_number
 
 __all__ = ["Spec", "parse_spec", "load_spec", "example", "example_names", "example_spec"]
 

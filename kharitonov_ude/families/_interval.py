@@ -7,8 +7,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._errors import SpecError
-from ._validate import MAX_ORDER, real_vector
+from .._errors import SpecError
+from .._validate import MAX_ORDER, real_vector
 
 __all__ = ["IntervalPolynomial", "KHARITONOV_PATTERN"]
 

@@ -29,11 +29,11 @@ from fractions import Fraction
 
 import numpy as np
 
-from . import _realroots as rr
-from ._errors import SpecError
-from ._model import UDEDesign
-from ._routh import hurwitz_float_verdicts
-from ._routh import hurwitz_exact
+from ..exact import _realroots as rr
+from .._errors import SpecError
+from ..families._model import UDEDesign
+from ..stability._routh import hurwitz_float_verdicts
+from ..stability._routh import hurwitz_exact
 from ._trange import _make_pair, _stable_pieces, _to_range
 
 __all__ = [
@@ -399,7 +399,7 @@ def decays_faster_than(design: UDEDesign, alpha) -> bool:
     """
     if design.T is None:
         raise SpecError("controller.T", "missing required key (the margins need the filter time constant)")
-    from ._validate import real_number
+    from .._validate import real_number
 
     alpha = Fraction(real_number("alpha", alpha)) if not isinstance(alpha, Fraction) else alpha
     return _family_test(_box(design), alpha)[0]

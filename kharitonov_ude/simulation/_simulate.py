@@ -44,10 +44,10 @@ from typing import Callable
 
 import numpy as np
 
-from ._errors import SpecError
-from ._model import TransferFunction, UDEDesign
-from ._routh import is_hurwitz
-from ._validate import real_number, real_vector
+from .._errors import SpecError
+from ..families._model import TransferFunction, UDEDesign
+from ..stability._routh import is_hurwitz
+from .._validate import real_number, real_vector
 
 __all__ = [
     "LowPassFilter",

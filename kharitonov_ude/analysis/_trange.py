@@ -26,10 +26,10 @@ from dataclasses import dataclass, field
 from fractions import Fraction
 from numbers import Rational, Real
 
-from . import _realroots as rr
-from ._errors import SpecError
-from ._model import VERTEX_NAMES, UDEDesign
-from ._routh import hurwitz_exact
+from ..exact import _realroots as rr
+from .._errors import SpecError
+from ..families._model import VERTEX_NAMES, UDEDesign
+from ..stability._routh import hurwitz_exact
 
 __all__ = ["ParameterRange", "AdmissibleT", "parameter_range", "admissible_T", "common_parameter_range"]
 

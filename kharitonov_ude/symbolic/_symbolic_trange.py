@@ -15,8 +15,8 @@ from dataclasses import dataclass
 
 import sympy as sp
 
-from ._errors import SpecError
-from ._model import UDEDesign
+from .._errors import SpecError
+from ..families._model import UDEDesign
 from ._symbolic import T, hurwitz_conditions, symbolic_vertex_polynomials
 
 __all__ = ["vertex_conditions", "solve_T_conditions", "SymbolicTRange"]

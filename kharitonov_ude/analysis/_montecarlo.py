@@ -13,10 +13,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._errors import SpecError
-from ._interval import IntervalPolynomial
-from ._model import UDEDesign, _pmul
-from ._routh import is_hurwitz_columns
+from .._errors import SpecError
+from ..families._interval import IntervalPolynomial
+from ..families._model import UDEDesign, _pmul
+from ..stability._routh import is_hurwitz_columns
 
 __all__ = ["MonteCarloResult", "monte_carlo", "sample_members", "sample_roots", "companion_roots"]
 
@@ -199,7 +199,7 @@ def monte_carlo(
         ``unstable_sample`` is the first unstable member in the order corners,
         then the draws, whoever tested them.
     """
-    from ._parallel import map_chunks
+    from .._parallel import map_chunks
 
     if isinstance(samples, bool) or not isinstance(samples, numbers.Integral) or samples < 0:
         raise SpecError("samples", f"expected a whole number >= 0, got {samples!r}")

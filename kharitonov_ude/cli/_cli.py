@@ -14,7 +14,7 @@ import warnings
 
 import numpy as np
 
-from ._errors import KharitonovError, KharitonovWarning, SpecError
+from .._errors import KharitonovError, KharitonovWarning, SpecError
 
 EXIT_STABLE, EXIT_UNSTABLE, EXIT_BAD_INPUT = 0, 1, 2
 PROG = "kharitonov-check"
@@ -89,7 +89,7 @@ def _nonnegative_int(text: str) -> int:
 
 
 def _load(args):
-    from ._spec import example_spec, load_spec
+    from ..spec._spec import example_spec, load_spec
 
     if args.example and args.spec:
         raise _UsageError("give a SPEC file or --example NAME, not both")
@@ -118,7 +118,7 @@ def _progress_bar(args):
 
 
 def _monte_carlo(target, args):
-    from ._montecarlo import monte_carlo
+    from ..analysis._montecarlo import monte_carlo
 
     bar = _progress_bar(args)
     try:
@@ -161,7 +161,7 @@ def _table(spec, verdict, mc) -> str:
 
 
 def _run_check(spec, args) -> int:
-    from ._robust import check_design, check_interval_polynomial
+    from ..analysis._robust import check_design, check_interval_polynomial
 
     if spec.kind == "ude":
         if spec.design.T is None:
@@ -193,13 +193,13 @@ def _check_plot_target(args) -> None:
     if args.force and not args.plot:
         raise _UsageError("--force only applies together with --plot FILE")
     if args.plot:
-        from ._plotting import check_plot_path  # matplotlib only when a picture is asked for
+        from ..plotting._plotting import check_plot_path  # matplotlib only when a picture is asked for
 
         check_plot_path(args.plot, args.force)
 
 
 def _write_plot(target, args) -> None:
-    from ._plotting import check_figure, save_figure  # matplotlib only when a picture is asked for
+    from ..plotting._plotting import check_figure, save_figure  # matplotlib only when a picture is asked for
 
     fig = check_figure(target, args.samples or PLOT_SAMPLES, args.seed)
     try:
@@ -209,7 +209,7 @@ def _write_plot(target, args) -> None:
 
 
 def _run_synthesis(spec, args) -> int:
-    from ._synthesis import synthesize
+    from ..synthesis._synthesis import synthesize
 
     if spec.kind != "ude":
         raise SpecError("--synthesize", "needs a UDE design ([plant] and [reference]), not an [interval_polynomial]")
@@ -245,7 +245,7 @@ def main(argv=None) -> int:
     try:
         args = parser.parse_args(argv)
         if args.list_examples:
-            from ._spec import example_names, example_text
+            from ..spec._spec import example_names, example_text
 
             for name in example_names():
                 first = example_text(name).splitlines()[0].lstrip("# ").strip()

@@ -1,0 +1,3 @@
+"""Pictures (matplotlib, imported only here).
+
+Private: only the names exported by :mod:`kharitonov_ude` are public."""
