@@ -12,7 +12,8 @@ only; sympy, cvxpy and matplotlib are imported by the functions that need them.
 from ._errors import KharitonovError, KharitonovWarning, OutputError, SpecError
 from .families._interval import IntervalPolynomial
 from ._io import atomic_write_bytes, atomic_write_text
-from .analysis._margins import Margins, box_scaling, decay_rate, decays_faster_than, margins, segment_is_stable
+from .analysis._margins import Margins, box_scaling, decay_rate, decays_faster_than, margins
+from .stability._segments import segment_is_stable
 from .families._model import IntervalPlant, ReferenceModel, TransferFunction, UDEDesign
 from .simulation._paper import (
     PAPER_FIGURES,
@@ -49,7 +50,8 @@ from .simulation._simulate import (
 )
 from .spec._spec import Spec, example, example_names, load_spec, parse_spec
 from .synthesis._synthesis import SynthesisResult, synthesize
-from .analysis._trange import AdmissibleT, ParameterRange, admissible_T, common_parameter_range, parameter_range
+from .analysis._trange import AdmissibleT, admissible_T
+from .stability._oneparam import ParameterRange, common_parameter_range, parameter_range
 
 __version__ = "0.1.0"
 

@@ -345,7 +345,7 @@ def test_common_range_is_the_intersection(families):
 
 
 def test_coprime_basis_splits_shared_factors():
-    from kharitonov_ude.analysis._trange import _coprime_basis
+    from kharitonov_ude.stability._oneparam import coprime_basis as _coprime_basis
 
     def mul(*ps):
         out = [1]

@@ -8,7 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..families._interval import IntervalPolynomial
-from ..families._model import VERTEX_NAMES, UDEDesign
+from ..families._model import UDEDesign
 from ..stability._routh import is_hurwitz_batch, max_real_parts
 
 __all__ = ["VertexVerdict", "RobustVerdict", "check_design", "check_interval_polynomial"]

@@ -109,7 +109,7 @@ def gcd_int(a, b) -> list[int]:
     return [1] if b else int_primitive(a)
 
 
-def _divexact_int(a: list[int], b: list[int]) -> list[int]:
+def divexact_int(a: list[int], b: list[int]) -> list[int]:
     """``a / b`` for integer polynomials where ``b`` divides ``a`` over the rationals
     (the quotient is computed over the rationals and made primitive)."""
     fa, fb = [Fraction(c) for c in a], [Fraction(c) for c in b]
@@ -130,7 +130,7 @@ def squarefree_int(p) -> list[int]:
     g = gcd_int(p, dp)
     if len(g) <= 1:
         return p
-    return _divexact_int(p, g)
+    return divexact_int(p, g)
 
 
 def _mul_int(a: list[int], b: list[int]) -> list[int]:
@@ -152,7 +152,7 @@ def lcm_int(a, b) -> list[int]:
     if _coprime(a, b):
         return int_primitive(_mul_int(a, b))
     g = gcd_int(a, b)
-    return int_primitive(_mul_int(a, _divexact_int(b, g)))
+    return int_primitive(_mul_int(a, divexact_int(b, g)))
 
 
 def sign_at(p, x: Fraction) -> int:
