@@ -47,7 +47,9 @@ def test_not_robustly_stable_exits_1_with_counterexample(capsys, tmp_path):
     code, out, _ = run(capsys, str(spec), "--json")
     data = json.loads(out)
     assert code == 1 and data["robustly_stable"] is False
-    assert data["counterexample"] == {"f": [-2.0]}
+    # the member f, and (issue 11) its characteristic polynomial: Pc = 1 + (1 + T (1 + f)) s + T s^2 at T = 2
+    assert data["counterexample"] == {"f": [-2.0], "coefficients": [1.0, -1.0, 2.0]}
+    assert data["method"] == "vertices"
 
 
 def test_first_order_and_interval_examples(capsys):

@@ -352,8 +352,10 @@ def test_degree_20_ude_design_near_its_largest_T():
     plant = IntervalPlant([0.0] * n, [-0.9 * x for x in am], [0.0] * n)
     design = UDEDesign(plant, ReferenceModel(am, am[0]))
 
+    # The verdict is on Pc computed exactly from the float inputs (issue 11: one exact
+    # representation, no float rounding of Pc before the exact test).
     def exact(T):
-        return all(exact_hurwitz(p) for p in design.vertex_polynomials(T).values())
+        return all(exact_hurwitz(list(t.start)) for t in design.family(T).tests)
 
     lo, hi = 1e-6, 10.0
     assert exact(lo) and not exact(hi)
@@ -363,7 +365,7 @@ def test_degree_20_ude_design_near_its_largest_T():
     for T in (lo, hi, lo * (1 - 1e-12), hi * (1 + 1e-12), (lo + hi) / 2):
         verdict = check_design(design, T)
         assert verdict.robustly_stable == exact(T)
-        assert [v.hurwitz for v in verdict.vertices] == [exact_hurwitz(p) for p in design.vertex_polynomials(T).values()]
+        assert [v.hurwitz for v in verdict.vertices] == [exact_hurwitz(list(t.start)) for t in design.family(T).tests]
 
 
 def test_degree_20_random_families_agree_with_exact():

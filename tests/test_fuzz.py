@@ -112,10 +112,11 @@ def run_cli(path: Path, raw: bytes, flags: list[str], kind: str) -> int:
     if code in (0, 1):
         if "--json" in flags:
             json.loads(out.getvalue(), parse_constant=_no_float_constants)
-        # The exit status is the exact verdict on the four vertex polynomials.
+        # The exit status is the exact verdict on the four vertex polynomials (Pc computed
+        # exactly from the spec's floats: the family's test set).
         spec = load_spec(path)
         if spec.design is not None:
-            polys = spec.design.vertex_polynomials().values()
+            polys = [list(t.start) for t in spec.design.family().tests]
         else:
             polys = spec.family.kharitonov().values()
         assert code == (0 if all(_exact_hurwitz(p) for p in polys) else 1)

@@ -3,15 +3,29 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
+from fractions import Fraction
 
 import numpy as np
 
+from ..exact import _realroots as rr
+from ..families._family import PolynomialFamily
 from ..families._interval import IntervalPolynomial
 from ..families._model import UDEDesign
-from ..stability._routh import is_hurwitz_batch, max_real_parts
+from ..stability._oneparam import affine_family, stable_pieces
+from ..stability._routh import hurwitz_exact, hurwitz_float_verdicts, max_real_parts
+from ..stability._segments import bialas_float, segment_is_stable_exact
 
-__all__ = ["VertexVerdict", "RobustVerdict", "check_design", "check_interval_polynomial"]
+__all__ = [
+    "VertexVerdict",
+    "SegmentVerdict",
+    "RobustVerdict",
+    "check",
+    "check_family",
+    "check_design",
+    "check_interval_polynomial",
+    "unstable_point_on_segment",
+]
 
 
 @dataclass(frozen=True)
@@ -52,6 +66,37 @@ class VertexVerdict:
 
 
 @dataclass(frozen=True)
+class SegmentVerdict:
+    """One segment of the test set and its exact verdict.
+
+    Attributes
+    ----------
+    name : str
+    start, end : tuple of float
+        The end polynomials (lowest power first).
+    hurwitz : bool
+        Whether every polynomial on the segment is Hurwitz (exact).
+    start_member, end_member : tuple of float
+        The family's parameters at the ends.
+
+    Examples
+    --------
+    >>> SegmentVerdict("s", (1.0, 2.0, 1.0), (1.0, -2.0, 1.0), False, (0.0,), (1.0,)).to_dict()["hurwitz"]
+    False
+    """
+
+    name: str
+    start: tuple[float, ...]
+    end: tuple[float, ...]
+    hurwitz: bool
+    start_member: tuple[float, ...] = ()
+    end_member: tuple[float, ...] = ()
+
+    def to_dict(self) -> dict:
+        return {"name": self.name, "start": list(self.start), "end": list(self.end), "hurwitz": self.hurwitz}
+
+
+@dataclass(frozen=True)
 class RobustVerdict:
     """The verdict on a family, with its evidence.
 
@@ -60,15 +105,35 @@ class RobustVerdict:
     robustly_stable : bool
         Every member of the family is Hurwitz.
     vertices : tuple of VertexVerdict
-        The four polynomials the theorem tests.
+        The points of the test set (the four vertex polynomials of the
+        paper's theorem, Kharitonov's four, the 16 GKT vertices...).
     counterexample : tuple of float or None
-        For a UDE design that is not robustly stable, a parameter vector
-        ``f`` inside the box whose closed loop is unstable (a failing vertex).
-        For an interval polynomial, the coefficients of a failing vertex.
+        For a family that is not robustly stable, an unstable member: its
+        parameters ``f`` for a UDE design (``f`` and ``b`` when ``b`` is
+        uncertain), the coefficients for an interval polynomial, the plant
+        coefficients ``num + den`` for an interval-plant loop, ``q`` for a
+        polytope.
     kind : str
-        ``"ude"`` or ``"interval"``.
+        ``"ude"``, ``"interval"``, ``"interval_plant"`` or ``"affine_polynomial"``.
     warnings : tuple of str
         Design warnings (a reference model or ``Pm + Pk`` that is not Hurwitz).
+    method : str
+        The exact test that decided: ``"vertices"``, ``"segments"`` or ``"edges"``.
+    reason : str
+        Why that test set suffices.
+    segments : tuple of SegmentVerdict
+        The segments of the test set, with their verdicts.
+    counterexample_coefficients : tuple of float or None
+        The unstable member's characteristic polynomial.
+    counterexample_member : dict or None
+        The member as the JSON shows it (``f``/``b``, ``num``/``den`` or ``q``).
+
+    Examples
+    --------
+    >>> from kharitonov_ude import IntervalPolynomial, check_interval_polynomial
+    >>> v = check_interval_polynomial(IntervalPolynomial([1, 1, 1], [2, 2, 1]))
+    >>> v.robustly_stable, v.method
+    (True, 'vertices')
     """
 
     robustly_stable: bool
@@ -76,30 +141,186 @@ class RobustVerdict:
     counterexample: tuple[float, ...] | None
     kind: str
     warnings: tuple[str, ...] = ()
+    method: str = "vertices"
+    reason: str = ""
+    segments: tuple[SegmentVerdict, ...] = ()
+    counterexample_coefficients: tuple[float, ...] | None = None
+    counterexample_member: dict | None = None
 
     def to_dict(self) -> dict:
         out = {
             "kind": self.kind,
             "robustly_stable": self.robustly_stable,
+            "method": self.method,
             "vertices": [v.to_dict() for v in self.vertices],
         }
-        if self.kind == "ude":
-            out["counterexample"] = None if self.counterexample is None else {"f": list(self.counterexample)}
+        if self.segments:
+            out["segments"] = [s.to_dict() for s in self.segments]
+        if self.counterexample is None:
+            out["counterexample"] = None
         else:
-            out["counterexample"] = None if self.counterexample is None else {"coefficients": list(self.counterexample)}
+            coeffs = self.counterexample_coefficients
+            if coeffs is None:  # an interval polynomial: the member is its coefficients
+                coeffs = self.counterexample
+            out["counterexample"] = {"coefficients": list(coeffs), **(self.counterexample_member or {})}
         out["warnings"] = list(self.warnings)
         return out
 
 
-def _verdicts(polys: dict[str, tuple[float, ...]]) -> np.ndarray:
-    return is_hurwitz_batch(np.array(list(polys.values()), dtype=float))
+def _floats(p) -> np.ndarray:
+    return np.array([float(c) for c in p])
+
+
+def _point_verdicts(polys: list) -> np.ndarray:
+    """Exact Hurwitz verdicts of exact polynomials: float Routh first, exact where in doubt."""
+    if not polys:
+        return np.zeros(0, dtype=bool)
+    m = max(len(p) for p in polys)
+    rows = np.array([[float(c) for c in p] + [0.0] * (m - len(p)) for p in polys])
+    with np.errstate(all="ignore"):
+        finite = np.all(np.isfinite(rows), axis=1)
+        verdict, confident = hurwitz_float_verdicts(np.where(finite[:, None], rows, 1.0))
+    confident = confident & finite
+    for i in np.flatnonzero(~confident):
+        verdict[i] = hurwitz_exact(list(polys[i]))
+    return verdict
+
+
+def _segment_verdicts(pairs: list) -> np.ndarray:
+    """Exact verdicts of segments ``(p0, p1)`` whose ends are both Hurwitz."""
+    out = np.zeros(len(pairs), dtype=bool)
+    if not pairs:
+        return out
+    m = max(max(len(a), len(b)) for a, b in pairs)
+    same = [len(a) == len(b) == m and a[-1] != 0 and b[-1] != 0 for a, b in pairs]
+    idx = [i for i, ok in enumerate(same) if ok]
+    sure = np.zeros(len(pairs), dtype=bool)
+    if idx and m >= 2:
+        P0 = np.array([[float(c) for c in pairs[i][0]] for i in idx])
+        P1 = np.array([[float(c) for c in pairs[i][1]] for i in idx])
+        sign = np.sign(P0[:, -1:])
+        with np.errstate(all="ignore"):
+            finite = np.all(np.isfinite(P0), axis=1) & np.all(np.isfinite(P1), axis=1)
+            stable, confident = bialas_float(np.where(finite[:, None], P0 * sign, 1.0),
+                                             np.where(finite[:, None], P1 * sign, 1.0))
+        for k, i in enumerate(idx):
+            if confident[k] and finite[k]:
+                out[i], sure[i] = stable[k], True
+    for i in np.flatnonzero(~sure):
+        out[i] = segment_is_stable_exact(list(pairs[i][0]), list(pairs[i][1]))
+    return out
+
+
+def unstable_point_on_segment(p0, p1) -> Fraction:
+    """A rational ``l`` in ``[0, 1]`` where ``(1 - l) p0 + l p1`` is not Hurwitz (exact), for a failing segment.
+
+    Strictly inside an unstable piece when there is one; otherwise (the
+    segment only touches the boundary) the touching point, rounded.
+
+    Examples
+    --------
+    >>> unstable_point_on_segment([1, 2, 1], [1, -2, 1])
+    Fraction(1, 2)
+    """
+    p0 = [Fraction(c) for c in p0]
+    p1 = [Fraction(c) for c in p1]
+    n = max(len(p0), len(p1))
+    p0 += [Fraction(0)] * (n - len(p0))
+    p1 += [Fraction(0)] * (n - len(p1))
+    for lam in (Fraction(0), Fraction(1)):
+        if not hurwitz_exact([a + lam * (b - a) for a, b in zip(p0, p1)]):
+            return lam
+    pieces = stable_pieces([affine_family(p0, [b - a for a, b in zip(p0, p1)])], Fraction(0), Fraction(1))
+    # the complement of the pieces in (0, 1): between consecutive pieces
+    ends = [(Fraction(0), True)]
+    for piece in pieces:
+        lo = Fraction(0) if piece.lo is None else piece.lo.root
+        hi = Fraction(1) if piece.hi is None else piece.hi.root
+        ends.append((lo, False))
+        ends.append((hi, True))
+    ends.append((Fraction(1), False))
+    candidates = []
+    for (a, _), (b, _) in zip(ends[::2], ends[1::2]):
+        x = a.hi if isinstance(a, rr.RealRoot) else a
+        y = b.lo if isinstance(b, rr.RealRoot) else b
+        if x < y:
+            lam = rr.simplest_between(x, y)
+            if not hurwitz_exact([u + lam * (v - u) for u, v in zip(p0, p1)]):
+                return lam
+        candidates.append(a)
+    for root in candidates:  # a boundary point: the member there has a root on the axis
+        if isinstance(root, rr.RealRoot):
+            return root.lo if root.is_rational else Fraction(float(root))
+    return Fraction(1, 2)  # pragma: no cover - a failing segment always has a failing point
+
+
+def check_family(family: PolynomialFamily) -> RobustVerdict:
+    """Robust stability of any family (the exact test set of its :class:`PolynomialFamily`).
+
+    Points are decided by the float Routh test where it leaves no doubt and
+    exactly otherwise; segments by a float Bialas test where it leaves no
+    doubt and by the exact segment test otherwise.
+
+    Examples
+    --------
+    >>> from kharitonov_ude import IntervalPolynomial
+    >>> check_family(IntervalPolynomial([9.5, 14, 6, 1], [10.5, 18, 8, 1]).family()).robustly_stable
+    True
+    """
+    if not isinstance(family, PolynomialFamily):
+        raise TypeError(f"expected a PolynomialFamily, got {type(family).__name__}")
+    tests = family.tests
+    points = [t for t in tests if not t.is_segment]
+    segs = [t for t in tests if t.is_segment]
+    # every segment end is a point to test too
+    ends = {}
+    for t in segs:
+        ends.setdefault(t.start, None)
+        ends.setdefault(t.end, None)
+    polys = [t.start for t in points] + list(ends)
+    verdict = _point_verdicts(polys)
+    point_ok = verdict[: len(points)]
+    end_ok = dict(zip(ends, verdict[len(points):]))
+    pending = [i for i, t in enumerate(segs) if end_ok[t.start] and end_ok[t.end]]
+    seg_ok = np.zeros(len(segs), dtype=bool)
+    seg_ok[pending] = _segment_verdicts([(segs[i].start, segs[i].end) for i in pending])
+    floats = [tuple(_floats(t.start).tolist()) for t in points]
+    real_parts = max_real_parts(floats) if floats else []
+    vertices = tuple(
+        VertexVerdict(t.name, c, bool(h), float(r), tuple(t.start_member) if family.kind == "ude" else None)
+        for t, c, h, r in zip(points, floats, point_ok, real_parts)
+    )
+    segments = tuple(
+        SegmentVerdict(t.name, tuple(_floats(t.start).tolist()), tuple(_floats(t.end).tolist()), bool(ok),
+                       tuple(t.start_member), tuple(t.end_member))
+        for t, ok in zip(segs, seg_ok)
+    )
+    stable = bool(point_ok.all() and seg_ok.all())
+    counterexample = coeffs = member = None
+    if not stable:
+        bad_point = next((t for t, ok in zip(points, point_ok) if not ok), None)
+        if bad_point is not None:
+            q, poly = bad_point.start_member, bad_point.start
+        else:
+            t = next(t for t, ok in zip(segs, seg_ok) if not ok)
+            lam = unstable_point_on_segment(t.start, t.end)
+            q, poly = family.member_at(t, lam), t.polynomial_at(lam)
+            if family.gain_index is not None:  # the member's own polynomial (b rounded to a float)
+                poly = family.polynomial(q)
+        counterexample = tuple(float(x) for x in q)
+        coeffs = tuple(float(c) for c in poly)
+        member = family.describe_member(q)
+    return RobustVerdict(stable, vertices, counterexample, family.kind, (), family.method, family.reason,
+                         segments, coeffs, member)
 
 
 def check_design(design: UDEDesign, T: float | None = None) -> RobustVerdict:
-    """Robust stability of a UDE design over its whole plant box (the paper's theorem).
+    """Robust stability of a UDE design over its whole plant box (the paper's theorem, generalised).
 
-    The loop is robustly stable iff the four polynomials
-    ``Pm + Pk + T s P_pq`` (``p, q = 1, 2``) are Hurwitz.
+    For the paper's filter ``1/(T s + 1)`` and a known gain the loop is
+    robustly stable iff the four polynomials ``Pm + Pk + T s P_pq`` are
+    Hurwitz; other filters and an uncertain gain use the exact test set of
+    :meth:`UDEDesign.family` (segments where vertices are not enough).
 
     Parameters
     ----------
@@ -110,7 +331,7 @@ def check_design(design: UDEDesign, T: float | None = None) -> RobustVerdict:
     Returns
     -------
     RobustVerdict
-        With ``counterexample`` the ``f`` of the first failing vertex.
+        With ``counterexample`` the ``f`` (and ``b``) of an unstable member.
 
     Warns
     -----
@@ -124,16 +345,11 @@ def check_design(design: UDEDesign, T: float | None = None) -> RobustVerdict:
     >>> check_design(example("servo")).robustly_stable
     True
     """
-    polys = design.vertex_polynomials(T)
-    fs = design.vertex_f()
-    hurwitz = _verdicts(polys)
-    real_parts = max_real_parts(list(polys.values()))
-    vertices = tuple(
-        VertexVerdict(name, coeffs, bool(h), float(r), fs[name])
-        for (name, coeffs), h, r in zip(polys.items(), hurwitz, real_parts)
-    )
-    failing = next((v.f for v in vertices if not v.hurwitz), None)
-    return RobustVerdict(bool(hurwitz.all()), vertices, failing, "ude", design.warn())
+    if not isinstance(design, UDEDesign):
+        raise TypeError(f"expected a UDEDesign, got {type(design).__name__}"
+                        + ("; did you mean spec.design?" if hasattr(design, "design") else ""))
+    verdict = check_family(design.family(T))
+    return replace(verdict, warnings=design.warn())
 
 
 def check_interval_polynomial(family: IntervalPolynomial) -> RobustVerdict:
@@ -150,12 +366,29 @@ def check_interval_polynomial(family: IntervalPolynomial) -> RobustVerdict:
     >>> check_interval_polynomial(fam).robustly_stable
     True
     """
-    polys = family.kharitonov()
-    hurwitz = _verdicts(polys)
-    real_parts = max_real_parts(list(polys.values()))
-    vertices = tuple(
-        VertexVerdict(name, coeffs, bool(h), float(r))
-        for (name, coeffs), h, r in zip(polys.items(), hurwitz, real_parts)
-    )
-    failing = next((v.coefficients for v in vertices if not v.hurwitz), None)
-    return RobustVerdict(bool(hurwitz.all()), vertices, failing, "interval")
+    if not isinstance(family, IntervalPolynomial):
+        raise TypeError(f"expected an IntervalPolynomial, got {type(family).__name__}")
+    verdict = check_family(family.family())
+    return replace(verdict, counterexample_coefficients=None, counterexample_member=None)
+
+
+def check(target) -> RobustVerdict:
+    """Robust stability of any model: a UDE design, an interval polynomial, an
+    interval-plant loop or an affine polytope (anything with ``.family()``).
+
+    Examples
+    --------
+    >>> from kharitonov_ude import example
+    >>> check(example("servo")).method
+    'vertices'
+    """
+    if isinstance(target, UDEDesign):
+        return check_design(target)
+    if isinstance(target, IntervalPolynomial):
+        return check_interval_polynomial(target)
+    if isinstance(target, PolynomialFamily):
+        return check_family(target)
+    if hasattr(target, "family") and callable(target.family) and not hasattr(target, "design"):
+        return check_family(target.family())
+    raise TypeError(f"expected a UDEDesign, IntervalPolynomial, IntervalPlantLoop or AffinePolynomial, got "
+                    f"{type(target).__name__}" + ("; did you mean spec.design?" if hasattr(target, "design") else ""))

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import itertools
 from dataclasses import dataclass
+from fractions import Fraction
 
 import numpy as np
 
@@ -113,3 +114,26 @@ class IntervalPolynomial:
 
     def to_dict(self) -> dict:
         return {"lower": list(self.lower), "upper": list(self.upper)}
+
+    def family(self):
+        """The family model: coefficients ``c_i`` as parameters, Kharitonov's four vertices as the test set.
+
+        Examples
+        --------
+        >>> IntervalPolynomial([1, 2, 1], [2, 3, 1]).family().method
+        'vertices'
+        """
+        from ._family import PolynomialFamily, TestElement, exact_poly
+
+        m = self.degree
+        zero = (Fraction(0),) * (m + 1)
+        directions = tuple(tuple(Fraction(int(i == j)) for i in range(m + 1)) for j in range(m + 1))
+        tests = tuple(
+            TestElement(name, exact_poly(coeffs), None, tuple(coeffs)) for name, coeffs in self.kharitonov().items()
+        )
+        return PolynomialFamily(
+            "interval", tuple(f"c{i}" for i in range(m + 1)), self.lower, self.upper, zero, zero, directions,
+            None, None, "vertices",
+            "Kharitonov's theorem: an interval polynomial of fixed degree is robustly Hurwitz iff its four "
+            "Kharitonov polynomials are", tests,
+        )

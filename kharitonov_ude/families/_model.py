@@ -1,12 +1,19 @@
-"""The UDE-controlled LTI-SISO loop of section 3 of the paper.
+"""The UDE-controlled LTI-SISO loop of section 3 of the paper, with any filter and an uncertain gain.
 
 Conventions (``../shared/DESIGN.md``): coefficients lowest power first; the
-plant is ``P(s) = s^n + sum (a_i + f_i) s^(i-1)`` with known ``a`` and
-uncertain ``f_i`` in ``[f_lower_i, f_upper_i]``; the reference model is
-``Gm = bm / Pm``, ``Pm = s^n + sum am_i s^(i-1)``; ``Pk = sum k_i s^(i-1)``;
-the filter is ``Gf = 1 / (T s + 1)``.  Then (eq. (19))
+plant is ``P(s) Y = b U + D`` with ``P(s) = s^n + sum (a_i + f_i) s^(i-1)``,
+known ``a`` and uncertain ``f_i`` in ``[f_lower_i, f_upper_i]``, and ``b`` a
+number or an interval of known sign; the reference model is ``Gm = bm / Pm``,
+``Pm = s^n + sum am_i s^(i-1)``; ``Pk = sum k_i s^(i-1)``; the controller uses
+the nominal gain ``b0`` and the filter ``Gf = Nf / Df``, strictly proper,
+stable, ``Gf(0) = 1``, given as a prototype in ``x = T s``.  With
+``r = b0 / b`` the characteristic polynomial is
 
-    Pc(s) = (Pm + Pk) + T s (Pm + Pk + P - Pa).
+    Pc = Df (Pm + Pk) - (Df - Nf) Pa + r (Df - Nf) P
+
+(derived from the control law (11)/(15) in tests/test_families.py); for
+``Gf = 1/(T s + 1)`` and ``r = 1`` it is the paper's eq. (19),
+``Pc = (Pm + Pk) + T s (Pm + Pk + P - Pa)``.
 """
 
 from __future__ import annotations
@@ -17,10 +24,19 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from fractions import Fraction
+
 from .._errors import KharitonovWarning, SpecError
-from ._interval import IntervalPolynomial
-from ..stability._routh import is_hurwitz
 from .._validate import MAX_ORDER, describe, finite_coefficients, real_number, real_vector
+from ..stability._routh import is_hurwitz
+from ._family import (
+    KHARITONOV_SEGMENTS,
+    PolynomialFamily,
+    TestElement,
+    is_special_multiplier,
+    kharitonov_choice,
+)
+from ._interval import KHARITONOV_PATTERN, IntervalPolynomial
 
 __all__ = ["IntervalPlant", "ReferenceModel", "UDEDesign", "TransferFunction", "VERTEX_NAMES"]
 
@@ -36,6 +52,72 @@ def _pmul(a, b) -> tuple[float, ...]:
 def _padd(a, b) -> tuple[float, ...]:
     with np.errstate(over="ignore", invalid="ignore"):
         return tuple(np.polynomial.polynomial.polyadd(a, b).tolist())
+
+
+def _to_float(x: Fraction) -> float:
+    try:
+        return float(x)
+    except OverflowError:
+        return float("inf") if x > 0 else float("-inf")
+
+
+def _mul2(a, b):
+    """Product of polynomials in (s, T): ``a[i][k]`` multiplies ``s^i T^k``."""
+    out = [[Fraction(0)] * (max(len(r) for r in a) + max(len(r) for r in b) - 1) for _ in range(len(a) + len(b) - 1)]
+    for i, ra in enumerate(a):
+        for k, x in enumerate(ra):
+            if x:
+                for j, rb in enumerate(b):
+                    for l, y in enumerate(rb):
+                        if y:
+                            out[i + j][k + l] += x * y
+    return out
+
+
+def _sub2(a, b):
+    n = max(len(a), len(b))
+    w = max(len(r) for r in list(a) + list(b))
+    out = [[Fraction(0)] * w for _ in range(n)]
+    for sign, p in ((1, a), (-1, b)):
+        for i, r in enumerate(p):
+            for k, x in enumerate(r):
+                out[i][k] += sign * x
+    return out
+
+
+def _pad2(a, m: int):
+    w = max(len(r) for r in a)
+    rows = [list(r) + [Fraction(0)] * (w - len(r)) for r in a]
+    return tuple(tuple(r) for r in rows[:m]) + tuple((Fraction(0),) * w for _ in range(m - len(rows)))
+
+
+def _at_T(a, T: Fraction) -> tuple[Fraction, ...]:
+    return tuple(sum((x * T**k for k, x in enumerate(r) if x), Fraction(0)) for r in a)
+
+
+def _check_filter(num, den) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    num = list(real_vector("controller.filter_num", num))
+    den = list(real_vector("controller.filter_den", den))
+    while len(num) > 1 and num[-1] == 0:
+        num.pop()
+    while len(den) > 1 and den[-1] == 0:
+        den.pop()
+    if not num or (len(num) == 1 and num[0] == 0):
+        raise SpecError("controller.filter_num", "the filter numerator is zero")
+    if len(den) < 2:
+        raise SpecError("controller.filter_den", "expected a denominator of degree >= 1 (the filter must be "
+                        "strictly proper)")
+    if len(den) > MAX_ORDER:
+        raise SpecError("controller.filter_den", f"filter order {len(den) - 1} is above the limit {MAX_ORDER}")
+    if len(num) >= len(den):
+        raise SpecError("controller.filter_num", f"the filter must be strictly proper: numerator degree "
+                        f"{len(num) - 1} >= denominator degree {len(den) - 1}")
+    if num[0] != den[0] or den[0] == 0:
+        raise SpecError("controller.filter_num", f"the filter must have unity DC gain: filter_num[0] = {num[0]!r} "
+                        f"differs from filter_den[0] = {den[0]!r}")
+    if not is_hurwitz(den):
+        raise SpecError("controller.filter_den", "the filter is unstable: filter_den is not Hurwitz")
+    return tuple(num), tuple(den)
 
 
 def _filter_constant(T) -> float:
@@ -77,14 +159,15 @@ class IntervalPlant:
         (``a[0]`` is the constant term).
     f_lower, f_upper : sequence of float
         Bounds of the uncertain ``f_i``; ``P - Pa = sum f_i s^(i-1)``.
-    b : float
-        Input gain, non-zero.
+    b : float or (float, float)
+        Input gain: a non-zero number, or an interval ``[b_lo, b_hi]`` of
+        known sign (not holding 0).
     """
 
     a: tuple[float, ...]
     f_lower: tuple[float, ...]
     f_upper: tuple[float, ...]
-    b: float = 1.0
+    b: float | tuple[float, float] = 1.0
 
     def __post_init__(self) -> None:
         a = real_vector("plant.a", self.a)
@@ -99,9 +182,20 @@ class IntervalPlant:
         for i, (lo, hi) in enumerate(zip(lower, upper)):
             if lo > hi:
                 raise SpecError(f"plant.f_lower[{i}]", f"lower bound {lo!r} exceeds plant.f_upper[{i}] = {hi!r}")
-        b = real_number("plant.b", self.b)
-        if b == 0:
-            raise SpecError("plant.b", f"the input gain b must be non-zero, got {b!r}")
+        if isinstance(self.b, (list, tuple)):
+            if len(self.b) != 2:
+                raise SpecError("plant.b", f"expected a number or an interval [lo, hi], got {describe(self.b)}")
+            lo, hi = (real_number(f"plant.b[{i}]", v) for i, v in enumerate(self.b))
+            if lo > hi:
+                raise SpecError("plant.b", f"reversed interval: lower bound {lo!r} exceeds upper bound {hi!r}")
+            if lo <= 0 <= hi:
+                raise SpecError("plant.b", f"the interval [{lo!r}, {hi!r}] holds 0; the sign of the input gain "
+                                "must be known")
+            b = (lo, hi)
+        else:
+            b = real_number("plant.b", self.b)
+            if b == 0:
+                raise SpecError("plant.b", f"the input gain b must be non-zero, got {b!r}")
         object.__setattr__(self, "a", a)
         object.__setattr__(self, "f_lower", lower)
         object.__setattr__(self, "f_upper", upper)
@@ -110,6 +204,16 @@ class IntervalPlant:
     @property
     def n(self) -> int:
         return len(self.a)
+
+    @property
+    def b_interval(self) -> tuple[float, float]:
+        """``(b_lo, b_hi)``; equal ends for a known gain."""
+        return tuple(self.b) if isinstance(self.b, tuple) else (self.b, self.b)
+
+    @property
+    def b_uncertain(self) -> bool:
+        lo, hi = self.b_interval
+        return lo != hi
 
     def corners(self):
         """Iterate over the ``2^n`` corners ``f`` of the box."""
@@ -150,14 +254,32 @@ class UDEDesign:
         Error-feedback gains ``k_1..k_n``; ``Pk = k[n-1] s^(n-1) + ... + k[0]``.
         Default zeros.
     T : float or None
-        Filter time constant ``T > 0`` of ``Gf = 1/(T s + 1)``; None for a
-        design whose T is still to be chosen.
+        Filter time constant ``T > 0``; None for a design whose T is still to
+        be chosen.
+    filter_num, filter_den : sequence of float
+        The filter ``Gf(s) = Nf(T s) / Df(T s)`` as a prototype in ``x = T s``,
+        lowest power first: strictly proper, stable, unity DC gain
+        (``filter_num[0] == filter_den[0]``).  Default ``1 / (1 + x)``, the
+        paper's ``1 / (T s + 1)``.
+    b_nominal : float, optional
+        The gain ``b0`` the controller uses.  Default: the plant's ``b`` when
+        it is a number, else the midpoint of its interval.
+
+    Examples
+    --------
+    >>> plant = IntervalPlant(a=[0, 0], f_lower=[0, 0], f_upper=[425, 25], b=2500)
+    >>> d = UDEDesign(plant, ReferenceModel(am=[25, 10], bm=25), k=[0, 0], T=0.005)
+    >>> d.pc((425, 25))
+    (25.0, 12.25, 1.175, 0.005)
     """
 
     plant: IntervalPlant
     reference: ReferenceModel
     k: tuple[float, ...] | None = None
     T: float | None = None
+    filter_num: tuple[float, ...] = (1.0,)
+    filter_den: tuple[float, ...] = (1.0, 1.0)
+    b_nominal: float | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.plant, IntervalPlant):
@@ -178,11 +300,28 @@ class UDEDesign:
             finite_coefficients(f"plant.{bound}", "Pm(s) + Pk(s) + P(s) - Pa(s)", _padd(self.pm_plus_pk, f))
         if self.T is not None:
             object.__setattr__(self, "T", _filter_constant(self.T))
+        num, den = _check_filter(self.filter_num, self.filter_den)
+        object.__setattr__(self, "filter_num", num)
+        object.__setattr__(self, "filter_den", den)
+        lo, hi = self.plant.b_interval
+        if self.b_nominal is None:
+            b0 = lo if lo == hi else (lo + hi) / 2
+        else:
+            b0 = real_number("controller.b_nominal", self.b_nominal)
+            if b0 == 0 or (b0 > 0) != (lo > 0):
+                raise SpecError("controller.b_nominal", f"expected a non-zero gain of the same sign as plant.b, "
+                                f"got {b0!r}")
+        object.__setattr__(self, "b_nominal", b0)
 
     # -- polynomials -------------------------------------------------------
     @property
     def n(self) -> int:
         return self.plant.n
+
+    @property
+    def default_filter(self) -> bool:
+        """Whether the filter is the paper's ``1 / (T s + 1)``."""
+        return self.filter_num == (1.0,) and self.filter_den == (1.0, 1.0)
 
     def with_T(self, T: float) -> "UDEDesign":
         return replace(self, T=T)
@@ -209,61 +348,212 @@ class UDEDesign:
         upper = tuple(b + f for b, f in zip(beta, self.plant.f_upper)) + (1.0,)
         return IntervalPolynomial(lower, upper)
 
-    def pc(self, f, T: float | None = None) -> tuple[float, ...]:
-        """``Pc(s) = (1 + T s)(Pm + Pk) + T s (P - Pa)`` for one ``f`` (degree n + 1)."""
+    def gain_ratio(self, b=None) -> Fraction:
+        """``r = b0 / b`` exactly (``b`` default: the plant's gain, or ``b0`` when it is uncertain)."""
+        lo, hi = self.plant.b_interval
+        if b is None:
+            b = lo if lo == hi else self.b_nominal
+        return Fraction(self.b_nominal) / Fraction(real_number("b", b))
+
+    def filter_polynomials(self, T: float | None = None) -> tuple[tuple[Fraction, ...], tuple[Fraction, ...]]:
+        """``(Nf(s), Df(s))`` at ``T``, exactly (lowest power first)."""
+        T = Fraction(self._require_T(T))
+        return (tuple(Fraction(c) * T**i for i, c in enumerate(self.filter_num)),
+                tuple(Fraction(c) * T**i for i, c in enumerate(self.filter_den)))
+
+    def pc_parts(self, T: float | None = None):
+        """``(A, B, C)`` with ``Pc = A + (r - 1) B + r sum_j f_j C_j`` at ``T``, exactly.
+
+        ``A = Df (Pm + Pk)``, ``B = (Df - Nf) Pa``, ``C_j = (Df - Nf) s^j``.
+        """
+        parts = self.pc_parts_in_T()
+        T = Fraction(self._require_T(T))
+        return tuple(_at_T(p, T) for p in parts[:2]) + (tuple(_at_T(c, T) for c in parts[2]),)
+
+    def pc_parts_in_T(self):
+        """``(A, B, C)`` of :meth:`pc_parts` as polynomials in ``s`` and ``T``: ``X[i][k]`` multiplies ``s^i T^k``."""
+        Df = [[Fraction(0)] * i + [Fraction(c)] for i, c in enumerate(self.filter_den)]
+        Nf = [[Fraction(0)] * i + [Fraction(c)] for i, c in enumerate(self.filter_num)]
+        D = _sub2(Df, Nf)
+        pmpk = [[Fraction(a) + Fraction(k)] for a, k in zip(self.reference.am, self.k)] + [[Fraction(1)]]
+        pa = [[Fraction(a)] for a in self.plant.a] + [[Fraction(1)]]
+        A = _mul2(Df, pmpk)
+        B = _mul2(D, pa)
+        C = tuple(_mul2(D, [[Fraction(0)]] * j + [[Fraction(1)]]) for j in range(self.n))
+        m = len(A)
+        return _pad2(A, m), _pad2(B, m), tuple(_pad2(c, m) for c in C)
+
+    def multiplier_is_special(self) -> bool:
+        """Whether ``Df - Nf`` has the generalized Kharitonov theorem's special form (vertices suffice)."""
+        n = len(self.filter_den)
+        D = [(self.filter_den[i] if i < n else 0.0) - (self.filter_num[i] if i < len(self.filter_num) else 0.0)
+             for i in range(n)]
+        return is_special_multiplier(D)
+
+    def family(self, T: float | None = None) -> PolynomialFamily:
+        """The family model of the loop at ``T``: members ``Pc(f, b)``, and the exact test set.
+
+        For a fixed ``r = b0/b`` this is ``F0 + r (Df - Nf) P`` with ``P`` an
+        interval polynomial (generalized Kharitonov theorem, one interval
+        polynomial): its four Kharitonov vertices decide when ``Df - Nf`` has the
+        special form (``T s`` for the paper's filter), else its four Kharitonov
+        segments.  With ``b`` uncertain, ``{(r, r f)}`` is a polytope; each
+        vertex (or segment) of the fixed-``r`` family is swept over the gain
+        interval (segments in ``r``), and segments are also tested at both
+        extreme gains (the edges of each face ``{r} x segment``).
+
+        Examples
+        --------
+        >>> from kharitonov_ude import example
+        >>> fam = example("servo").family()
+        >>> fam.method, [t.name for t in fam.tests]
+        ('vertices', ['P11', 'P12', 'P21', 'P22'])
+        """
+        A, B, C = self.pc_parts(T)
+        n = self.n
+        lo_b, hi_b = self.plant.b_interval
+        uncertain = self.plant.b_uncertain
+        names = tuple(f"f{i + 1}" for i in range(n)) + (("b",) if uncertain else ())
+        lower = tuple(self.plant.f_lower) + ((lo_b,) if uncertain else ())
+        upper = tuple(self.plant.f_upper) + ((hi_b,) if uncertain else ())
+        if not uncertain and lo_b != self.b_nominal:
+            # a known gain other than b0: a fixed r != 1 folds into A
+            r = self.gain_ratio()
+            A = tuple(a + (r - 1) * b for a, b in zip(A, B))
+            C = tuple(tuple(r * x for x in c) for c in C)
+        zero = (Fraction(0),) * len(A)
+        Cs = C + ((zero,) if uncertain else ())
+        fam = PolynomialFamily("ude", names, lower, upper, A, B if uncertain else zero, Cs,
+                               n if uncertain else None, Fraction(self.b_nominal) if uncertain else None,
+                               "vertices", "", ())
+        vf = self.vertex_f()
+        kname = {v: k for k, v in VERTEX_NAMES.items()}  # K1 -> P11 ...
+        special = self.multiplier_is_special()
+        tests = []
+        bs = (lo_b, hi_b) if uncertain else ()
+
+        def member(f, b=None):
+            return tuple(f) + ((b,) if uncertain else ())
+
+        def element(name, ma, mb=None):
+            return TestElement(name, fam.polynomial(ma), None if mb is None else fam.polynomial(mb), ma, mb)
+
+        if not uncertain:
+            if special:
+                tests = [element(name, member(f)) for name, f in vf.items()]
+            else:
+                tests = [element(f"{kname[a]}-{kname[b]}", member(vf[kname[a]]), member(vf[kname[b]]))
+                         for a, b in KHARITONOV_SEGMENTS]
+        else:
+            for name, f in vf.items():
+                tests.append(element(f"{name} (b from {lo_b:g} to {hi_b:g})", member(f, lo_b), member(f, hi_b)))
+            if not special:
+                for b in bs:
+                    for a, c in KHARITONOV_SEGMENTS:
+                        tests.append(element(f"{kname[a]}-{kname[c]} (b = {b:g})", member(vf[kname[a]], b),
+                                             member(vf[kname[c]], b)))
+        if special and not uncertain:
+            method, reason = "vertices", (
+                "the UDE multiplier Df - Nf has the special form s^t (a s + b) U(s) R(s) of the generalized "
+                "Kharitonov theorem, so the four Kharitonov vertices of the plant decide")
+        elif special:
+            method, reason = "segments", (
+                "the multiplier Df - Nf is special (vertices decide for each gain), and each vertex polynomial "
+                "is affine in r = b0/b: each is tested over the whole gain interval")
+        elif not uncertain:
+            method, reason = "segments", (
+                "the UDE multiplier Df - Nf does not have the special form of the generalized Kharitonov "
+                "theorem, so the four Kharitonov segments of the plant are tested")
+        else:
+            method, reason = "segments", (
+                "the multiplier Df - Nf is not special: the four Kharitonov segments at both extreme gains and "
+                "the four vertices over the gain interval (the edges of the faces {(r, r f)}) are tested")
         T = self._require_T(T)
-        d = self.pm_plus_pk
-        base = _pmul((1.0, T), d)
-        pc = _padd(base, (0.0,) + tuple(T * fi for fi in f))
+        for t in tests:  # sums of finite floats can still overflow: refuse here, not as inf in a verdict
+            for p in (t.start, t.end or ()):
+                finite_coefficients("controller.T", f"Pc(s) with T = {T!r}", [_to_float(c) for c in p])
+        return replace(fam, method=method, reason=reason, tests=tuple(tests))
+
+    def pc(self, f, T: float | None = None, b=None) -> tuple[float, ...]:
+        """``Pc(s)`` for one ``f`` (and gain ``b``; default the plant's, or ``b0``), degree ``n + deg Df``.
+
+        Computed exactly from the given floats, then rounded once.
+
+        Examples
+        --------
+        >>> from kharitonov_ude import example
+        >>> example("first-order").pc([0.5])
+        (1.0, 1.015, 0.01)
+        """
+        T = self._require_T(T)
+        f = real_vector("f", f, self.n, "the plant order n")
+        A, B, C = self.pc_parts(T)
+        r = self.gain_ratio(b)
+        out = [a + (r - 1) * bb for a, bb in zip(A, B)]
+        for fj, c in zip(f, C):
+            if fj:
+                q = r * Fraction(fj)
+                out = [x + q * y for x, y in zip(out, c)]
+        pc = tuple(_to_float(c) for c in out)
         return finite_coefficients("controller.T", f"Pc(s) with T = {T!r}", pc)
 
     def pc_batch(self, f: np.ndarray, T: float | None = None) -> np.ndarray:
-        """``Pc`` for many ``f`` at once: ``f`` of shape (N, n) -> (N, n + 2)."""
+        """``Pc`` for many ``f`` at once (the plant's gain, or ``b0``): ``f`` of shape (N, n) -> (N, m + 1)."""
         T = self._require_T(T)
-        base = np.asarray(_pmul((1.0, T), self.pm_plus_pk))
-        out = np.broadcast_to(base, (f.shape[0], base.size)).copy()
-        out[:, 1 : self.n + 1] += T * f
-        return out
+        f = np.asarray(f, dtype=float)
+        if f.ndim != 2 or f.shape[1] != self.n:
+            raise SpecError("f", f"expected an array of shape (N, {self.n}), got shape {f.shape}")
+        fam = self.with_gain_fixed().family(T)
+        return fam.polynomials(f)
+
+    def with_gain_fixed(self, b=None) -> "UDEDesign":
+        """The same design with the plant gain fixed at ``b`` (default ``b0``)."""
+        if not self.plant.b_uncertain and b is None:
+            return self
+        b = self.b_nominal if b is None else b
+        return replace(self, plant=replace(self.plant, b=b), b_nominal=self.b_nominal)
 
     def vertex_f(self) -> dict[str, tuple[float, ...]]:
         """The ``f`` of each vertex ``P11, P12, P21, P22`` (the Kharitonov choice of bounds)."""
-        from ._interval import KHARITONOV_PATTERN
-
         out = {}
         for name, kname in VERTEX_NAMES.items():
             pattern = KHARITONOV_PATTERN[kname]
             out[name] = tuple(
-                lo if pattern[i % 4] == "l" else hi
+                hi if kharitonov_choice(pattern, i) else lo
                 for i, (lo, hi) in enumerate(zip(self.plant.f_lower, self.plant.f_upper))
             )
         return out
 
     def vertex_polynomials(self, T: float | None = None) -> dict[str, tuple[float, ...]]:
-        """The theorem's four polynomials ``Pm + Pk + T s P_pq`` (lowest power first)."""
+        """The four vertex polynomials ``Pc`` at the Kharitonov choices of ``f`` (lowest power first)."""
         T = self._require_T(T)
         return {name: self.pc(f, T) for name, f in self.vertex_f().items()}
 
     # -- transfer functions ---------------------------------------------------
-    def closed_loop(self, f, T: float | None = None) -> TransferFunction:
-        """``Y/C`` of eq. (18) for one ``f``: ``bm (Pm + Pk)(T s + 1) / (Pm Pc)``."""
+    def closed_loop(self, f, T: float | None = None, b=None) -> TransferFunction:
+        """``Y/C`` of eq. (18) for one ``f``: ``bm (Pm + Pk) Df / (Pm Pc)`` (``Df = T s + 1`` by default)."""
         T = self._require_T(T)
-        num = _pmul((self.reference.bm * 1.0,), _pmul(self.pm_plus_pk, (1.0, T)))
-        den = _pmul(self.reference.pm, self.pc(f, T))
+        den = _pmul(self.reference.pm, self.pc(f, T, b))
+        Df = tuple(float(c) for c in self.filter_polynomials(T)[1])
+        num = _pmul((self.reference.bm * 1.0,), _pmul(self.pm_plus_pk, Df))
         return TransferFunction(num, den)
 
     def controller(self, T: float | None = None) -> tuple[TransferFunction, TransferFunction]:
-        """The controller of eq. (16) as ``U = C_c(s) C + C_y(s) Y``.
+        """The controller of eq. (16) as ``U = C_c(s) C + C_y(s) Y`` (gain ``b0``).
 
-        ``C_c = bm (Pm + Pk)(T s + 1) / (b T s Pm)`` and
-        ``C_y = [T s Pa - (Pm + Pk)(T s + 1)] / (b T s)``.
+        ``C_c = bm (Pm + Pk) Df / (b0 (Df - Nf) Pm)`` and
+        ``C_y = [(Df - Nf) Pa - (Pm + Pk) Df] / (b0 (Df - Nf))``; for the
+        paper's filter ``Df - Nf = T s``, ``Df = T s + 1``.
         """
         T = self._require_T(T)
-        b = self.plant.b
-        dk1 = _pmul(self.pm_plus_pk, (1.0, T))
-        cc = TransferFunction(_pmul((self.reference.bm,), dk1), _pmul((0.0, b * T), self.reference.pm))
+        b = self.b_nominal
+        Nf, Df = (tuple(float(c) for c in p) for p in self.filter_polynomials(T))
+        D = _padd(Df, tuple(-c for c in Nf))
+        dk1 = _pmul(self.pm_plus_pk, Df)
+        cc = TransferFunction(_pmul((self.reference.bm,), dk1), _pmul(tuple(b * c for c in D), self.reference.pm))
         pa = tuple(self.plant.a) + (1.0,)
-        cy_num = _padd(_pmul((0.0, T), pa), tuple(-c for c in dk1))
-        cy = TransferFunction(cy_num, (0.0, b * T))
+        cy_num = _padd(_pmul(D, pa), tuple(-c for c in dk1))
+        cy = TransferFunction(cy_num, tuple(b * c for c in D))
         return cc, cy
 
     # -- sanity ---------------------------------------------------------------

@@ -1,0 +1,510 @@
+"""The family model: what every analysis reads.
+
+A :class:`PolynomialFamily` is a set of characteristic polynomials indexed by a
+parameter box, together with the finite *test set* (points and segments of
+polynomials) that decides its robust stability exactly and the reason it
+suffices.  Every family kind of the package builds one:
+
+* an interval polynomial (Kharitonov: four vertices),
+* the UDE loop with any filter and, optionally, an uncertain input gain
+  (generalized Kharitonov theorem with one interval polynomial: vertices or
+  the four Kharitonov segments; over a gain interval, each of them swept in
+  the gain),
+* a fixed controller around an interval plant (GKT with two interval
+  polynomials: 16 vertices and, unless both multipliers have the special
+  form, 32 extremal segments),
+* an affine polytope of polynomials (edge theorem: every box edge).
+
+Members are ``p(q) = A + (r(q) - 1) B + r(q) sum_j q_j C_j``; the gain ``r`` is
+1 except for a UDE loop with an uncertain input gain, where ``r = b0 / b``
+(then ``p`` is affine in ``(r, r q)``, and the family is a polytope there).  Along any
+segment of the test set (and any edge of :meth:`PolynomialFamily.polytope`)
+the polynomial is affine in the segment parameter, so the exact segment test
+decides it.  Coefficients are lowest power first and exact (``Fraction``).
+"""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass, field
+from fractions import Fraction
+
+import numpy as np
+
+from .._errors import SpecError
+from ..exact import _exactpoly as xp
+from ..stability._routh import root_counts_exact
+
+__all__ = [
+    "KHARITONOV_SEGMENTS",
+    "TestElement",
+    "PolynomialFamily",
+    "Polytope",
+    "exact_poly",
+    "poly_add",
+    "poly_mul",
+    "poly_scale",
+    "is_special_multiplier",
+    "kharitonov_choice",
+    "lead_coefficient_range",
+    "check_degree_invariance",
+    "pad",
+]
+
+#: The four Kharitonov segments: pairs of Kharitonov polynomials sharing their
+#: even part (K1, K3 and K2, K4 share ... see below) or their odd part.  With
+#: K1 = lluu, K2 = uull, K3 = luul, K4 = ullu: K1/K3 share the even part (l, u
+#: at s^0, s^2), K2/K4 too; K1/K4 share the odd part, K2/K3 too.  The diagonals
+#: K1/K2 and K3/K4 are never needed (shared/notes/families-math.md, 1.1).
+KHARITONOV_SEGMENTS = (("K1", "K3"), ("K1", "K4"), ("K2", "K3"), ("K2", "K4"))
+
+Poly = tuple  # of Fraction, lowest power first
+
+
+# ----------------------------------------------------------------------------
+# exact polynomial arithmetic on tuples of Fractions (the one exact representation)
+# ----------------------------------------------------------------------------
+
+
+def exact_poly(coeffs) -> Poly:
+    """Coefficients (numbers) as an exact tuple of Fractions, lowest power first.
+
+    Examples
+    --------
+    >>> exact_poly([1, 0.5])
+    (Fraction(1, 1), Fraction(1, 2))
+    """
+    return tuple(c if isinstance(c, Fraction) else Fraction(c) for c in coeffs)
+
+
+def poly_add(*polys) -> Poly:
+    """Exact sum of polynomials (lowest power first).
+
+    Examples
+    --------
+    >>> poly_add((1, 2), (0, 0, 3))
+    (Fraction(1, 1), Fraction(2, 1), Fraction(3, 1))
+    """
+    n = max((len(p) for p in polys), default=0)
+    out = [Fraction(0)] * n
+    for p in polys:
+        for i, c in enumerate(p):
+            out[i] += c
+    return tuple(out)
+
+
+def poly_mul(a, b) -> Poly:
+    """Exact product of two polynomials (lowest power first).
+
+    Examples
+    --------
+    >>> poly_mul((1, 1), (1, 1))
+    (Fraction(1, 1), Fraction(2, 1), Fraction(1, 1))
+    """
+    if not a or not b:
+        return ()
+    out = [Fraction(0)] * (len(a) + len(b) - 1)
+    for i, x in enumerate(a):
+        if x:
+            for j, y in enumerate(b):
+                out[i + j] += x * y
+    return tuple(out)
+
+
+def poly_scale(c, p) -> Poly:
+    """``c p`` exactly.
+
+    Examples
+    --------
+    >>> poly_scale(2, (1, 3))
+    (Fraction(2, 1), Fraction(6, 1))
+    """
+    c = Fraction(c)
+    return tuple(c * x for x in p)
+
+
+def _trim(p) -> list:
+    p = list(p)
+    while p and p[-1] == 0:
+        p.pop()
+    return p
+
+
+def is_special_multiplier(F) -> bool:
+    """Whether ``F`` has the form ``s^t (a s + b) U(s) R(s)`` of the generalized Kharitonov theorem.
+
+    ``U`` anti-Hurwitz, ``R`` even or odd (Chapellat & Bhattacharyya 1989;
+    Bhattacharyya, Chapellat & Keel 1995, ch. 7).  For such multipliers the
+    vertex polynomials decide the family; otherwise the extremal segments must
+    be tested.  Exact test (shared/notes/families-math.md, 1.2): with
+    ``R = gcd(F(s), F(-s))`` (even or odd, it absorbs ``s^t`` and every root on
+    the imaginary axis), ``F`` is special iff ``F / R`` has at most one root
+    with ``Re <= 0``.
+
+    Examples
+    --------
+    >>> is_special_multiplier([0, 1])           # T s
+    True
+    >>> is_special_multiplier([0, 2, 1])        # s (s + 2), for Gf = 1/(Ts+1)^2
+    True
+    >>> is_special_multiplier([0, 3, 3, 1])     # s (s^2 + 3 s + 3), for Gf = 1/(Ts+1)^3
+    False
+    """
+    F = xp.trim([Fraction(c) for c in F])
+    if not F:
+        raise SpecError("multiplier", "the zero polynomial")
+    if len(F) == 1:
+        return True
+    R = xp.gcd_poly(F, xp.mirror(F))
+    Q, rem = xp.divmod_poly(F, R)
+    assert not xp.trim(rem)
+    Q = xp.trim(Q)
+    if len(Q) <= 2:
+        return True
+    lhp, imag, _rhp = root_counts_exact(Q)
+    return lhp + imag <= 1
+
+
+def kharitonov_choice(pattern: str, i: int, negative_lead: bool = False) -> bool:
+    """Whether a Kharitonov polynomial with ``pattern`` (e.g. ``"lluu"``) takes the
+    upper bound at ``s^i`` (the roles swap for a negative leading coefficient).
+
+    Examples
+    --------
+    >>> [kharitonov_choice("lluu", i) for i in range(4)]
+    [False, False, True, True]
+    """
+    return (pattern[i % 4] == "u") != negative_lead
+
+
+def lead_coefficient_range(constant, directions, lower, upper, degree: int) -> tuple[Fraction, Fraction]:
+    """Exact range of the ``s^degree`` coefficient of ``constant + sum q_j directions_j`` over the box.
+
+    Examples
+    --------
+    >>> lead_coefficient_range((0, 1), [(0, 1)], [-2], [3], 1)
+    (Fraction(-1, 1), Fraction(4, 1))
+    """
+    def coef(p):
+        return Fraction(p[degree]) if degree < len(p) else Fraction(0)
+
+    lo = hi = coef(constant)
+    for d, a, b in zip(directions, lower, upper):
+        w = coef(d)
+        lo += min(w * Fraction(a), w * Fraction(b))
+        hi += max(w * Fraction(a), w * Fraction(b))
+    return lo, hi
+
+
+# ----------------------------------------------------------------------------
+# the types
+# ----------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class TestElement:
+    """A point or a segment of the exact test set.
+
+    Attributes
+    ----------
+    name : str
+        E.g. ``"P11"`` (a UDE vertex), ``"K1-K3"`` (a Kharitonov segment),
+        ``"Np:K1 Dp:K2-K4"`` (a GKT extremal segment), ``"q2 (q1=lo)"`` (an edge).
+    start, end : tuple of Fraction
+        The polynomial at the start and (for a segment) at the end, exact,
+        lowest power first; ``end`` is None for a point.
+    start_member, end_member : tuple of float
+        The family's parameters at both ends (``end_member`` None for a point).
+
+    Examples
+    --------
+    >>> e = TestElement("v", exact_poly([1, 1]), None, (0.0,), None)
+    >>> e.is_segment
+    False
+    """
+
+    name: str
+    start: Poly
+    end: Poly | None
+    start_member: tuple[float, ...]
+    end_member: tuple[float, ...] | None = None
+
+    @property
+    def is_segment(self) -> bool:
+        return self.end is not None
+
+    def polynomial_at(self, lam) -> Poly:
+        """The member polynomial at ``lam`` in ``[0, 1]`` along the segment (exact)."""
+        if self.end is None:
+            return self.start
+        lam = Fraction(lam)
+        n = max(len(self.start), len(self.end))
+        a = tuple(self.start) + (Fraction(0),) * (n - len(self.start))
+        b = tuple(self.end) + (Fraction(0),) * (n - len(self.end))
+        return tuple(x + lam * (y - x) for x, y in zip(a, b))
+
+
+@dataclass(frozen=True)
+class Polytope:
+    """The convex hull of the family in coefficient space: corners and edges.
+
+    Every member lies in the polytope spanned by ``corners`` and, by the edge
+    theorem (Bartlett, Hollot & Lin 1988), the family has all its roots in a
+    simply connected region iff every edge does (for affine families the
+    polytope *is* the family; for a UDE loop with an uncertain gain it is the
+    frustum ``{(r, r f)}``, again exactly the family).
+
+    Attributes
+    ----------
+    corners : tuple of tuple of Fraction
+    members : tuple of tuple of float
+        The parameters of each corner.
+    edges : numpy.ndarray, shape (E, 2)
+        Corner index pairs.
+
+    Examples
+    --------
+    >>> from kharitonov_ude import IntervalPolynomial
+    >>> IntervalPolynomial([1, 1, 1], [2, 2, 1]).family().polytope().edges.shape
+    (4, 2)
+    """
+
+    corners: tuple
+    members: tuple
+    edges: np.ndarray = field(repr=False)
+
+
+@dataclass(frozen=True, eq=False)
+class PolynomialFamily:
+    """A family of characteristic polynomials over a parameter box, with its exact test set.
+
+    Members are ``p(q) = A + (r(q) - 1) B + r(q) sum_j q_j C_j`` with ``q`` in the box
+    ``lower <= q <= upper``; ``r(q) = gain_nominal / q[gain_index]`` when the
+    family has an uncertain input gain, else 1.
+
+    Attributes
+    ----------
+    kind : str
+        ``"ude"``, ``"interval"``, ``"interval_plant"`` or ``"affine_polynomial"``.
+    names : tuple of str
+        Parameter names (``f1..fn`` and ``b`` for a UDE loop, ``num0..``,
+        ``den0..`` for an interval plant, the parameter names of a polytope,
+        ``c0..`` for an interval polynomial).
+    lower, upper : tuple of float
+        The box.
+    A, B : tuple of Fraction
+    C : tuple of tuple of Fraction
+        One direction per parameter (zero for the gain).
+    gain_index : int or None
+    gain_nominal : Fraction or None
+    method : str
+        ``"vertices"``, ``"segments"`` or ``"edges"``: what the test set holds.
+    reason : str
+        Why the test set suffices.
+    tests : tuple of TestElement
+
+    Examples
+    --------
+    >>> from kharitonov_ude import IntervalPolynomial
+    >>> fam = IntervalPolynomial([9.5, 14, 6, 1], [10.5, 18, 8, 1]).family()
+    >>> fam.method, [t.name for t in fam.tests]
+    ('vertices', ['K1', 'K2', 'K3', 'K4'])
+    """
+
+    kind: str
+    names: tuple[str, ...]
+    lower: tuple[float, ...]
+    upper: tuple[float, ...]
+    A: Poly
+    B: Poly
+    C: tuple
+    gain_index: int | None
+    gain_nominal: Fraction | None
+    method: str
+    reason: str
+    tests: tuple[TestElement, ...]
+
+    # -- members ---------------------------------------------------------------
+    @property
+    def dimension(self) -> int:
+        return len(self.names)
+
+    @property
+    def degree(self) -> int:
+        return len(self.A) - 1
+
+    def _check_member(self, q, field_name: str = "q") -> tuple:
+        from .._validate import real_vector
+
+        return real_vector(field_name, q, self.dimension, "the family's parameters " + ", ".join(self.names))
+
+    def polynomial(self, q) -> Poly:
+        """The member at parameters ``q``, exactly (lowest power first).
+
+        Examples
+        --------
+        >>> from kharitonov_ude import IntervalPolynomial
+        >>> fam = IntervalPolynomial([1, 1], [2, 2]).family()
+        >>> [float(c) for c in fam.polynomial([1.5, 2.0])]
+        [1.5, 2.0]
+        """
+        q = [Fraction(x) for x in q]
+        r = Fraction(1) if self.gain_index is None else self.gain_nominal / q[self.gain_index]
+        inner = [Fraction(0)] * len(self.A)
+        for j, d in enumerate(self.C):
+            if j == self.gain_index or not q[j]:
+                continue
+            for i, c in enumerate(d):
+                inner[i] += q[j] * c
+        if r == 1:
+            return tuple(a + x for a, x in zip(self.A, inner))
+        return tuple(a + (r - 1) * b + r * x for a, b, x in zip(self.A, self.B, inner))
+
+    def gain_ratio(self, q) -> float:
+        """``r = b0 / b`` at the member (1 without an uncertain gain)."""
+        return 1.0 if self.gain_index is None else float(self.gain_nominal) / float(q[self.gain_index])
+
+    def polynomials_columns(self, cols: np.ndarray) -> np.ndarray:
+        """Members column-wise, ``(m + 1, N)``, from parameters column-wise ``(d, N)`` (floats).
+
+        Examples
+        --------
+        >>> from kharitonov_ude import IntervalPolynomial
+        >>> fam = IntervalPolynomial([1, 1], [2, 2]).family()
+        >>> fam.polynomials_columns(np.array([[1.0, 2.0], [1.5, 1.5]])).tolist()
+        [[1.0, 2.0], [1.5, 1.5]]
+        """
+        A = np.array([float(x) for x in self.A])
+        N = cols.shape[1]
+        inner = np.zeros((A.size, N))
+        for j, d in enumerate(self.C):
+            if j == self.gain_index:
+                continue
+            dv = np.array([float(x) for x in d])
+            nz = np.flatnonzero(dv)
+            if nz.size:
+                inner[nz] += dv[nz, None] * cols[j][None, :]
+        with np.errstate(over="ignore", invalid="ignore"):
+            if self.gain_index is not None:
+                B = np.array([float(x) for x in self.B])
+                r = float(self.gain_nominal) / cols[self.gain_index]
+                inner = inner * r[None, :] + B[:, None] * (r - 1.0)[None, :]
+            return inner + A[:, None]
+
+    def polynomials(self, Q) -> np.ndarray:
+        """Members of many parameter vectors at once: ``(N, d) -> (N, m + 1)`` (floats)."""
+        Q = np.atleast_2d(np.asarray(Q, dtype=float))
+        return np.ascontiguousarray(self.polynomials_columns(np.ascontiguousarray(Q.T)).T)
+
+    def member_at(self, element: TestElement, lam) -> tuple[float, ...]:
+        """The parameters of the member at ``lam`` along a test element (or polytope edge).
+
+        Along a segment ``(r, r f)`` is affine (the family is affine in them),
+        so ``r`` and ``r f`` are interpolated and ``f = (r f) / r``.
+        """
+        a = element.start_member
+        if element.end_member is None:
+            return tuple(a)
+        b = element.end_member
+        lam = float(lam)
+        if self.gain_index is None:
+            return tuple(x + lam * (y - x) for x, y in zip(a, b))
+        g = self.gain_index
+        ra, rb = self.gain_ratio(a), self.gain_ratio(b)
+        r = ra + lam * (rb - ra)
+        out = []
+        for j, (x, y) in enumerate(zip(a, b)):
+            out.append(float(self.gain_nominal) / r if j == g else ((1 - lam) * ra * x + lam * rb * y) / r)
+        return tuple(out)
+
+    def describe_member(self, q) -> dict:
+        """The member as the JSON counterexample shows it (besides ``coefficients``)."""
+        q = [float(x) for x in q]
+        if self.kind == "ude":
+            n = self.dimension - (self.gain_index is not None)
+            out = {"f": q[:n]}
+            if self.gain_index is not None:
+                out["b"] = q[self.gain_index]
+            return out
+        if self.kind == "interval_plant":
+            k = sum(1 for nm in self.names if nm.startswith("num"))
+            return {"num": q[:k], "den": q[k:]}
+        if self.kind == "affine_polynomial":
+            return {"q": dict(zip(self.names, q))}
+        return {}
+
+    # -- the polytope ------------------------------------------------------------
+    def free_parameters(self) -> list[int]:
+        """Indices of the parameters whose interval has positive width."""
+        return [j for j, (a, b) in enumerate(zip(self.lower, self.upper)) if a != b]
+
+    def polytope(self, max_dimension: int = 12) -> Polytope:
+        """Corners and edges of the box (in the family's affine parametrisation).
+
+        Raises
+        ------
+        SpecError
+            More than ``max_dimension`` uncertain parameters (``d 2^(d-1)`` edges).
+        """
+        free = self.free_parameters()
+        if len(free) > max_dimension:
+            raise SpecError(
+                "family", f"the edge theorem tests the d 2^(d-1) edges of the box; d = {len(free)} uncertain "
+                f"parameters is above the limit {max_dimension}",
+            )
+        members = []
+        for bits in itertools.product((0, 1), repeat=len(free)):
+            q = list(self.lower)
+            for bit, j in zip(bits, free):
+                if bit:
+                    q[j] = self.upper[j]
+            members.append(tuple(q))
+        d = len(free)
+        edges = [(a, a | (1 << (d - 1 - k))) for a in range(2**d) for k in range(d) if not a & (1 << (d - 1 - k))]
+        corners = tuple(self.polynomial(q) for q in members)
+        return Polytope(corners, tuple(members), np.array(edges, dtype=int).reshape(-1, 2))
+
+    def edge_element(self, polytope: Polytope, index: int) -> TestElement:
+        """Edge ``index`` of ``polytope`` as a test element."""
+        a, b = (int(x) for x in polytope.edges[index])
+        return TestElement(f"edge {index}", polytope.corners[a], polytope.corners[b],
+                           polytope.members[a], polytope.members[b])
+
+    def centre(self) -> tuple[float, ...]:
+        return tuple((a + b) / 2 for a, b in zip(self.lower, self.upper))
+
+    def to_dict(self) -> dict:
+        return {
+            "kind": self.kind,
+            "parameters": {n: [lo, hi] for n, lo, hi in zip(self.names, self.lower, self.upper)},
+            "method": self.method,
+            "reason": self.reason,
+            "tests": [t.name for t in self.tests],
+        }
+
+
+def check_degree_invariance(field_name: str, constant, directions, lower, upper, what: str) -> int:
+    """The fixed degree of ``constant + sum q_j directions_j`` over the box, or a SpecError.
+
+    Degree invariance (the leading coefficient keeps a strict sign over the
+    box) is an assumption of Kharitonov's, the generalized Kharitonov and the
+    edge theorems.
+    """
+    top = max((i for p in [constant, *directions] for i, c in enumerate(p) if c != 0), default=-1)
+    if top < 0:
+        raise SpecError(field_name, f"{what} is the zero polynomial")
+    lo, hi = lead_coefficient_range(constant, directions, lower, upper, top)
+    if lo <= 0 <= hi:
+        raise SpecError(
+            field_name,
+            f"the leading coefficient (of s^{top}) of {what} ranges over [{float(lo):.6g}, {float(hi):.6g}], "
+            "which holds 0: the degree must be the same for every member",
+        )
+    return top
+
+
+def pad(p, n: int) -> Poly:
+    """``p`` padded with zeros (or trimmed of trailing zeros) to length ``n``."""
+    p = tuple(p)[:n] if len(p) > n and not any(tuple(p)[n:]) else tuple(p)
+    return p + (Fraction(0),) * (n - len(p))
+
