@@ -10,7 +10,10 @@ only; sympy, cvxpy and matplotlib are imported by the functions that need them.
 """
 
 from ._errors import KharitonovError, KharitonovWarning, OutputError, SpecError
+from .families._affine import AffinePolynomial
+from .families._family import PolynomialFamily, TestElement, is_special_multiplier
 from .families._interval import IntervalPolynomial
+from .families._loop import IntervalPlantLoop
 from ._io import atomic_write_bytes, atomic_write_text
 from .analysis._margins import Margins, box_scaling, decay_rate, decays_faster_than, margins
 from .stability._segments import segment_is_stable
@@ -26,7 +29,7 @@ from .simulation._paper import (
     run_paper_scenarios,
 )
 from .analysis._montecarlo import MonteCarloResult, companion_roots, monte_carlo, sample_members, sample_roots
-from .analysis._robust import RobustVerdict, VertexVerdict, check_design, check_interval_polynomial
+from .analysis._robust import RobustVerdict, SegmentVerdict, VertexVerdict, check, check_design, check_family, check_interval_polynomial
 from .stability._routh import (
     RouthResult,
     hurwitz_matrix,
@@ -100,6 +103,11 @@ __all__ = [
     "SpecError",
     "OutputError",
     "IntervalPolynomial",
+    "IntervalPlantLoop",
+    "AffinePolynomial",
+    "PolynomialFamily",
+    "TestElement",
+    "is_special_multiplier",
     "IntervalPlant",
     "ReferenceModel",
     "TransferFunction",
@@ -111,6 +119,9 @@ __all__ = [
     "companion_roots",
     "RobustVerdict",
     "VertexVerdict",
+    "SegmentVerdict",
+    "check",
+    "check_family",
     "check_design",
     "check_interval_polynomial",
     "RouthResult",

@@ -288,10 +288,10 @@ def _reference_monte_carlo(target, samples, seed):
     from kharitonov_ude import sample_members
 
     params = sample_members(target, samples, seed)
-    lo, hi = _montecarlo._box(target)
+    lo, hi = _montecarlo._box(_montecarlo.family_of(target))
     corners = _montecarlo._corners(lo, hi)
     allp = np.vstack([corners, params])
-    stable = is_hurwitz_batch(_montecarlo._to_poly(target, allp))
+    stable = is_hurwitz_batch(_montecarlo.family_of(target).polynomials(allp))
     bad = np.flatnonzero(~stable)
     first = tuple(float(v) for v in allp[bad[0]]) if bad.size else None
     return allp.shape[0], int(bad.size), first
@@ -309,11 +309,11 @@ def test_monte_carlo_equals_the_row_wise_computation(target):
 
 def test_block_columns_are_the_rows_transposed():
     d = example("servo")
-    lo, hi = _montecarlo._box(d)
+    lo, hi = _montecarlo._box(_montecarlo.family_of(d))
     rows = _montecarlo._block(lo, hi, 5, 2, 1000)
     cols = _montecarlo._block_columns(lo, hi, 5, 2, 1000)
     assert np.array_equal(cols, rows.T)
-    assert np.array_equal(_montecarlo._poly_columns(d, cols), d.pc_batch(rows).T)
+    assert np.array_equal(_montecarlo.family_of(d).polynomials_columns(cols), d.pc_batch(rows).T)
 
 
 @pytest.mark.parametrize("blocks_per_task", [1, 2, 5])

@@ -1,4 +1,5 @@
-"""Robustness margins of a UDE design with fixed gains ``k`` and filter ``T``.
+"""Robustness margins of any family (a UDE design at fixed ``k`` and ``T``, an
+interval polynomial, an interval-plant loop, an affine polytope).
 
 * ``decay_rate``: the largest ``alpha`` such that every root of every member
   ``Pc(f)``, ``f`` in the box, has real part ``<= -alpha``.  Vertices are not
@@ -12,17 +13,23 @@
   iff ``p0, p1`` are and ``H(p0)^-1 H(p1)`` has no real eigenvalue in
   ``(-inf, 0]``, equivalently ``det H(p_l) = c_0(l) Delta_(m-1)(l)`` has no
   root in ``(0, 1)``.  Robust stability after the shift is monotone in
-  ``alpha``, so ``alpha`` is found by bisection to 1e-8 relative.
+  ``alpha``, so ``alpha`` is found by bisection to 1e-8 relative.  The
+  polytope is the family's own (:meth:`PolynomialFamily.polytope`); for a UDE
+  loop with an uncertain gain it is the frustum ``{(r, r f)}``, whose edges
+  are again segments of polynomials.
 * ``box_scaling``: the largest ``rho`` such that the box scaled by ``rho``
   about its centre stays robustly stable (boxes are nested, so the stable
-  ``rho`` form one interval ``[0, rho*)``).  The vertex polynomials of the
-  scaled box are ``Pc(centre) + rho T s (f_vertex - centre)``: the
-  one-parameter method of :mod:`kharitonov_ude._trange` gives ``rho*`` exactly.
+  ``rho`` form one interval ``[0, rho*)``).  The family is affine in its
+  parameters (for a UDE loop with an uncertain gain, only ``f`` is scaled and
+  the gain interval kept), so each point of the test set of the scaled box is
+  ``p(centre) + rho (p(vertex) - p(centre))``: the one-parameter method of
+  :mod:`kharitonov_ude.stability._oneparam` gives ``rho*`` exactly when the
+  test set holds points only; segments are scaled alike and decided by
+  bisection on ``rho`` with the exact segment test.
 """
 
 from __future__ import annotations
 
-import itertools
 import math
 from dataclasses import dataclass
 from fractions import Fraction
@@ -31,7 +38,10 @@ import numpy as np
 
 from ..exact import _realroots as rr
 from .._errors import SpecError
+from .._validate import real_number
+from ..families._family import PolynomialFamily
 from ..families._model import UDEDesign
+from ._montecarlo import family_of
 from ..stability._routh import hurwitz_float_verdicts
 from ..stability._routh import hurwitz_exact
 from ..stability._oneparam import affine_family, stable_pieces
@@ -56,21 +66,8 @@ DECAY_RTOL = 1e-8
 
 
 # ----------------------------------------------------------------------------
-# the box
+# the polytope, exactly in integers
 # ----------------------------------------------------------------------------
-
-
-def _exact_pc(design: UDEDesign, f) -> list[Fraction]:
-    """``Pc = (1 + T s)(Pm + Pk) + T s f`` exactly (lowest power first)."""
-    T = Fraction(design.T)
-    beta = [Fraction(a) + Fraction(k) for a, k in zip(design.reference.am, design.k)] + [Fraction(1)]
-    out = [Fraction(0)] * (len(beta) + 1)
-    for i, b in enumerate(beta):
-        out[i] += b
-        out[i + 1] += T * b
-    for i, fi in enumerate(f):
-        out[i + 1] += T * Fraction(fi)
-    return out
 
 
 def _int_shift(P: list[int], alpha: Fraction) -> list[int]:
@@ -113,52 +110,42 @@ def _dyadic(x: float, resolution: float) -> Fraction:
 
 
 @dataclass
-class _Box:
-    corners_f: list[tuple[float, ...]]
-    corners: list[list[int]]  # exact Pc of each corner, times one common positive integer
+class ExactPolytope:
+    """A family's polytope with its corners as integer polynomials (one common positive factor)."""
+
+    corners_f: list[tuple[float, ...]]  # the corners' parameters
+    corners: list[list[int]]
     edges: np.ndarray  # (E, 2) corner indices
 
 
-def _box(design: UDEDesign) -> _Box:
-    lo, hi = design.plant.f_lower, design.plant.f_upper
-    free = [i for i in range(design.n) if lo[i] != hi[i]]
-    if len(free) > MAX_EDGE_DIMENSION:
-        raise SpecError(
-            "plant.f_lower",
-            f"the decay rate tests the d 2^(d-1) edges of the box; d = {len(free)} uncertain coefficients "
-            f"is above the limit {MAX_EDGE_DIMENSION}",
-        )
-    corners_f = []
-    for bits in itertools.product((0, 1), repeat=len(free)):
-        f = list(lo)
-        for b, i in zip(bits, free):
-            if b:
-                f[i] = hi[i]
-        corners_f.append(tuple(f))
-    d = len(free)
-    edges = []
-    for a in range(2**d):
-        for k in range(d):
-            bit = 1 << (d - 1 - k)
-            if not a & bit:
-                edges.append((a, a | bit))
-    exact = [_exact_pc(design, f) for f in corners_f]
+def exact_polytope(family: PolynomialFamily) -> ExactPolytope:
+    """The corners and edges of a family's polytope, corners scaled to integers.
+
+    Examples
+    --------
+    >>> from kharitonov_ude import example
+    >>> len(exact_polytope(example("servo").family()).corners)
+    4
+    """
+    poly = family.polytope(MAX_EDGE_DIMENSION)
     den = 1
-    for p in exact:
+    for p in poly.corners:
         for c in p:
             den = den * c.denominator // math.gcd(den, c.denominator)
-    ints = [[int(c * den) for c in p] for p in exact]
-    return _Box(corners_f, ints, np.array(edges, dtype=int).reshape(-1, 2))
+    ints = [[int(c * den) for c in p] for p in poly.corners]
+    if ints and ints[0][-1] < 0:  # a negative leading coefficient (degree invariance: all corners alike)
+        ints = [[-c for c in p] for p in ints]
+    return ExactPolytope(list(poly.members), ints, poly.edges)
 
 
-def _family_test(box: _Box, *args):
+def polytope_decays_faster(box: ExactPolytope, *args):
     """Whether every member shifted by ``alpha`` (a dyadic rational, or a
     float taken exactly) is Hurwitz; with the failing corners (indices) or,
     if all corners pass, the failing edges.
 
-    Called as ``_family_test(box, alpha)``; the older form
-    ``_family_test(box, corners, alpha)`` is still accepted (the float
-    corners are not needed any more).
+    Called as ``polytope_decays_faster(box, alpha)``; the older form
+    ``polytope_decays_faster(box, corners, alpha)`` is still accepted (the
+    float corners are not needed any more).
 
     The shifted corners are computed exactly and rounded once, so every float
     coefficient has its exact sign and a relative error below 2^-53; the
@@ -201,10 +188,8 @@ class DecayRate:
     limits: tuple  # f of the limiting corners, or (f_start, f_end) of the limiting edges
 
 
-def _decay(design: UDEDesign) -> DecayRate:
-    if design.T is None:
-        raise SpecError("controller.T", "missing required key (the margins need the filter time constant)")
-    box = _box(design)
+def _decay(family: PolynomialFamily) -> DecayRate:
+    box = exact_polytope(family)
     Cf = _rows_to_float(box.corners, 0)[0]  # the corners, scaled
     # An upper bound: no member decays faster than its own slowest root.
     try:
@@ -213,22 +198,22 @@ def _decay(design: UDEDesign) -> DecayRate:
         if not all(np.all(np.isfinite(r)) for r in roots):
             raise np.linalg.LinAlgError("non-finite roots")
     except np.linalg.LinAlgError:
+        field_name, what = ("controller.T", "Pc") if family.kind == "ude" else (family.kind, "the family")
         raise SpecError(
-            "controller.T",
-            f"T = {design.T!r}: the coefficients of Pc span more than the float range, "
-            "so the decay-rate search cannot start",
+            field_name,
+            f"the coefficients of {what} span more than the float range, so the decay-rate search cannot start",
         ) from None
     slowest = max(float(np.max(r.real)) for r in roots)
     scale = max(max(float(np.max(np.abs(r))) for r in roots), abs(slowest), 1e-300)
     floor = 1e-13 * scale  # absolute resolution, for a decay rate at 0
     # A robustly stable family decays at a rate >= 0 however stiff it is (a slow root far below
     # the fast ones' rounding level): bracket from 0 and resolve relatively, not to `floor`.
-    robust = _family_test(box, Fraction(0))[0]
+    robust = polytope_decays_faster(box, Fraction(0))[0]
     finest = 1e-300 if robust else floor * 1e-3
 
     def test(x: float, resolution: float):
         a = _dyadic(x, max(resolution, finest))
-        ok, limit = _family_test(box, a)
+        ok, limit = polytope_decays_faster(box, a)
         return ok, limit, float(a)
 
     hi, step = -slowest, 1e-9 * scale
@@ -263,7 +248,13 @@ def _decay(design: UDEDesign) -> DecayRate:
     return DecayRate(float(lo), kind, limits)
 
 
-def decays_faster_than(design: UDEDesign, alpha) -> bool:
+def _margin_family(target) -> PolynomialFamily:
+    if isinstance(target, UDEDesign) and target.T is None:
+        raise SpecError("controller.T", "missing required key (the margins need the filter time constant)")
+    return family_of(target)
+
+
+def decays_faster_than(target, alpha) -> bool:
     """Whether every root of every member has real part ``< -alpha`` (exact).
 
     The predicate whose bisection gives :func:`decay_rate`: the edge theorem
@@ -277,15 +268,12 @@ def decays_faster_than(design: UDEDesign, alpha) -> bool:
     >>> decays_faster_than(d, 0.49), decays_faster_than(d, 0.5)
     (True, False)
     """
-    if design.T is None:
-        raise SpecError("controller.T", "missing required key (the margins need the filter time constant)")
-    from .._validate import real_number
-
+    family = _margin_family(target)
     alpha = Fraction(real_number("alpha", alpha)) if not isinstance(alpha, Fraction) else alpha
-    return _family_test(_box(design), alpha)[0]
+    return polytope_decays_faster(exact_polytope(family), alpha)[0]
 
 
-def decay_rate(design: UDEDesign) -> float:
+def decay_rate(target) -> float:
     """The largest ``alpha`` such that every root of every member has ``Re <= -alpha``.
 
     Edge theorem on the box in ``f`` with an exact-when-in-doubt Bialas test
@@ -302,7 +290,7 @@ def decay_rate(design: UDEDesign) -> float:
     >>> round(decay_rate(example("first-order").with_T(0.5)), 6)
     0.5
     """
-    return _decay(design).value
+    return _decay(_margin_family(target)).value
 
 
 # ----------------------------------------------------------------------------
@@ -317,37 +305,90 @@ class BoxScaling:
     exact: object = None
 
 
-def _box_scaling(design: UDEDesign, exact: bool = False) -> BoxScaling:
-    if design.T is None:
-        raise SpecError("controller.T", "missing required key (the margins need the filter time constant)")
-    lo, hi = design.plant.f_lower, design.plant.f_upper
-    centre = [(Fraction(a) + Fraction(b)) / 2 for a, b in zip(lo, hi)]
-    T = Fraction(design.T)
-    D = _exact_pc(design, centre)
-    names, pairs = [], []
-    for name, fv in design.vertex_f().items():
-        N = [Fraction(0)] + [T * (Fraction(v) - c) for v, c in zip(fv, centre)] + [Fraction(0)]
-        names.append(name)
-        pairs.append(affine_family(D, N, name))
+def _scaled_tests(family: PolynomialFamily):
+    """The test set as functions of ``rho``: for each element, ``(name, D, N_start, N_end)`` with the
+    element's ends ``D + rho N`` (``N_end`` None for a point), exactly.
+
+    The members are scaled about the centre of the box (the gain, if
+    uncertain, is kept); the family is affine in the scaled parameters.
+    """
+    centre = [(Fraction(a) + Fraction(b)) / 2 for a, b in zip(family.lower, family.upper)]
+    g = family.gain_index
+    out = []
+    for t in family.tests:
+        def at(member):
+            m = [Fraction(x) for x in member]
+            c = list(centre)
+            if g is not None:
+                c[g] = m[g]
+            pc = family.polynomial(c)
+            pm = family.polynomial(m)
+            return pc, tuple(x - y for x, y in zip(pm, pc))
+
+        D, N0 = at(t.start_member)
+        if t.end_member is None:
+            out.append((t.name, D, N0, None))
+        else:
+            D1, N1 = at(t.end_member)
+            out.append((t.name, D, N0, (D1, N1)))
+    return out
+
+
+def _scaled_stable(scaled, rho: Fraction) -> bool:
+    from ._robust import segment_verdicts, point_verdicts
+
+    points, segs = [], []
+    for _name, D, N0, end in scaled:
+        start = [d + rho * n for d, n in zip(D, N0)]
+        if end is None:
+            points.append(start)
+        else:
+            segs.append((start, [d + rho * n for d, n in zip(*end)]))
+    ends = points + [p for s in segs for p in s]
+    if not point_verdicts(ends).all():
+        return False
+    return bool(segment_verdicts(segs).all()) if segs else True
+
+
+def _box_scaling(family: PolynomialFamily, exact: bool = False) -> BoxScaling:
+    scaled = _scaled_tests(family)
     zero = None
-    if not hurwitz_exact(D):
+    if not _scaled_stable(scaled, Fraction(0)):
         if exact:
             import sympy as sp
 
             zero = sp.Integer(0)
         return BoxScaling(0.0, (), zero)
-    for piece in stable_pieces(pairs, None, None):
-        below = piece.lo is None or rr.compare(piece.lo.root, 0) < 0
-        above = piece.hi is None or rr.compare(piece.hi.root, 0) > 0
-        if below and above:
-            if piece.hi is None:
-                return BoxScaling(None, (), None)
-            limiting = tuple(names[i] for i in sorted(piece.hi.sources))
-            return BoxScaling(float(piece.hi), limiting, piece.hi.sympy() if exact else None)
-    raise ArithmeticError("the centre is stable but no piece contains rho = 0")  # pragma: no cover
+    if all(end is None for _n, _D, _N, end in scaled):
+        names = [name for name, *_ in scaled]
+        pairs = [affine_family(D, N, name) for name, D, N, _ in scaled]
+        for piece in stable_pieces(pairs, None, None):
+            below = piece.lo is None or rr.compare(piece.lo.root, 0) < 0
+            above = piece.hi is None or rr.compare(piece.hi.root, 0) > 0
+            if below and above:
+                if piece.hi is None:
+                    return BoxScaling(None, (), None)
+                limiting = tuple(names[i] for i in sorted(piece.hi.sources))
+                return BoxScaling(float(piece.hi), limiting, piece.hi.sympy() if exact else None)
+        raise ArithmeticError("the centre is stable but no piece contains rho = 0")  # pragma: no cover
+    # Segments: bisection on rho (nested boxes: the stable rho form [0, rho*)), exact tests.
+    lo, hi = Fraction(0), Fraction(1)
+    while _scaled_stable(scaled, hi):
+        lo, hi = hi, hi * 2
+        if hi > 2**40:
+            return BoxScaling(None, (), None)
+    while hi - lo > Fraction(1, 10**12) * hi:
+        mid = _dyadic(float((lo + hi) / 2), float(hi - lo) / 8)
+        if not lo < mid < hi:
+            mid = (lo + hi) / 2
+        if _scaled_stable(scaled, mid):
+            lo = mid
+        else:
+            hi = mid
+    return BoxScaling(float(lo), (), None)
 
 
-def box_scaling(design: UDEDesign) -> float | None:
+def box_scaling(target) -> float | None:
     """The largest ``rho`` such that the box scaled by ``rho`` about its centre is robustly stable.
 
     ``1`` is the given box; ``None`` when every scaling is stable; ``0.0`` when
@@ -365,7 +406,7 @@ def box_scaling(design: UDEDesign) -> float | None:
     >>> round(box_scaling(example("first-order").with_T(0.5)), 12)
     2.333333333333
     """
-    return _box_scaling(design).value
+    return _box_scaling(_margin_family(target)).value
 
 
 # ----------------------------------------------------------------------------
@@ -423,21 +464,30 @@ class Margins:
         return out
 
 
-def margins(design: UDEDesign, exact: bool = False) -> Margins:
-    """Decay rate and box scaling of a design (``design.T`` is required).
+def margins(target, exact: bool = False) -> Margins:
+    """Decay rate and box scaling of a family (a UDE design needs its ``T``).
 
     Parameters
     ----------
-    design : UDEDesign
+    target : UDEDesign, IntervalPolynomial, IntervalPlantLoop, AffinePolynomial or PolynomialFamily
     exact : bool
-        Also give ``box_scaling`` as a sympy algebraic number.
+        Also give ``box_scaling`` as a sympy algebraic number (when the test
+        set holds points only).
 
     Returns
     -------
     Margins
+
+    Examples
+    --------
+    >>> from kharitonov_ude import example
+    >>> m = margins(example("first-order").with_T(0.5))
+    >>> round(m.decay_rate, 6), round(m.box_scaling, 6)
+    (0.5, 2.333333)
     """
-    if not isinstance(design, UDEDesign):
-        raise SpecError("design", f"expected a UDEDesign, got {type(design).__name__}")
-    dr = _decay(design)
-    bs = _box_scaling(design, exact)
-    return Margins(dr.value, bs.value, dr.kind, dr.limits, bs.limiting, bs.exact, design.T, tuple(design.k))
+    family = _margin_family(target)
+    dr = _decay(family)
+    bs = _box_scaling(family, exact)
+    T = target.T if isinstance(target, UDEDesign) else None
+    k = tuple(target.k) if isinstance(target, UDEDesign) else ()
+    return Margins(dr.value, bs.value, dr.kind, dr.limits, bs.limiting, bs.exact, T, k)

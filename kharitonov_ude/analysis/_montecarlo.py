@@ -14,11 +14,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._errors import SpecError
+from .._validate import describe
+from ..families._family import PolynomialFamily
 from ..families._interval import IntervalPolynomial
-from ..families._model import UDEDesign, _pmul
+from ..families._model import UDEDesign
 from ..stability._routh import is_hurwitz_columns
 
-__all__ = ["MonteCarloResult", "monte_carlo", "sample_members", "sample_roots", "companion_roots"]
+__all__ = ["MonteCarloResult", "monte_carlo", "sample_members", "sample_roots", "companion_roots", "family_of"]
 
 #: Samples drawn from one generator; generator ``i`` is ``SeedSequence(seed, spawn_key=(i,))``,
 #: so the samples depend on the seed only, never on how the work is chunked.
@@ -62,34 +64,28 @@ class MonteCarloResult:
         }
 
 
-def _box(target):
-    if isinstance(target, UDEDesign):
-        return np.asarray(target.plant.f_lower), np.asarray(target.plant.f_upper)
-    if isinstance(target, IntervalPolynomial):
-        return np.asarray(target.lower), np.asarray(target.upper)
-    raise TypeError(f"expected a UDEDesign or IntervalPolynomial, got {type(target).__name__}")
+def family_of(target) -> PolynomialFamily:
+    """The family model of any analysable target (a UDE design needs its ``T``).
 
-
-def _to_poly(target, params: np.ndarray) -> np.ndarray:
-    return target.pc_batch(params) if isinstance(target, UDEDesign) else params
-
-
-def _poly_columns(target, cols: np.ndarray) -> np.ndarray:
-    """The members' coefficients column-wise, ``(m+1, N)``, from parameters column-wise ``(d, N)``.
-
-    The same operations as :meth:`UDEDesign.pc_batch` (``base + T f``), so the same numbers.
+    Examples
+    --------
+    >>> from kharitonov_ude import example
+    >>> family_of(example("servo")).kind
+    'ude'
     """
-    if not isinstance(target, UDEDesign):
-        return cols
-    T = target._require_T(None)
-    base = np.asarray(_pmul((1.0, T), target.pm_plus_pk))
-    out = np.empty((base.size, cols.shape[1]))
-    out[0] = base[0]
-    out[-1] = base[-1]
-    for i in range(cols.shape[0]):
-        np.multiply(cols[i], T, out=out[i + 1])
-        out[i + 1] += base[i + 1]
-    return out
+    if isinstance(target, PolynomialFamily):
+        return target
+    if isinstance(target, (UDEDesign, IntervalPolynomial)) or (
+        hasattr(target, "family") and callable(target.family) and not hasattr(target, "design")
+    ):
+        return target.family()
+    hint = "; did you mean spec.design?" if hasattr(target, "design") else ""
+    raise SpecError("design", f"expected a UDEDesign, IntervalPolynomial, IntervalPlantLoop or AffinePolynomial, "
+                    f"got {describe(target)}{hint}")
+
+
+def _box(family: PolynomialFamily):
+    return np.asarray(family.lower, dtype=float), np.asarray(family.upper, dtype=float)
 
 
 def _corners(lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
@@ -125,15 +121,24 @@ def _block_size(samples: int, index: int) -> int:
 
 
 def sample_members(target, count: int, seed: int = 0) -> np.ndarray:
-    """The first ``count`` random parameter vectors that :func:`monte_carlo` draws."""
-    lo, hi = _box(target)
+    """The first ``count`` random parameter vectors that :func:`monte_carlo` draws.
+
+    Examples
+    --------
+    >>> from kharitonov_ude import example
+    >>> sample_members(example("servo"), 3, seed=1).shape
+    (3, 2)
+    """
+    if isinstance(count, bool) or not isinstance(count, numbers.Integral) or count < 0:
+        raise SpecError("count", f"expected a whole number >= 0, got {count!r}")
+    lo, hi = _box(family_of(target))
     blocks = [_block(lo, hi, seed, i, _block_size(count, i)) for i in range(_block_count(count))]
     return np.concatenate(blocks) if blocks else np.empty((0, lo.size))
 
 
 def _test(target, cols: np.ndarray):
     """(tested, unstable, first unstable parameters or None) for parameters held column-wise."""
-    stable = is_hurwitz_columns(_poly_columns(target, cols))
+    stable = is_hurwitz_columns(target.polynomials_columns(cols))
     bad = np.flatnonzero(~stable)
     first = tuple(float(v) for v in cols[:, bad[0]]) if bad.size else None
     return cols.shape[1], int(bad.size), first
@@ -169,9 +174,11 @@ def monte_carlo(
 
     Parameters
     ----------
-    target : UDEDesign or IntervalPolynomial
-        A UDE design (with ``T`` set) is sampled in its plant box ``f``; an
-        interval polynomial in its coefficient box.
+    target : UDEDesign, IntervalPolynomial, IntervalPlantLoop, AffinePolynomial or PolynomialFamily
+        Sampled uniformly in its parameter box: a UDE design (with ``T``
+        set) in ``f`` (and ``b`` when uncertain), an interval polynomial in
+        its coefficient box, an interval-plant loop in the plant's
+        coefficients, a polytope in its parameters.
     samples : int
         Random draws, uniform in the box; memory stays bounded (one block of
         ``BLOCK`` draws at a time per worker) for any count.
@@ -205,9 +212,8 @@ def monte_carlo(
         raise SpecError("samples", f"expected a whole number >= 0, got {samples!r}")
     if blocks_per_task is not None and blocks_per_task < 1:
         raise SpecError("blocks_per_task", f"expected a whole number >= 1, got {blocks_per_task!r}")
+    target = family_of(target)  # a UDE design without T is refused here, before any work is sent out
     lo, hi = _box(target)
-    if isinstance(target, UDEDesign):
-        target._require_T(None)  # before any work is sent out
     tested = unstable = corners = 0
     first = None
     if include_corners and lo.size <= MAX_CORNER_DIMENSION:
@@ -239,5 +245,13 @@ def companion_roots(coeffs: np.ndarray) -> np.ndarray:
 
 
 def sample_roots(target, count: int, seed: int = 0) -> np.ndarray:
-    """Roots of ``count`` sampled members (for root-cloud pictures): shape (count, degree)."""
-    return companion_roots(_to_poly(target, sample_members(target, count, seed)))
+    """Roots of ``count`` sampled members (for root-cloud pictures): shape (count, degree).
+
+    Examples
+    --------
+    >>> from kharitonov_ude import example
+    >>> sample_roots(example("servo"), 4).shape
+    (4, 3)
+    """
+    family = family_of(target)
+    return companion_roots(family.polynomials(sample_members(family, count, seed)))

@@ -8,6 +8,8 @@ from fractions import Fraction
 
 import numpy as np
 
+from .._errors import SpecError
+from .._validate import describe
 from ..exact import _realroots as rr
 from ..families._family import PolynomialFamily
 from ..families._interval import IntervalPolynomial
@@ -25,6 +27,8 @@ __all__ = [
     "check_design",
     "check_interval_polynomial",
     "unstable_point_on_segment",
+    "point_verdicts",
+    "segment_verdicts",
 ]
 
 
@@ -171,7 +175,7 @@ def _floats(p) -> np.ndarray:
     return np.array([float(c) for c in p])
 
 
-def _point_verdicts(polys: list) -> np.ndarray:
+def point_verdicts(polys: list) -> np.ndarray:
     """Exact Hurwitz verdicts of exact polynomials: float Routh first, exact where in doubt."""
     if not polys:
         return np.zeros(0, dtype=bool)
@@ -186,7 +190,7 @@ def _point_verdicts(polys: list) -> np.ndarray:
     return verdict
 
 
-def _segment_verdicts(pairs: list) -> np.ndarray:
+def segment_verdicts(pairs: list) -> np.ndarray:
     """Exact verdicts of segments ``(p0, p1)`` whose ends are both Hurwitz."""
     out = np.zeros(len(pairs), dtype=bool)
     if not pairs:
@@ -268,7 +272,7 @@ def check_family(family: PolynomialFamily) -> RobustVerdict:
     True
     """
     if not isinstance(family, PolynomialFamily):
-        raise TypeError(f"expected a PolynomialFamily, got {type(family).__name__}")
+        raise SpecError("family", f"expected a PolynomialFamily, got {describe(family)}")
     tests = family.tests
     points = [t for t in tests if not t.is_segment]
     segs = [t for t in tests if t.is_segment]
@@ -278,12 +282,12 @@ def check_family(family: PolynomialFamily) -> RobustVerdict:
         ends.setdefault(t.start, None)
         ends.setdefault(t.end, None)
     polys = [t.start for t in points] + list(ends)
-    verdict = _point_verdicts(polys)
+    verdict = point_verdicts(polys)
     point_ok = verdict[: len(points)]
     end_ok = dict(zip(ends, verdict[len(points):]))
     pending = [i for i, t in enumerate(segs) if end_ok[t.start] and end_ok[t.end]]
     seg_ok = np.zeros(len(segs), dtype=bool)
-    seg_ok[pending] = _segment_verdicts([(segs[i].start, segs[i].end) for i in pending])
+    seg_ok[pending] = segment_verdicts([(segs[i].start, segs[i].end) for i in pending])
     floats = [tuple(_floats(t.start).tolist()) for t in points]
     real_parts = max_real_parts(floats) if floats else []
     vertices = tuple(
@@ -346,7 +350,7 @@ def check_design(design: UDEDesign, T: float | None = None) -> RobustVerdict:
     True
     """
     if not isinstance(design, UDEDesign):
-        raise TypeError(f"expected a UDEDesign, got {type(design).__name__}"
+        raise SpecError("design", f"expected a UDEDesign, got {describe(design)}"
                         + ("; did you mean spec.design?" if hasattr(design, "design") else ""))
     verdict = check_family(design.family(T))
     return replace(verdict, warnings=design.warn())
@@ -367,7 +371,7 @@ def check_interval_polynomial(family: IntervalPolynomial) -> RobustVerdict:
     True
     """
     if not isinstance(family, IntervalPolynomial):
-        raise TypeError(f"expected an IntervalPolynomial, got {type(family).__name__}")
+        raise SpecError("family", f"expected an IntervalPolynomial, got {describe(family)}")
     verdict = check_family(family.family())
     return replace(verdict, counterexample_coefficients=None, counterexample_member=None)
 
@@ -390,5 +394,5 @@ def check(target) -> RobustVerdict:
         return check_family(target)
     if hasattr(target, "family") and callable(target.family) and not hasattr(target, "design"):
         return check_family(target.family())
-    raise TypeError(f"expected a UDEDesign, IntervalPolynomial, IntervalPlantLoop or AffinePolynomial, got "
-                    f"{type(target).__name__}" + ("; did you mean spec.design?" if hasattr(target, "design") else ""))
+    raise SpecError("design", f"expected a UDEDesign, IntervalPolynomial, IntervalPlantLoop or AffinePolynomial, got "
+                    f"{describe(target)}" + ("; did you mean spec.design?" if hasattr(target, "design") else ""))

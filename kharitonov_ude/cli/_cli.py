@@ -133,46 +133,99 @@ def _fmt(x: float) -> str:
     return f"{x:.6g}"
 
 
-def _table(spec, verdict, mc) -> str:
-    lines = []
-    if spec.kind == "ude":
+def _vec(values) -> str:
+    return "[" + ", ".join(_fmt(c) for c in values) + "]"
+
+
+def _member_text(verdict) -> str:
+    member = verdict.counterexample_member or {}
+    if verdict.kind == "ude":
+        text = f"f = {_vec(member.get('f', verdict.counterexample))}"
+        return text + (f", b = {_fmt(member['b'])}" if "b" in member else "")
+    if verdict.kind == "interval_plant":
+        return f"plant num = {_vec(member['num'])}, den = {_vec(member['den'])}"
+    if verdict.kind == "affine_polynomial":
+        return ", ".join(f"{k} = {_fmt(v)}" for k, v in member["q"].items())
+    return f"coefficients {_vec(verdict.counterexample)}"
+
+
+def _header(spec) -> list[str]:
+    kind = spec.kind
+    if kind == "ude":
         d = spec.design
-        lines.append(f"{spec.name}: UDE design, plant order n = {d.n}, T = {_fmt(d.T)}, k = {list(d.k)}")
-        lines.append("the theorem's four polynomials Pm + Pk + T s P_pq (coefficients lowest power first):")
-    else:
-        lines.append(f"{spec.name}: interval polynomial of degree {spec.family.degree}")
-        lines.append("Kharitonov's four polynomials (coefficients lowest power first):")
-    lines.append(f"  {'vertex':<7}{'Hurwitz':<9}{'max Re(root)':>14}   coefficients")
-    for v in verdict.vertices:
-        coeffs = "[" + ", ".join(_fmt(c) for c in v.coefficients) + "]"
-        lines.append(f"  {v.name:<7}{'yes' if v.hurwitz else 'NO':<9}{v.max_real_part:>14.6g}   {coeffs}")
+        extra = ""
+        if not d.default_filter:
+            extra += f", filter {list(d.filter_num)}/{list(d.filter_den)} in T s"
+        if d.plant.b_uncertain:
+            extra += f", b in [{_fmt(d.plant.b_interval[0])}, {_fmt(d.plant.b_interval[1])}], b0 = {_fmt(d.b_nominal)}"
+        return [f"{spec.name}: UDE design, plant order n = {d.n}, T = {_fmt(d.T)}, k = {list(d.k)}{extra}"]
+    if kind == "interval":
+        return [f"{spec.name}: interval polynomial of degree {spec.family.degree}"]
+    if kind == "interval_plant":
+        loop = spec.loop
+        return [f"{spec.name}: fixed controller around an interval plant, closed loop Nc Np + Dc Dp of degree "
+                f"{loop.family().degree}"]
+    return [f"{spec.name}: affine polytope of degree {spec.polytope.family().degree} in "
+            f"{len(spec.polytope.names)} parameters ({', '.join(spec.polytope.names)})"]
+
+
+def _table(spec, verdict, mc) -> str:
+    lines = _header(spec)
+    if verdict.vertices:
+        if spec.kind == "ude" and verdict.method == "vertices":
+            lines.append("the theorem's four polynomials Pm + Pk + T s P_pq (coefficients lowest power first):")
+        elif spec.kind == "interval":
+            lines.append("Kharitonov's four polynomials (coefficients lowest power first):")
+        else:
+            lines.append("vertex polynomials (coefficients lowest power first):")
+        width = max(7, max(len(v.name) for v in verdict.vertices) + 1)
+        lines.append(f"  {'vertex':<{width}}{'Hurwitz':<9}{'max Re(root)':>14}   coefficients")
+        for v in verdict.vertices:
+            lines.append(f"  {v.name:<{width}}{'yes' if v.hurwitz else 'NO':<9}{v.max_real_part:>14.6g}   "
+                         f"{_vec(v.coefficients)}")
+    if verdict.segments:
+        failing = [sg for sg in verdict.segments if not sg.hurwitz]
+        lines.append(f"{len(verdict.segments)} segments tested exactly, {len(failing)} not Hurwitz"
+                     + (":" if failing else ""))
+        for sg in failing[:10]:
+            lines.append(f"  {sg.name}: {_vec(sg.start)} -- {_vec(sg.end)}")
+        if len(failing) > 10:
+            lines.append(f"  ... and {len(failing) - 10} more")
+    lines.append(f"method: {verdict.method}: {verdict.reason}")
     if verdict.robustly_stable:
-        lines.append("verdict: ROBUSTLY STABLE (all four vertex polynomials are Hurwitz)")
+        what = {"vertices": "all vertex polynomials are Hurwitz", "segments": "every segment is Hurwitz",
+                "edges": "every edge is Hurwitz"}[verdict.method]
+        if spec.kind in ("ude", "interval") and verdict.method == "vertices":
+            what = "all four vertex polynomials are Hurwitz"
+        lines.append(f"verdict: ROBUSTLY STABLE ({what})")
     else:
-        what = "f" if spec.kind == "ude" else "coefficients"
-        example = "[" + ", ".join(_fmt(c) for c in verdict.counterexample) + "]"
-        lines.append(f"verdict: NOT ROBUSTLY STABLE; destabilizing {what} in the box: {example}")
+        if spec.kind in ("ude", "interval"):
+            what = "f" if spec.kind == "ude" else "coefficients"
+            example = _vec(verdict.counterexample)
+            if spec.kind == "ude" and "b" in (verdict.counterexample_member or {}):
+                what, example = "f, b", _member_text(verdict)
+            lines.append(f"verdict: NOT ROBUSTLY STABLE; destabilizing {what} in the box: {example}")
+        else:
+            lines.append(f"verdict: NOT ROBUSTLY STABLE; unstable member: {_member_text(verdict)}")
+        if verdict.counterexample_coefficients is not None and spec.kind != "interval":
+            lines.append(f"  its characteristic polynomial: {_vec(verdict.counterexample_coefficients)}")
     if mc is not None:
         line = f"monte carlo: {mc.samples} members tested ({mc.corners} corners, seed {mc.seed}), {mc.unstable} unstable"
         if mc.unstable_sample is not None:
-            line += ", e.g. [" + ", ".join(_fmt(c) for c in mc.unstable_sample) + "]"
+            line += ", e.g. " + _vec(mc.unstable_sample)
         lines.append(line)
     return "\n".join(lines)
 
 
 def _run_check(spec, args) -> int:
-    from ..analysis._robust import check_design, check_interval_polynomial
+    from ..analysis._robust import check
 
-    if spec.kind == "ude":
-        if spec.design.T is None:
-            raise SpecError("controller.T", "missing required key (a robustness check needs the filter time constant)")
-        with warnings.catch_warnings():  # printed below as one line each
-            warnings.simplefilter("ignore", KharitonovWarning)
-            verdict = check_design(spec.design)
-        target = spec.design
-    else:
-        verdict = check_interval_polynomial(spec.family)
-        target = spec.family
+    if spec.kind == "ude" and spec.design.T is None:
+        raise SpecError("controller.T", "missing required key (a robustness check needs the filter time constant)")
+    with warnings.catch_warnings():  # printed below as one line each
+        warnings.simplefilter("ignore", KharitonovWarning)
+        verdict = check(spec.target)
+    target = spec.target
     for message in verdict.warnings:
         print(f"{PROG}: warning: {message}", file=sys.stderr)
     mc = _monte_carlo(target, args) if args.samples else None

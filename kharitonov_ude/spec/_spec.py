@@ -12,7 +12,9 @@ from importlib import resources
 from pathlib import Path
 
 from .._errors import SpecError
+from ..families._affine import AffinePolynomial
 from ..families._interval import IntervalPolynomial
+from ..families._loop import IntervalPlantLoop
 from ..families._model import IntervalPlant, ReferenceModel, UDEDesign
 from .._validate import describe, quote, real_number
 
@@ -21,14 +23,22 @@ __all__ = ["Spec", "parse_spec", "load_spec", "example", "example_names", "examp
 _UDE_TABLES = {
     "plant": {"a": True, "f_lower": True, "f_upper": True, "b": False},
     "reference": {"am": True, "bm": False},
-    "controller": {"k": False, "T": False},
+    "controller": {"k": False, "T": False, "filter_num": False, "filter_den": False, "b_nominal": False},
 }
 _INTERVAL_TABLES = {"interval_polynomial": {"lower": True, "upper": True}}
+_LOOP_TABLES = {
+    "interval_plant": {"num_lower": True, "num_upper": True, "den_lower": True, "den_upper": True},
+    "fixed_controller": {"num": True, "den": True},
+}
+_AFFINE_TABLES = {"affine_polynomial": {"constant": True, "parameters": False}}
+#: The kinds of spec, each a group of tables that belong together.
+_KINDS = {"ude": _UDE_TABLES, "interval": _INTERVAL_TABLES, "interval_plant": _LOOP_TABLES,
+          "affine_polynomial": _AFFINE_TABLES}
 
 
 @dataclass(frozen=True)
 class Spec:
-    """A parsed spec: a UDE design or a plain interval polynomial.
+    """A parsed spec: a UDE design, an interval polynomial, an interval-plant loop or an affine polytope.
 
     Attributes
     ----------
@@ -36,20 +46,43 @@ class Spec:
         The file name or the example's name.
     design : UDEDesign or None
     family : IntervalPolynomial or None
-        Exactly one of ``design`` and ``family`` is set.
+    loop : IntervalPlantLoop or None
+    polytope : AffinePolynomial or None
+        Exactly one of them is set.
+
+    Examples
+    --------
+    >>> spec = parse_spec("[interval_polynomial]\nlower = [1, 1, 1]\nupper = [2, 2, 1]")
+    >>> spec.kind, spec.target.degree
+    ('interval', 2)
     """
 
     name: str
     design: UDEDesign | None = None
     family: IntervalPolynomial | None = None
+    loop: IntervalPlantLoop | None = None
+    polytope: AffinePolynomial | None = None
 
     @property
     def kind(self) -> str:
-        return "ude" if self.design is not None else "interval"
+        """``"ude"``, ``"interval"``, ``"interval_plant"`` or ``"affine_polynomial"``."""
+        if self.design is not None:
+            return "ude"
+        if self.family is not None:
+            return "interval"
+        return "interval_plant" if self.loop is not None else "affine_polynomial"
+
+    @property
+    def target(self):
+        """The model the spec holds (whichever of ``design``, ``family``, ``loop``, ``polytope`` is set)."""
+        for t in (self.design, self.family, self.loop, self.polytope):
+            if t is not None:
+                return t
+        raise AssertionError("empty spec")  # pragma: no cover
 
 
 def _check_keys(data: dict) -> None:
-    allowed = _UDE_TABLES | _INTERVAL_TABLES
+    allowed = _UDE_TABLES | _INTERVAL_TABLES | _LOOP_TABLES | _AFFINE_TABLES
     tables = ", ".join(f"[{t}]" for t in sorted(allowed))
     for table, content in data.items():
         if table not in allowed:
@@ -67,14 +100,60 @@ def _check_keys(data: dict) -> None:
                 raise SpecError(f"{table}.{key}", "missing required key")
 
 
+def _kind_of(data: dict) -> str | None:
+    kinds = [k for k, tables in _KINDS.items() if any(t in data for t in tables)]
+    if set(kinds) == {"ude", "interval"}:
+        raise SpecError(next(t for t in data if t in _UDE_TABLES),
+                        "a spec holds either [interval_polynomial] or a UDE design ([plant], [reference]), not both")
+    if len(kinds) > 1:
+        first, second = (next(t for t in data if t in _KINDS[k]) for k in kinds[:2])
+        raise SpecError(second, f"a spec holds one model: [{first}] and [{second}] belong to different kinds "
+                        "(a UDE design, [interval_polynomial], [interval_plant] with [fixed_controller], or "
+                        "[affine_polynomial])")
+    return kinds[0] if kinds else None
+
+
+def _sub(table: str, exc: SpecError) -> SpecError:
+    field = exc.field if exc.field.startswith(table) else f"{table}.{exc.field}"
+    return SpecError(field, exc.problem)
+
+
+def _affine_from_table(table: dict) -> AffinePolynomial:
+    params = table.get("parameters", {})
+    if not isinstance(params, dict):
+        raise SpecError("affine_polynomial.parameters", f"expected tables [affine_polynomial.parameters.NAME], "
+                        f"got {describe(params)}")
+    out = {}
+    for pname, entry in params.items():
+        field = f"affine_polynomial.parameters.{quote(pname)}"
+        if not isinstance(entry, dict):
+            raise SpecError(field, f"expected a table with range and coefficients, got {describe(entry)}")
+        for key in entry:
+            if key not in ("range", "coefficients"):
+                raise SpecError(f"{field}.{quote(key)}", "unknown key; a parameter takes range, coefficients")
+        for key in ("range", "coefficients"):
+            if key not in entry:
+                raise SpecError(f"{field}.{key}", "missing required key")
+        if not isinstance(entry["range"], list) or len(entry["range"]) != 2:
+            raise SpecError(f"{field}.range", f"expected [lo, hi], got {describe(entry['range'])}")
+        out[pname] = (tuple(entry["range"]), entry["coefficients"])
+    return AffinePolynomial(table["constant"], out)
+
+
 def spec_from_dict(data: dict, name: str = "spec") -> Spec:
     """Validate an already-parsed TOML document (a dict of tables)."""
-    ude = [t for t in data if t in _UDE_TABLES]
-    if "interval_polynomial" in data and ude:
-        raise SpecError(
-            ude[0], "a spec holds either [interval_polynomial] or a UDE design ([plant], [reference]), not both"
-        )
+    kind = _kind_of(data)
     _check_keys(data)
+    if kind == "interval_plant":
+        for table in ("interval_plant", "fixed_controller"):
+            if table not in data:
+                raise SpecError(table, f"missing table [{table}] ([interval_plant] and [fixed_controller] go "
+                                "together)")
+        p, c = data["interval_plant"], data["fixed_controller"]
+        loop = IntervalPlantLoop(c["num"], c["den"], p["num_lower"], p["num_upper"], p["den_lower"], p["den_upper"])
+        return Spec(name, loop=loop)
+    if kind == "affine_polynomial":
+        return Spec(name, polytope=_affine_from_table(data["affine_polynomial"]))
     if "interval_polynomial" in data:
         table = data["interval_polynomial"]
         try:
@@ -94,7 +173,8 @@ def spec_from_dict(data: dict, name: str = "spec") -> Spec:
     else:  # unity steady-state gain
         bm = real_number("reference.am[0]", am[0]) if isinstance(am, list) and am else 1.0
     reference = ReferenceModel(am, bm)
-    design = UDEDesign(plant, reference, ctrl_t.get("k"), ctrl_t.get("T"))
+    filter_t = {key: ctrl_t[key] for key in ("filter_num", "filter_den", "b_nominal") if key in ctrl_t}
+    design = UDEDesign(plant, reference, ctrl_t.get("k"), ctrl_t.get("T"), **filter_t)
     return Spec(name, design=design)
 
 
@@ -168,5 +248,4 @@ def example(name: str):
     >>> example("servo").T
     0.005
     """
-    spec = example_spec(name)
-    return spec.design if spec.design is not None else spec.family
+    return example_spec(name).target

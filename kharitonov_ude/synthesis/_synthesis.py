@@ -449,12 +449,9 @@ def _decay_ok_exact(design: UDEDesign, T: float, alpha: float) -> bool:
     in doubt: the predicate whose bisection in ``alpha`` is
     :func:`kharitonov_ude.decay_rate` (one evaluation instead of a bisection).
     """
-    from ..analysis._margins import _box, _family_test
+    from ..analysis._margins import decays_faster_than
 
-    design = design.with_T(T)
-    box = _box(design)
-    corners = np.array([[float(c) for c in p] for p in box.corners])
-    return bool(_family_test(box, corners, alpha)[0])
+    return bool(decays_faster_than(design.with_T(T), alpha))
 
 
 # ----------------------------------------------------------------------------
