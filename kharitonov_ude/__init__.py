@@ -5,15 +5,19 @@ Uncertain Dynamics'": the uncertainty and disturbance estimator (UDE) and its
 robust-stability theorem for LTI-SISO interval plants.  Coefficients are
 always lowest power first (``c[i]`` multiplies ``s**i``).
 
-Only the names in ``__all__`` are public.  The numeric core imports numpy
+Only the names in ``__all__`` are public.  Helpers that the package uses
+itself stay in their modules: the atomic file writers in ``kharitonov_ude._io``,
+the CLI's figure in ``kharitonov_ude.plotting._plotting`` (``check_figure``,
+``save_figure``), and the small rational function that ``UDEDesign.closed_loop``
+and ``UDEDesign.controller`` return (``kharitonov_ude.families._model.TransferFunction``;
+call its ``to_control()`` for a python-control object).  The numeric core imports numpy
 only; sympy, cvxpy and matplotlib are imported by the functions that need them.
 """
 
 from ._errors import KharitonovError, KharitonovWarning, OutputError, SpecError
 from .families._interval import IntervalPolynomial
-from ._io import atomic_write_bytes, atomic_write_text
 from .analysis._margins import Margins, box_scaling, decay_rate, decays_faster_than, margins, segment_is_stable
-from .families._model import IntervalPlant, ReferenceModel, TransferFunction, UDEDesign
+from .families._model import IntervalPlant, ReferenceModel, UDEDesign
 from .simulation._paper import (
     PAPER_FIGURES,
     PAPER_SCENARIOS,
@@ -88,8 +92,6 @@ _PLOTTING = (
     "RootCloud",
     "root_cloud_data",
     "plot_root_cloud",
-    "check_figure",
-    "save_figure",
 )
 
 __all__ = [
@@ -100,7 +102,6 @@ __all__ = [
     "IntervalPolynomial",
     "IntervalPlant",
     "ReferenceModel",
-    "TransferFunction",
     "UDEDesign",
     "MonteCarloResult",
     "monte_carlo",
@@ -134,8 +135,6 @@ __all__ = [
     "decays_faster_than",
     "box_scaling",
     "segment_is_stable",
-    "atomic_write_bytes",
-    "atomic_write_text",
     "LowPassFilter",
     "UDEController",
     "TDCController",

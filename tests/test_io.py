@@ -8,8 +8,9 @@ import stat
 import pytest
 
 import kharitonov_ude
-from kharitonov_ude import OutputError, SpecError, atomic_write_bytes, atomic_write_text
+from kharitonov_ude import OutputError, SpecError
 from kharitonov_ude import _io
+from kharitonov_ude._io import atomic_write_bytes, atomic_write_text
 
 
 def _leftovers(folder):
@@ -21,7 +22,8 @@ def test_writes_new_file_and_leaves_no_temporary(tmp_path):
     assert atomic_write_text(target, "line 1\nline 2\n") == target
     assert target.read_bytes() == b"line 1\nline 2\n"  # no newline translation
     assert _leftovers(tmp_path) == []
-    assert "atomic_write_bytes" in kharitonov_ude.__all__ and "atomic_write_text" in kharitonov_ude.__all__
+    # helpers of the package, importable from their module but not part of the top-level namespace
+    assert "atomic_write_bytes" not in kharitonov_ude.__all__ and "atomic_write_text" not in kharitonov_ude.__all__
 
 
 def test_new_file_gets_the_usual_permissions(tmp_path):
