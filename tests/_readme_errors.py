@@ -1,4 +1,7 @@
-"""Read the README's "## Errors" table and turn each row's example into CLI arguments.
+"""Read the error table of docs/errors.md and turn each row's example into CLI arguments.
+
+The table is the one whose header is ``| Bad input | Example | What the CLI prints on stderr | Exit |``
+(other tables on the page are left alone).
 
 The Example column is one of:
 
@@ -21,7 +24,8 @@ from pathlib import Path
 
 from kharitonov_ude.spec._spec import example_text
 
-README = Path(__file__).resolve().parent.parent / "README.md"
+ERRORS_PAGE = Path(__file__).resolve().parent.parent / "docs" / "errors.md"
+HEADER = ["Bad input", "Example", "What the CLI prints on stderr", "Exit"]
 
 
 @dataclass(frozen=True)
@@ -45,15 +49,14 @@ def _code(cell: str) -> str:
     return spans[0]
 
 
-def read_table(readme: Path = README) -> list[Row]:
-    """The rows of the table in the README's ``## Errors`` section."""
-    text = readme.read_text("utf-8")
-    match = re.search(r"^## Errors\n(.*?)(?=^## |\Z)", text, re.S | re.M)
-    if match is None:
-        raise AssertionError("README.md has no '## Errors' section")
-    lines = [ln for ln in match.group(1).splitlines() if ln.startswith("|")]
-    header, rule, *body = lines
-    assert _cells(header) == ["Bad input", "Example", "What the CLI prints on stderr", "Exit"], header
+def read_table(page: Path = ERRORS_PAGE) -> list[Row]:
+    """The rows of the CLI error table of ``docs/errors.md``."""
+    lines = page.read_text("utf-8").splitlines()
+    starts = [i for i, ln in enumerate(lines) if ln.startswith("|") and _cells(ln) == HEADER]
+    if len(starts) != 1:
+        raise AssertionError(f"{page.name}: expected one table with the header {HEADER}, found {len(starts)}")
+    end = next((i for i in range(starts[0], len(lines)) if not lines[i].startswith("|")), len(lines))
+    header, rule, *body = lines[starts[0] : end]
     rows = []
     for line in body:
         bad, example, stderr, code = _cells(line)

@@ -1,6 +1,6 @@
 """Bad input: one clear line naming field, value and expectation; exit 2; nothing evaluated.
 
-The README's "## Errors" table is the reference: every row is run through the CLI here,
+The error table of docs/errors.md is the reference: every row is run through the CLI here,
 so the table and the CLI cannot drift apart.
 """
 
@@ -43,7 +43,7 @@ ERROR_PREFIX = "kharitonov-check: error: "
 
 
 # ----------------------------------------------------------------------------
-# the README table
+# the error table of docs/errors.md
 # ----------------------------------------------------------------------------
 
 
@@ -59,7 +59,7 @@ def test_readme_error_table_matches_the_cli(row, tmp_path, monkeypatch, capsys):
 
 
 def test_readme_error_table_covers_every_kind_of_bad_input():
-    # The issue's list; removing a row from the README must fail here.
+    # The issue's list; removing a row from docs/errors.md must fail here.
     required = {
         "Malformed TOML", "Duplicate key", "Not UTF-8", "Missing file", "Unknown table", "Unknown key",
         "Nested table", "Missing required key", "Missing table", "String for a number", "List of lists",

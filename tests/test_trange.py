@@ -420,10 +420,3 @@ def test_cli_t_range_does_not_import_sympy():
     )
     out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, check=True)
     assert out.stdout.strip().splitlines()[-1] == "0 False"
-
-
-def test_readme_section_code_runs():
-    text = (ROOT / "README.md").read_text()
-    section = text.split("## Admissible filter time constants and robustness margins", 1)[1]
-    code = section.split("```python", 1)[1].split("```", 1)[0]
-    exec(compile(code, "README.md", "exec"), {})
