@@ -10,7 +10,17 @@ __all__ = ["KharitonovError", "SpecError", "OutputError", "KharitonovWarning"]
 
 
 class KharitonovError(Exception):
-    """Base class of all errors raised on purpose by ``kharitonov_ude``."""
+    """Base class of all errors raised on purpose by ``kharitonov_ude``.
+
+    Examples
+    --------
+    >>> import kharitonov_ude as ku
+    >>> try:
+    ...     ku.example("no-such-example")
+    ... except ku.KharitonovError as exc:
+    ...     print(type(exc).__name__, "|", exc)
+    SpecError | --example: unknown example 'no-such-example'; expected one of bck-6.1, first-order, servo
+    """
 
 
 class SpecError(KharitonovError, ValueError):
@@ -22,6 +32,17 @@ class SpecError(KharitonovError, ValueError):
         Dotted name of the offending field (``"plant.f_upper"``, ``"T"``, ...).
     problem : str
         What is wrong with it, including the value seen and what was expected.
+
+    Examples
+    --------
+    >>> import kharitonov_ude as ku
+    >>> try:
+    ...     ku.IntervalPolynomial(lower=[1.0, 2.0], upper=[0.5, 3.0])
+    ... except ku.SpecError as exc:
+    ...     print(exc.field, "|", exc.problem, "|", isinstance(exc, ValueError))
+    lower[0] | lower bound 1.0 exceeds upper bound 0.5 | True
+    >>> str(ku.SpecError("controller.T", "expected a number"))
+    'controller.T: expected a number'
     """
 
     def __init__(self, field: str, problem: str) -> None:
@@ -35,6 +56,15 @@ class OutputError(KharitonovError, OSError):
 
     Also an :class:`OSError`, with ``filename`` the path and ``errno`` the
     system's error number when there is one; ``str(error)`` is ``"{path}: {problem}"``.
+    Raised by the package's file writers (``kharitonov-paper``, ``--plot``).
+
+    Examples
+    --------
+    >>> import errno
+    >>> import kharitonov_ude as ku
+    >>> error = ku.OutputError("out/fig2.png", "cannot write: No space left on device", errno.ENOSPC)
+    >>> str(error), error.filename, isinstance(error, OSError), error.errno == errno.ENOSPC
+    ('out/fig2.png: cannot write: No space left on device', 'out/fig2.png', True, True)
     """
 
     def __init__(self, path: str, problem: str, errno: int | None = None) -> None:
@@ -49,4 +79,17 @@ class OutputError(KharitonovError, OSError):
 
 class KharitonovWarning(UserWarning):
     """A design that can be analysed but is probably not what was meant
-    (for example a reference model that is not Hurwitz)."""
+    (for example a reference model that is not Hurwitz).
+
+    Examples
+    --------
+    >>> import warnings
+    >>> import kharitonov_ude as ku
+    >>> with warnings.catch_warnings(record=True) as caught:
+    ...     warnings.simplefilter("always")
+    ...     verdict = ku.check_design(ku.example("servo").with_k([-50.0, 0.0]))   # Pm + Pk = s^2 + 10 s - 25
+    >>> [w.category.__name__ for w in caught], verdict.robustly_stable
+    (['KharitonovWarning'], False)
+    >>> verdict.warnings[0].split(":")[0]
+    'controller.k'
+    """

@@ -37,6 +37,22 @@ class IntervalPolynomial:
     SpecError
         Lengths differ, a bound is not finite, ``lower > upper``, the degree is
         below 1 or above the documented limit, or the leading interval holds 0.
+
+    Examples
+    --------
+    Bhattacharyya, Chapellat & Keel (1995), example 6.1:
+    ``s^3 + [6, 8] s^2 + [14, 18] s + [9.5, 10.5]``.
+
+    >>> import kharitonov_ude as ku
+    >>> fam = ku.IntervalPolynomial(lower=[9.5, 14, 6, 1], upper=[10.5, 18, 8, 1])
+    >>> fam.degree, fam.center
+    (3, (10.0, 16.0, 7.0, 1.0))
+    >>> fam.kharitonov()
+    {'K1': (9.5, 14.0, 8.0, 1.0), 'K2': (10.5, 18.0, 6.0, 1.0), 'K3': (9.5, 18.0, 8.0, 1.0), 'K4': (10.5, 14.0, 6.0, 1.0)}
+    >>> fam.contains([10, 15, 7, 1]), len(list(fam.corners()))
+    (True, 16)
+    >>> ku.check_interval_polynomial(fam).robustly_stable
+    True
     """
 
     lower: tuple[float, ...]

@@ -101,6 +101,18 @@ def root_counts_exact(coeffs) -> tuple[int, int, int]:
     evenly between the half-planes.  ``h`` has no such pairs, hence no
     imaginary-axis roots, and its right half-plane roots follow from a Cauchy
     index (:func:`_rhp_without_mirror_pairs`).
+
+    Examples
+    --------
+    ``s^6 + 2 s^5 + 8 s^4 + 12 s^3 + 20 s^2 + 16 s + 16 = (s^2 + 2 s + 2)(s^2 + 2)(s^2 + 4)``
+    has two roots in the left half-plane and four on the imaginary axis;
+    ``s^2 + 1e-300 s + 1`` is a hair inside:
+
+    >>> import kharitonov_ude as ku
+    >>> ku.root_counts_exact([16, 16, 20, 12, 8, 2, 1])
+    (2, 4, 0)
+    >>> ku.root_counts_exact([1, 1e-300, 1]), ku.root_counts_exact([0, -1, 1])   # s (s - 1)
+    ((2, 0, 0), (0, 1, 1))
     """
     p = _exact_coefficients(coeffs)
     zeros = 0
@@ -135,6 +147,13 @@ class RouthResult:
     lhp, imaginary, rhp : int
         Root counts from :func:`root_counts_exact`, which decide the verdict;
         the array is the evidence a textbook reader expects to see.
+
+    Examples
+    --------
+    >>> import kharitonov_ude as ku
+    >>> r = ku.routh_array([6, 11, 6, 1])      # (s + 1)(s + 2)(s + 3)
+    >>> r.hurwitz, r.sign_changes, [str(c) for c in r.first_column]
+    (True, 0, ['1', '6', '10', '6'])
     """
 
     rows: tuple[tuple[Fraction, ...], ...]
@@ -175,7 +194,8 @@ def routh_array(coeffs) -> RouthResult:
     ``s^4 + s^3 + 3 s^2 + 3 s + 3`` meets a zero first entry and has two roots
     in the right half-plane:
 
-    >>> r = routh_array([3, 3, 3, 1, 1])
+    >>> import kharitonov_ude as ku
+    >>> r = ku.routh_array([3, 3, 3, 1, 1])
     >>> r.rhp, r.events[0].startswith("row s^2")
     (2, True)
     """
@@ -859,6 +879,14 @@ def is_hurwitz_batch(coeffs, exact_fallback: bool = True) -> np.ndarray:
     Returns
     -------
     ndarray of bool, shape (N,)
+
+    Examples
+    --------
+    >>> import kharitonov_ude as ku
+    >>> ku.is_hurwitz_batch([[6, 11, 6, 1], [1, 1, 1, 1], [1, 0, 1, 0]])
+    array([ True, False, False])
+    >>> ku.is_hurwitz_batch([[1, 1, 1, 1]], exact_fallback=False)   # on the boundary: s^3 + s^2 + s + 1
+    array([False])
     """
     c = np.atleast_2d(np.asarray(coeffs, dtype=float))
     if c.ndim != 2 or c.shape[1] == 0:
@@ -883,6 +911,17 @@ def is_hurwitz(coeffs) -> bool:
 
     Exact rationals (``Fraction``, ``int``) are decided exactly; floats are
     tried in floating point first and decided exactly when in doubt.
+
+    Examples
+    --------
+    >>> from fractions import Fraction
+    >>> import kharitonov_ude as ku
+    >>> ku.is_hurwitz([25, 12.25, 1.175, 0.005])   # a vertex polynomial of the servo
+    True
+    >>> ku.is_hurwitz([1, 0, 1]), ku.is_hurwitz([1, 1e-300, 1])   # on the axis; a hair inside
+    (False, True)
+    >>> ku.is_hurwitz([Fraction(1, 3), 1, 1])
+    True
     """
     values = list(coeffs)
     if not values:
@@ -898,6 +937,18 @@ def hurwitz_matrix(coeffs) -> np.ndarray:
     ``H[i, j] = c_(m - 2 (j+1) + (i+1))`` (zero outside ``0..m``), the usual
     layout whose leading principal minors are the Hurwitz determinants.
     Works on floats, Fractions or sympy expressions (object arrays).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import kharitonov_ude as ku
+    >>> H = ku.hurwitz_matrix([6, 11, 6, 1])     # s^3 + 6 s^2 + 11 s + 6
+    >>> H
+    array([[ 6.,  6.,  0.],
+           [ 1., 11.,  0.],
+           [ 0.,  6.,  6.]])
+    >>> [round(float(np.linalg.det(H[:k, :k])), 9) for k in (1, 2, 3)]   # Hurwitz determinants
+    [6.0, 60.0, 360.0]
     """
     values = list(coeffs)
     m = len(values) - 1
@@ -915,6 +966,14 @@ def max_real_part(coeffs) -> float:
     """Largest real part among the roots (numpy companion eigenvalues).
 
     For reporting and plotting only: verdicts never depend on it.
+
+    Examples
+    --------
+    >>> import kharitonov_ude as ku
+    >>> ku.max_real_part([2, 3, 1])                # (s + 1)(s + 2)
+    -1.0
+    >>> round(ku.max_real_part([25, 12.25, 1.05, 0.005]), 5)
+    -2.62331
     """
     c = np.trim_zeros(np.asarray(coeffs, dtype=float), "b")
     if len(c) <= 1:
