@@ -37,6 +37,15 @@ class Spec:
     design : UDEDesign or None
     family : IntervalPolynomial or None
         Exactly one of ``design`` and ``family`` is set.
+
+    Examples
+    --------
+    >>> import kharitonov_ude as ku
+    >>> spec = ku.parse_spec("[interval_polynomial]\\nlower = [1.0, 2.0, 1.0]\\nupper = [2.0, 3.0, 1.0]\\n", "mine")
+    >>> spec.name, spec.kind, spec.design
+    ('mine', 'interval', None)
+    >>> spec.family
+    IntervalPolynomial(lower=(1.0, 2.0, 1.0), upper=(2.0, 3.0, 1.0))
     """
 
     name: str
@@ -106,6 +115,27 @@ def parse_spec(text: str, name: str = "spec") -> Spec:
     SpecError
         Malformed TOML (with its line), an unknown table or key, a missing
         key, a wrong type or a value out of range; the message names the field.
+
+    Examples
+    --------
+    >>> import kharitonov_ude as ku
+    >>> text = '''
+    ... [plant]
+    ... a = [0.0]
+    ... f_lower = [-2.0]
+    ... f_upper = [-0.5]
+    ... [reference]
+    ... am = [1.0]
+    ... [controller]
+    ... T = 0.01
+    ... '''
+    >>> design = ku.parse_spec(text).design
+    >>> design == ku.example("first-order"), design.reference.bm   # bm defaults to am[0]
+    (True, 1.0)
+    >>> ku.parse_spec(text.replace("T = 0.01", "T = '10 ms'"), "my.toml")
+    Traceback (most recent call last):
+    ...
+    kharitonov_ude._errors.SpecError: controller.T: expected a number, got the string '10 ms'
     """
     if text.startswith("\ufeff"):  # a byte-order mark written by some editors
         text = text[1:]
@@ -119,7 +149,23 @@ def parse_spec(text: str, name: str = "spec") -> Spec:
 
 
 def load_spec(path) -> Spec:
-    """Read and validate a TOML spec file."""
+    """Read and validate a TOML spec file.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> import kharitonov_ude as ku
+    >>> with tempfile.TemporaryDirectory() as folder:
+    ...     path = pathlib.Path(folder) / "bck.toml"
+    ...     _ = path.write_text("[interval_polynomial]\\nlower = [9.5, 14, 6, 1]\\nupper = [10.5, 18, 8, 1]\\n")
+    ...     spec = ku.load_spec(path)
+    >>> spec.name, spec.family == ku.example("bck-6.1")
+    ('bck.toml', True)
+    >>> ku.load_spec("no/such/file.toml")
+    Traceback (most recent call last):
+    ...
+    kharitonov_ude._errors.SpecError: no/such/file.toml: no such file
+    """
     path = Path(path)
     shown = quote_path(path)
     try:
@@ -144,7 +190,14 @@ def quote_path(path: Path) -> str:
 
 
 def example_names() -> tuple[str, ...]:
-    """Names of the built-in example specs."""
+    """Names of the built-in example specs.
+
+    Examples
+    --------
+    >>> import kharitonov_ude as ku
+    >>> ku.example_names()
+    ('bck-6.1', 'first-order', 'servo')
+    """
     folder = resources.files("kharitonov_ude") / "_examples"
     return tuple(sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".toml")))
 
@@ -165,8 +218,11 @@ def example(name: str):
 
     Examples
     --------
-    >>> example("servo").T
+    >>> import kharitonov_ude as ku
+    >>> ku.example("servo").T
     0.005
+    >>> ku.example("bck-6.1")
+    IntervalPolynomial(lower=(9.5, 14.0, 6.0, 1.0), upper=(10.5, 18.0, 8.0, 1.0))
     """
     spec = example_spec(name)
     return spec.design if spec.design is not None else spec.family

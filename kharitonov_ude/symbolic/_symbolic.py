@@ -54,9 +54,11 @@ def symbolic_pc(design: UDEDesign | None = None, n: int | None = None, keep=("T"
 
     Examples
     --------
-    >>> from kharitonov_ude import example
-    >>> symbolic_pc(example("first-order"), keep=("T", "f")).as_expr()
+    >>> import kharitonov_ude as ku
+    >>> ku.symbolic_pc(ku.example("first-order"), keep=("T", "f")).as_expr()
     T*s**2 + s*(T*f1 + T + 1) + 1
+    >>> ku.symbolic_pc(n=1)                     # everything symbolic
+    Poly(T*s**2 + (T*am1 + T*f1 + T*k1 + 1)*s + am1 + k1, s, domain='ZZ[f1,k1,T,am1]')
     """
     keep = set(keep)
     unknown = keep - {"T", "k", "f"}
@@ -91,7 +93,17 @@ def _pc_from(am, k, f, t) -> sp.Poly:
 
 
 def symbolic_vertex_polynomials(design: UDEDesign, keep=("T",)) -> dict[str, sp.Poly]:
-    """The four vertex polynomials with ``T`` and/or ``k`` symbolic (``f`` at the vertex values)."""
+    """The four vertex polynomials with ``T`` and/or ``k`` symbolic (``f`` at the vertex values).
+
+    Examples
+    --------
+    The servo's vertex ``P21`` (``f = (425, 0)``); at ``T = 0.005`` it is
+    ``(25, 12.25, 1.05, 0.005)``:
+
+    >>> import kharitonov_ude as ku
+    >>> ku.symbolic_vertex_polynomials(ku.example("servo"))["P21"].as_expr()
+    T*s**3 + s**2*(10*T + 1) + s*(450*T + 10) + 25
+    """
     keep = set(keep)
     n = design.n
     am = [exact(v) for v in design.reference.am]
@@ -118,6 +130,18 @@ def hurwitz_conditions(poly, simplify: bool = True) -> list:
     Returns
     -------
     list of sympy relationals ``expr > 0``.
+
+    Examples
+    --------
+    ``s^3 + 3 s^2 + 2 s + a`` is Hurwitz iff ``0 < a < 6``:
+
+    >>> import sympy as sp
+    >>> import kharitonov_ude as ku
+    >>> a = sp.Symbol("a", real=True)
+    >>> ku.hurwitz_conditions([a, 2, 3, 1])
+    [6 - a > 0, a > 0]
+    >>> ku.hurwitz_conditions(ku.symbolic_pc(ku.example("first-order"), keep=("T", "f")))
+    [T*f1 + T + 1 > 0]
     """
     if isinstance(poly, sp.Poly):
         coeffs = list(reversed(poly.all_coeffs()))

@@ -40,9 +40,11 @@ def vertex_conditions(design: UDEDesign, keep=("T",)) -> dict[str, list]:
 
     Examples
     --------
-    >>> from kharitonov_ude import example
-    >>> vertex_conditions(example("first-order"))["P11"]
+    >>> import kharitonov_ude as ku
+    >>> ku.vertex_conditions(ku.example("first-order"))["P11"]
     [1 - T > 0]
+    >>> ku.vertex_conditions(ku.example("first-order"), keep=("T", "k"))["P11"]
+    [T*k1 - T + 1 > 0, k1 + 1 > 0]
     """
     keep = tuple(keep)
     unknown = set(keep) - {"T", "k"}
@@ -66,6 +68,27 @@ class SymbolicTRange:
         Their intersection.
     intervals : tuple of (float, float or None)
         ``solution`` as float intervals (``None`` for infinity).
+
+    Examples
+    --------
+    ``examples/disconnected-T.toml``: ``P11`` is Hurwitz iff ``T^2 - 4 T + 2 > 0``.
+
+    >>> import kharitonov_ude as ku
+    >>> design = ku.parse_spec('''
+    ... [plant]
+    ... a = [0.0, 0.0]
+    ... f_lower = [-6.0, -1.0]
+    ... f_upper = [-5.0, 0.0]
+    ... [reference]
+    ... am = [7.0, 2.0]
+    ... ''').design
+    >>> r = ku.solve_T_conditions(design)
+    >>> r.conditions["P11"], r.solution
+    ([T**2 - 4*T + 2 > 0], Union(Interval.open(0, 2 - sqrt(2)), Interval.open(sqrt(2) + 2, oo)))
+    >>> r.intervals
+    ((0.0, 0.585786437626905), (3.414213562373095, None))
+    >>> r.exact_intervals
+    ((0, 2 - sqrt(2)), (sqrt(2) + 2, None))
     """
 
     conditions: dict
@@ -109,8 +132,8 @@ def solve_T_conditions(design: UDEDesign) -> SymbolicTRange:
 
     Examples
     --------
-    >>> from kharitonov_ude import example
-    >>> solve_T_conditions(example("first-order")).solution
+    >>> import kharitonov_ude as ku
+    >>> ku.solve_T_conditions(ku.example("first-order")).solution
     Interval.open(0, 1)
     """
     conditions = vertex_conditions(design, keep=("T",))
