@@ -107,6 +107,17 @@ class SynthesisResult:
         The requested decay rate.
     design : UDEDesign or None
         The input design with ``k`` and ``T = T_design``.
+
+    Examples
+    --------
+    >>> import kharitonov_ude as ku
+    >>> r = ku.synthesize(ku.example("first-order"), k_bound=0.5)
+    >>> r.status, r.k, r.T, r.admissible_T
+    ('converged', (0.5,), 2.0, ((0.0, 2.0),))
+    >>> r.T_design, r.design.T                  # T / 1.1, where the gains were verified
+    (1.818181..., 1.818181...)
+    >>> r.to_dict()
+    {'k': [0.5], 'T': 2.0, 'robustly_stable': True, 'status': 'converged'}
     """
 
     k: tuple[float, ...] | None
@@ -789,6 +800,30 @@ def synthesize(design: UDEDesign, k_bound=None, alpha: float | None = None, *, r
     4. The result is verified exactly; ``T`` is the supremum of the exact
        admissible interval at ``K`` and ``T_design = T / (1 + backoff)`` is
        certified (SOS with the gains fixed) and verified.
+
+    Examples
+    --------
+    ``x' = f x + u``, ``0.5 <= f <= 2``, ``Pm = s + 1``: with ``Pk = k1`` the
+    worst vertex is ``Pc = T s^2 + (1 + (k1 - 1) T) s + 1 + k1``, Hurwitz iff
+    ``T < 1 / (1 - k1)`` for ``k1 < 1``; so ``|k1| <= 0.5`` gives ``k1 = 0.5``
+    and ``T < 2``, and a larger bound makes every ``T`` admissible:
+
+    >>> import kharitonov_ude as ku
+    >>> r = ku.synthesize(ku.example("first-order"), k_bound=0.5)
+    >>> r.k, r.T, r.status, r.robustly_stable
+    ((0.5,), 2.0, 'converged', True)
+    >>> ku.synthesize(ku.example("first-order"), k_bound=10).status
+    'unbounded'
+
+    The servo with a spring that may push (the README's worked example):
+
+    >>> soft = ku.UDEDesign(ku.IntervalPlant([0, 0], [-100, -15], [425, 25], b=2500),
+    ...                     ku.ReferenceModel([25, 10], bm=25))
+    >>> r = ku.synthesize(soft, k_bound=20)
+    >>> r.k, round(r.T, 9)                      # T = (35 + sqrt(2215)) / 165
+    ((20.0, 20.0), 0.497356282)
+    >>> ku.synthesize(soft, k_bound=20, alpha=10).status   # roots left of -10 need k1 > 75
+    'infeasible'
     """
     kb, alpha = _validate(design, k_bound, alpha)
     rel_tol = real_number("rel_tol", rel_tol)
