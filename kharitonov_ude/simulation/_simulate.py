@@ -76,6 +76,19 @@ class StructuralConstraintError(SpecError):
     ----------
     rows : tuple of int
         The violated rows, 0-based (row ``i`` is the equation of ``x_(i+1)``).
+
+    Examples
+    --------
+    A double integrator may only get a reference model that differs from it
+    in the row the input drives:
+
+    >>> import kharitonov_ude as ku
+    >>> A, B = [[0, 1], [0, 0]], [[0], [1]]
+    >>> try:
+    ...     ku.UDEController(A, B, Am=[[-1, 1], [-1, -2]], Bm=[[0], [1]], filter=0.01)
+    ... except ku.StructuralConstraintError as exc:
+    ...     print(exc.field, exc.rows, isinstance(exc, ku.SpecError))
+    Am (0,) True
     """
 
     def __init__(self, field: str, problem: str, rows: tuple[int, ...]) -> None:
@@ -151,6 +164,16 @@ def check_structural_constraint(A, B, Am, Bm, K=None, tol: float = 1e-9) -> None
     StructuralConstraintError
         Naming the violated rows (1-based in the message, as ``x_1 .. x_n`` in
         the paper; 0-based in ``.rows``).
+
+    Examples
+    --------
+    >>> import kharitonov_ude as ku
+    >>> A, B = [[0, 1], [0, 0]], [[0], [1]]
+    >>> ku.check_structural_constraint(A, B, [[0, 1], [-1, -2]], [[0], [1]])   # canonical form: holds
+    >>> ku.check_structural_constraint(A, B, [[-1, 1], [-1, -2]], [[0], [1]])
+    Traceback (most recent call last):
+    ...
+    kharitonov_ude.simulation._simulate.StructuralConstraintError: Am: structural constraint (7) violated in row(s) 1 (x_1): ...
     """
     A, B, Am, Bm = (np.asarray(m, dtype=float) for m in (A, B, Am, Bm))
     K = np.zeros_like(A) if K is None else np.asarray(K, dtype=float)
@@ -197,6 +220,19 @@ class LowPassFilter:
     num, den : sequence of float
         Coefficients lowest power first; ``deg num < deg den``, ``den`` Hurwitz,
         ``num[0] == den[0]`` (unity steady-state gain).  ``den`` is made monic.
+
+    Examples
+    --------
+    >>> import kharitonov_ude as ku
+    >>> ku.LowPassFilter.first_order(0.01)     # the paper's 1 / (0.01 s + 1)
+    LowPassFilter(num=(100.0,), den=(100.0, 1.0))
+    >>> f = ku.LowPassFilter((1.0,), (1.0, 0.02, 0.0001))   # 1 / (0.01 s + 1)^2
+    >>> f.order, round(f.time_scale, 12)
+    (2, 0.01)
+    >>> ku.LowPassFilter((1.0, 1.0), (1.0, 1.0))
+    Traceback (most recent call last):
+    ...
+    kharitonov_ude._errors.SpecError: filter.num: the filter must be strictly proper (deg num < deg den), got num (1.0, 1.0), den (1.0, 1.0)
     """
 
     num: tuple[float, ...]
@@ -267,6 +303,15 @@ def canonical_matrices(design: UDEDesign) -> dict[str, np.ndarray]:
     Returns ``A`` (companion, last row ``-a``), ``B = (0, .., 0, b)^T``,
     ``Am`` (last row ``-am``), ``Bm = (0, .., 0, bm)^T`` and ``K`` (last row
     ``-k``), so that the general law (11) becomes (15).
+
+    Examples
+    --------
+    >>> import kharitonov_ude as ku
+    >>> m = ku.canonical_matrices(ku.example("servo"))   # a = (0, 0), b = 2500, Pm = s^2 + 10 s + 25
+    >>> m["A"].tolist(), m["B"].tolist()
+    ([[0.0, 1.0], [-0.0, -0.0]], [[0.0], [2500.0]])
+    >>> m["Am"].tolist(), m["Bm"].tolist()
+    ([[0.0, 1.0], [-25.0, -10.0]], [[0.0], [25.0]])
     """
     n = design.n
     A = np.zeros((n, n))
@@ -284,7 +329,15 @@ def canonical_matrices(design: UDEDesign) -> dict[str, np.ndarray]:
 
 
 def linear_plant(A, B) -> Callable:
-    """The callable ``f(t, x, u) = A x + B u`` (e.g. ``A + F`` for a member of an interval plant)."""
+    """The callable ``f(t, x, u) = A x + B u`` (e.g. ``A + F`` for a member of an interval plant).
+
+    Examples
+    --------
+    >>> import kharitonov_ude as ku
+    >>> plant = ku.linear_plant([[0, 1], [-2, -3]], [[0], [1]])
+    >>> plant(0.0, [1.0, 0.0], [0.5]).tolist()
+    [0.0, -1.5]
+    """
     A = np.array(A, dtype=float)
     B = np.array(B, dtype=float).reshape(A.shape[0], -1)
     return lambda t, x, u: A @ x + B @ u
@@ -306,6 +359,22 @@ class UDEController:
     filter : LowPassFilter or float
         The filter ``Gf`` (one copy per input channel) or the time constant ``T``
         of ``1 / (T s + 1)``.
+
+    Examples
+    --------
+    The first-order example ``x' = f x + u`` (``Pm = s + 1``, ``T = 10 ms``) on
+    its unstable member ``x' = x + u``: the output follows the reference model
+    ``xm(t) = 1 - exp(-t)`` to within 0.4 %.
+
+    >>> import kharitonov_ude as ku
+    >>> design = ku.example("first-order")
+    >>> ude = ku.UDEController.canonical(design)   # or UDEController(A, B, Am, Bm, K, filter=0.01)
+    >>> ude.describe()
+    'UDE, Gf = 1/(0.01 s + 1)'
+    >>> m = ku.canonical_matrices(design)
+    >>> r = ku.simulate(ku.linear_plant(m["A"] + [[1.0]], m["B"]), ude, command=1.0, t_final=1.0)
+    >>> round(float(r.xm[-1, 0]), 6), round(r.metrics()["e_max"], 4)   # 1 - exp(-1)
+    (0.632121, 0.0037)
     """
 
     A: np.ndarray
@@ -355,6 +424,22 @@ class TDCController:
         As for :class:`UDEController`.
     L : float
         The delay, > 0.
+
+    Examples
+    --------
+    The same loop as for :class:`UDEController`, under TDC with ``L = 10 ms``:
+    it tracks as well, with a control signal that oscillates.
+
+    >>> import kharitonov_ude as ku
+    >>> design = ku.example("first-order")
+    >>> tdc = ku.TDCController.canonical(design, L=0.01)
+    >>> tdc.describe()
+    'TDC, L = 0.01 s'
+    >>> m = ku.canonical_matrices(design)
+    >>> r = ku.simulate(ku.linear_plant(m["A"] + [[1.0]], m["B"]), tdc, command=1.0, t_final=1.0)
+    >>> metrics = r.metrics()
+    >>> round(metrics["e_max"], 4), metrics["u_tv"] > 100   # the UDE's u_tv is 1.09
+    (0.0052, True)
     """
 
     A: np.ndarray
@@ -404,7 +489,14 @@ def _tf_text(f: LowPassFilter) -> str:
 
 
 def total_variation(t, u, t_from: float | None = None, t_to: float | None = None) -> float:
-    """``sum |u[k+1] - u[k]|`` over the samples with ``t_from <= t <= t_to`` (all channels summed)."""
+    """``sum |u[k+1] - u[k]|`` over the samples with ``t_from <= t <= t_to`` (all channels summed).
+
+    Examples
+    --------
+    >>> import kharitonov_ude as ku
+    >>> ku.total_variation([0, 1, 2, 3], [0, 1, 0, 1]), ku.total_variation([0, 1, 2, 3], [0, 1, 0, 1], t_from=1)
+    (3.0, 2.0)
+    """
     t = np.asarray(t, dtype=float).reshape(-1)
     u = np.asarray(u, dtype=float)
     if u.shape[:1] != t.shape:
@@ -445,6 +537,19 @@ class SimulationResult:
         condition holds; the controller cannot cancel it).
     diverged : True when the state left the floating-point range (an unstable loop);
         the samples from there on are nan.
+
+    Examples
+    --------
+    >>> import kharitonov_ude as ku
+    >>> design = ku.example("first-order")
+    >>> m = ku.canonical_matrices(design)
+    >>> r = ku.simulate(ku.linear_plant(m["A"] + [[1.0]], m["B"]), ku.UDEController.canonical(design), t_final=1.0)
+    >>> r.t.shape, r.x.shape, r.u.shape, r.dt, r.controller, r.diverged
+    ((1001,), (1001, 1), (1001, 1), 0.001, 'UDE', False)
+    >>> r.at(0.5), round(float(r.y[r.at(0.5)]), 3), r.unmatched
+    (500, 0.396, 0.0)
+    >>> sorted(r.metrics())
+    ['e_max', 'u_max', 'u_tv']
     """
 
     t: np.ndarray
@@ -648,6 +753,19 @@ def simulate(
     Returns
     -------
     SimulationResult
+
+    Examples
+    --------
+    The paper's servo (section 4.2) with its true friction, under the UDE law (15):
+
+    >>> import numpy as np
+    >>> import kharitonov_ude as ku
+    >>> J = 4e-4
+    >>> def servo(t, x, u):                     # any callable xdot = f(t, x, u)
+    ...     return np.array([x[1], (-0.17 * x[0] - 0.01 * x[1] + u[0]) / J - 0.1 * np.sign(x[1])])
+    >>> r = ku.simulate(servo, ku.UDEController.canonical(ku.example("servo")), command=1.0, t_final=0.5)
+    >>> r.dt, float(r.t[-1]), round(r.metrics()["e_max"], 3)
+    (0.0005, 0.5, 0.085)
     """
     if not isinstance(controller, (UDEController, TDCController)):
         raise SpecError("controller", f"expected a UDEController or TDCController, got {type(controller).__name__}")
