@@ -58,6 +58,17 @@ class PaperScenario:
     time_constant : ``T`` (UDE) or ``L`` (TDC), s.
     parameters : the plant's parameters, ``(("f", 1.0),)`` or ``(("ks", ..), ("bs", ..), ("ds", ..))``.
     t_final : end time, s.
+
+    Examples
+    --------
+    >>> import kharitonov_ude as ku
+    >>> s = ku.paper_scenario("servo_robust_ude_5ms")
+    >>> s.description
+    'section 4.2 servo motor, ks = 0.17, bs = 0.01, ds = 0.1; UDE with T = 5 ms'
+    >>> s.figures, s.params
+    ((7,), {'ks': 0.17, 'bs': 0.01, 'ds': 0.1})
+    >>> s.design().plant.b, s.make_controller().describe()   # b = 1/J
+    (2500.0, 'UDE, Gf = 1/(0.005 s + 1)')
     """
 
     name: str
@@ -159,7 +170,22 @@ PAPER_FIGURES: dict[int, tuple[str, ...]] = {
 
 
 def paper_scenario(name: str) -> PaperScenario:
-    """The scenario called ``name`` (one of :data:`PAPER_SCENARIOS`)."""
+    """The scenario called ``name`` (one of :data:`PAPER_SCENARIOS`).
+
+    Examples
+    --------
+    Section 4.1, ``x' = f cos x + u + d`` with ``f = 1``, a step disturbance at
+    ``t = 0.5 s`` and the UDE with ``T = 10 ms``:
+
+    >>> import kharitonov_ude as ku
+    >>> ku.PAPER_SCENARIOS[:2]
+    ('first_order_f1_T10ms', 'first_order_f2_T10ms')
+    >>> scenario = ku.paper_scenario("first_order_f1_T10ms")
+    >>> scenario.section, scenario.controller, scenario.time_constant
+    ('4.1', 'UDE', 0.01)
+    >>> round(scenario.run().metrics()["e_max"], 4)
+    0.0099
+    """
     try:
         return _BY_NAME[name]
     except (KeyError, TypeError):
@@ -167,7 +193,17 @@ def paper_scenario(name: str) -> PaperScenario:
 
 
 def run_paper_scenarios(names=None, progress: Callable[[str], None] | None = None) -> dict[str, SimulationResult]:
-    """Run the named scenarios (default all of :data:`PAPER_SCENARIOS`), in that order."""
+    """Run the named scenarios (default all of :data:`PAPER_SCENARIOS`), in that order.
+
+    Examples
+    --------
+    >>> import kharitonov_ude as ku
+    >>> results = ku.run_paper_scenarios(["first_order_f1_T10ms", "first_order_f2_T10ms"], progress=print)
+    first_order_f1_T10ms
+    first_order_f2_T10ms
+    >>> sorted(results), results["first_order_f2_T10ms"].controller
+    (['first_order_f1_T10ms', 'first_order_f2_T10ms'], 'UDE')
+    """
     names = PAPER_SCENARIOS if names is None else tuple(names)
     scenarios = [paper_scenario(name) for name in names]  # validate before the work
     out = {}
@@ -180,7 +216,15 @@ def run_paper_scenarios(names=None, progress: Callable[[str], None] | None = Non
 
 def paper_metrics(results: dict[str, SimulationResult]) -> dict[str, dict[str, float]]:
     """``{scenario: {"e_max", "u_tv", "u_max"}}``: ``e_max = max |xm_1 - x_1|`` over the run,
-    ``u_tv`` the total variation of ``u`` over ``t in [0.1, t_final]``, ``u_max = max |u|``."""
+    ``u_tv`` the total variation of ``u`` over ``t in [0.1, t_final]``, ``u_max = max |u|``.
+
+    Examples
+    --------
+    >>> import kharitonov_ude as ku
+    >>> metrics = ku.paper_metrics(ku.run_paper_scenarios(["first_order_f1_T10ms", "first_order_f2_T10ms"]))
+    >>> {name: round(m["e_max"], 4) for name, m in metrics.items()}   # f = 2 doubles the error
+    {'first_order_f1_T10ms': 0.0099, 'first_order_f2_T10ms': 0.0191}
+    """
     return {name: result.metrics(tv_from=TV_FROM) for name, result in results.items()}
 
 
@@ -205,6 +249,15 @@ def plot_signal(result: SimulationResult, signal: str, ax=None, label: str | Non
         true lumped uncertainty ``ud``.
     window : (t0, t1), optional
         Draw only this time window.
+
+    Examples
+    --------
+    >>> import kharitonov_ude as ku
+    >>> result = ku.paper_scenario("first_order_f1_T10ms").run()
+    >>> ax = ku.plot_signal(result, "control", label="u")
+    >>> ax = ku.plot_signal(result, "estimate", ax=ax, label="ud_hat", window=(0.5, 1.0))
+    >>> [(line.get_label(), len(line.get_xdata())) for line in ax.lines]
+    [('u', 2001), ('ud_hat', 501)]
     """
     if ax is None:
         from matplotlib.figure import Figure
@@ -301,6 +354,15 @@ def paper_figure(number: int, results: dict[str, SimulationResult] | None = None
 
     ``results`` maps scenario names to simulations (missing ones are run).  The
     figure is built without pyplot, so it needs no GUI backend.
+
+    Examples
+    --------
+    >>> import kharitonov_ude as ku
+    >>> ku.PAPER_FIGURES[2]
+    ('first_order_f1_T10ms',)
+    >>> fig = ku.paper_figure(2)                # runs the scenario it needs
+    >>> [ax.get_title() for ax in fig.axes]
+    ['(a) the output and the control signal', '(b) the tracking error']
     """
     from matplotlib.figure import Figure
 
