@@ -208,6 +208,19 @@ class StabilityRegion:
         The design's own (x, y), when it has both values.
     n : int
         Plant order (for the units of the gains).
+
+    Examples
+    --------
+    >>> import kharitonov_ude as ku
+    >>> region = ku.stability_region_data(ku.example("first-order"), "k1", "T", [0.0, 0.5, 2.0], [0.5, 1.5, 3.0])
+    >>> region.robust.astype(int)             # rows: T; robust iff T < 1 / (1 - k1) or k1 >= 1
+    array([[1, 1, 1],
+           [0, 1, 1],
+           [0, 0, 1]])
+    >>> region.point, region.nominal_f        # the design (k1, T) and the box centre
+    ((0.0, 0.01), (-1.25,))
+    >>> sorted(region.to_dict())[:4]
+    ['T', 'boundary', 'k', 'margin']
     """
 
     x_name: str
@@ -264,6 +277,26 @@ def stability_region_data(
     Returns
     -------
     StabilityRegion
+
+    Examples
+    --------
+    The servo with a spring that may push, at ``T = 0.1 s``: robustly stable
+    once ``k2 >= 10`` on this grid, while every grid point stabilises the
+    nominal plant (the box centre).
+
+    >>> import numpy as np
+    >>> import kharitonov_ude as ku
+    >>> soft = ku.UDEDesign(ku.IntervalPlant([0, 0], [-100, -15], [425, 25], b=2500),   # examples/soft-servo.toml
+    ...                     ku.ReferenceModel([25, 10], bm=25), k=[0, 0], T=0.1)
+    >>> region = ku.stability_region_data(soft, "k1", "k2", np.linspace(-20, 20, 5), np.linspace(-20, 20, 5))
+    >>> region.robust.astype(int)             # rows: k2 = -20 .. 20, columns: k1 = -20 .. 20
+    array([[0, 0, 0, 0, 0],
+           [0, 0, 0, 0, 0],
+           [0, 0, 0, 0, 0],
+           [1, 1, 1, 1, 1],
+           [1, 1, 1, 1, 1]])
+    >>> bool(region.nominal.all()), region.T
+    (True, 0.1)
     """
     if not isinstance(design, UDEDesign):
         raise SpecError("design", f"expected a UDEDesign, got {type(design).__name__}")
@@ -361,6 +394,17 @@ def plot_stability_region(design, x="k1", y="k2", x_values=None, y_values=None, 
     Returns
     -------
     matplotlib.axes.Axes
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from matplotlib.figure import Figure
+    >>> import kharitonov_ude as ku
+    >>> ax = Figure().subplots()              # or plt.gca(); the function never calls show()
+    >>> ax = ku.plot_stability_region(ku.example("first-order"), "k1", "T",
+    ...                               np.linspace(-1, 2, 31), np.geomspace(1e-2, 10, 31), ax=ax)
+    >>> ax.get_yscale()                       # T spans a factor of 1000
+    'log'
     """
     from matplotlib.colors import ListedColormap
     from matplotlib.lines import Line2D
@@ -437,6 +481,16 @@ class TmaxMap:
     T : float or None
         The design's filter time constant (drawn as a contour when finite).
     n : int
+
+    Examples
+    --------
+    >>> import kharitonov_ude as ku
+    >>> m = ku.tmax_map_data(ku.example("servo"), "k1", "k2", [0.0, 10.0], [0.0, 10.0])
+    >>> m.T_max                               # the servo admits every T > 0 at these gains
+    array([[inf, inf],
+           [inf, inf]])
+    >>> m.point, m.T, bool(m.disconnected.any())
+    ((0.0, 0.0), 0.005, False)
     """
 
     x_name: str
@@ -474,6 +528,25 @@ def tmax_map_data(
     Returns
     -------
     TmaxMap
+
+    Examples
+    --------
+    The soft servo: ``T_max`` grows with ``k2`` (compare the stability region at
+    ``T = 0.1`` in :func:`stability_region_data`); ``(20, 20)`` is what
+    :func:`synthesize` finds with ``k_bound=20``.
+
+    >>> import kharitonov_ude as ku
+    >>> soft = ku.UDEDesign(ku.IntervalPlant([0, 0], [-100, -15], [425, 25], b=2500),   # examples/soft-servo.toml
+    ...                     ku.ReferenceModel([25, 10], bm=25), k=[0, 0], T=0.1)
+    >>> m = ku.tmax_map_data(soft, "k1", "k2", [0, 10, 20], [0, 10, 20])
+    >>> m.T_max.round(4)                      # rows: k2 = 0, 10, 20; columns: k1
+    array([[0.0845, 0.0808, 0.0777],
+           [0.2309, 0.2481, 0.2697],
+           [0.3811, 0.4305, 0.4974]])
+    >>> ku.tmax_map_data(soft, "k1", "k1", [0.0], [0.0])
+    Traceback (most recent call last):
+    ...
+    kharitonov_ude._errors.SpecError: y: the two axes must be different gains, got 'k1' twice
     """
 
     if not isinstance(design, UDEDesign):
@@ -534,6 +607,15 @@ def plot_tmax_map(design, x="k1", y="k2", x_values=None, y_values=None, *, level
     Returns
     -------
     matplotlib.axes.Axes
+
+    Examples
+    --------
+    >>> from matplotlib.figure import Figure
+    >>> import kharitonov_ude as ku
+    >>> m = ku.tmax_map_data(ku.example("servo").with_T(0.05), "k1", "k2", [-20, 0, 20], [-5, 0, 5])
+    >>> ax = ku.plot_tmax_map(m, ax=Figure().subplots())   # a computed map is drawn as it is
+    >>> ax.get_xlabel().startswith("gain")
+    True
     """
     from matplotlib.colors import ListedColormap, LogNorm
     from matplotlib.lines import Line2D
@@ -632,6 +714,15 @@ class ValueSets:
         ``"ude"`` or ``"interval"``.
     n : int
         Degree of ``Q`` (the plant order for a design).
+
+    Examples
+    --------
+    >>> import kharitonov_ude as ku
+    >>> v = ku.value_set_data(ku.example("servo"), [0.0, 1.0, 10.0])
+    >>> v.kind, v.omega, v.contains_origin    # robustly stable: the origin is in no rectangle
+    ('ude', array([ 0.,  1., 10.]), array([False, False, False]))
+    >>> v.pc_rectangle.shape, list(v.pc_vertices)
+    ((3, 4), ['P11', 'P21', 'P22', 'P12'])
     """
 
     omega: np.ndarray
@@ -714,6 +805,12 @@ def frequency_sweep(target, count: int = 12, T=None) -> np.ndarray:
     first such band is resolved: its ends, its middle and a frequency just
     before and just after it replace the nearby grid points, so a picture of a
     failing family shows the origin entering and leaving.
+
+    Examples
+    --------
+    >>> import kharitonov_ude as ku
+    >>> ku.frequency_sweep(ku.example("servo"), 4).round(3)   # the vertex roots span 2.6 .. 200 rad/s
+    array([5.250000e-01, 6.777000e+00, 8.753800e+01, 1.130716e+03])
     """
     target = _target(target)
     if isinstance(count, bool) or not isinstance(count, int) or count < 2:
@@ -757,6 +854,20 @@ def value_set_data(target, omegas=None, *, T=None, normalize: bool = True, count
     Returns
     -------
     ValueSets
+
+    Examples
+    --------
+    The soft servo at ``T = 0.1`` fails: the origin enters the ``Pc`` value
+    sets from about 5.0 to 7.1 rad/s (the sweep resolves the band: its ends and middle).
+
+    >>> import kharitonov_ude as ku
+    >>> soft = ku.UDEDesign(ku.IntervalPlant([0, 0], [-100, -15], [425, 25], b=2500),   # examples/soft-servo.toml
+    ...                     ku.ReferenceModel([25, 10], bm=25), k=[0, 0], T=0.1)
+    >>> v = ku.value_set_data(soft)
+    >>> v.omega[v.contains_origin].round(2)
+    array([5.01, 5.95, 7.07])
+    >>> bool(ku.value_set_data(soft.with_k([20, 20])).contains_origin.any())
+    False
     """
     target = _target(target)
     if omegas is None:
@@ -806,6 +917,17 @@ def plot_value_sets(target, omegas=None, *, which: str = "pc", T=None, normalize
     Returns
     -------
     matplotlib.axes.Axes
+
+    Examples
+    --------
+    >>> from matplotlib.figure import Figure
+    >>> import kharitonov_ude as ku
+    >>> fig = Figure(figsize=(10, 4))
+    >>> left, right = fig.subplots(1, 2)
+    >>> ax = ku.plot_value_sets(ku.example("servo"), ax=left)              # Pc(jw), decisive
+    >>> ax = ku.plot_value_sets(ku.example("bck-6.1"), ax=right)           # Kharitonov rectangles
+    >>> ax is right
+    True
     """
     from matplotlib import cm
     from matplotlib.colors import LogNorm, Normalize
@@ -923,6 +1045,15 @@ class RootCloud:
         vertex roots: what the samples show, not a bound).
     samples, seed : int
     kind : str
+
+    Examples
+    --------
+    >>> import kharitonov_ude as ku
+    >>> cloud = ku.root_cloud_data(ku.example("servo"), 100)
+    >>> cloud.roots.shape, bool(cloud.stable.all()), cloud.alpha_source
+    ((100, 3), True, 'exact')
+    >>> bool(cloud.roots.real.max() <= -cloud.alpha)   # no member right of the exact decay-rate line
+    True
     """
 
     roots: np.ndarray
@@ -958,6 +1089,17 @@ def root_cloud_data(target, samples: int = 2000, seed: int = 0, *, alpha=None, T
     Returns
     -------
     RootCloud
+
+    Examples
+    --------
+    >>> import kharitonov_ude as ku
+    >>> soft = ku.UDEDesign(ku.IntervalPlant([0, 0], [-100, -15], [425, 25], b=2500),   # examples/soft-servo.toml
+    ...                     ku.ReferenceModel([25, 10], bm=25), k=[0, 0], T=0.1)
+    >>> cloud = ku.root_cloud_data(soft, 200, seed=1)
+    >>> int((~cloud.stable).sum()), round(cloud.alpha, 4)   # a negative decay rate: not robustly stable
+    (1, -0.883)
+    >>> ku.root_cloud_data(ku.example("bck-6.1"), 100).alpha_source   # sampled, for an interval polynomial
+    'sampled'
     """
     target = _target(target)
     if isinstance(samples, bool) or not isinstance(samples, int) or samples < 0:
@@ -1009,6 +1151,16 @@ def plot_root_cloud(target, samples: int = 2000, seed: int = 0, *, alpha=None, T
     Returns
     -------
     matplotlib.axes.Axes
+
+    Examples
+    --------
+    >>> from matplotlib.figure import Figure
+    >>> import kharitonov_ude as ku
+    >>> cloud = ku.root_cloud_data(ku.example("bck-6.1"), 500, seed=2)
+    >>> ax = ku.plot_root_cloud(cloud, ax=Figure().subplots())   # draw a computed cloud
+    >>> ax = ku.plot_root_cloud(ku.example("servo"), 300, xscale="linear", ax=Figure().subplots())
+    >>> ax.get_xscale()
+    'linear'
     """
     from matplotlib.lines import Line2D
 
