@@ -23,6 +23,7 @@ every public name has one.
 from __future__ import annotations
 
 import contextlib
+import inspect
 import doctest
 import io
 import re
@@ -247,3 +248,35 @@ def test_shell_block(block, folder):
 def test_toml_block_is_a_spec(block):
     spec = ku.parse_spec(block.text, name=block.id)
     assert spec.kind in ("ude", "interval")
+
+
+# ----------------------------------------------------------------------------
+# the package's public names have runnable examples
+# ----------------------------------------------------------------------------
+
+PUBLIC_CALLABLES = sorted(name for name in ku.__all__ if callable(getattr(ku, name)))
+
+
+def _examples(obj) -> list[doctest.Example]:
+    doc = inspect.getdoc(obj) or ""
+    if not re.search(r"^Examples\n--------$", doc, re.M):
+        return []
+    return doctest.DocTestParser().get_examples(doc)
+
+
+def test_public_callables_have_examples():
+    missing = [name for name in PUBLIC_CALLABLES if not _examples(getattr(ku, name))]
+    assert not missing, f"public names without an 'Examples' section with >>> lines: {missing}"
+
+
+def test_helpers_are_not_top_level_names():
+    # Helpers the package uses itself stay in their modules and are not part of the public namespace.
+    from kharitonov_ude._io import atomic_write_bytes, atomic_write_text  # noqa: F401
+    from kharitonov_ude.families._model import TransferFunction  # noqa: F401
+    from kharitonov_ude.plotting._plotting import check_figure, save_figure  # noqa: F401
+
+    for name in ("atomic_write_bytes", "atomic_write_text", "check_figure", "save_figure", "TransferFunction"):
+        assert name not in ku.__all__
+    assert len(set(ku.__all__)) == len(ku.__all__)
+    for name in ku.__all__:
+        getattr(ku, name)

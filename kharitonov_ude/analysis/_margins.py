@@ -515,6 +515,12 @@ class Margins:
     box_scaling_exact : sympy number or None
         With ``exact=True``.
     T, k : the design's filter constant and gains.
+
+    Examples
+    --------
+    >>> import kharitonov_ude as ku
+    >>> ku.margins(ku.example("first-order").with_T(0.5)).to_dict()
+    {'decay_rate': 0.49999999..., 'box_scaling': 2.33333333...}
     """
 
     decay_rate: float
@@ -555,6 +561,15 @@ def margins(design: UDEDesign, exact: bool = False) -> Margins:
     Returns
     -------
     Margins
+
+    Examples
+    --------
+    >>> import kharitonov_ude as ku
+    >>> m = ku.margins(ku.example("servo"), exact=True)
+    >>> round(m.decay_rate, 6), m.decay_limit_kind, m.decay_limits
+    (2.623314, 'vertex', ((425.0, 0.0),))
+    >>> round(m.box_scaling, 6), m.box_limiting
+    (10.279128, ('P11',))
     """
     if not isinstance(design, UDEDesign):
         raise SpecError("design", f"expected a UDEDesign, got {type(design).__name__}")

@@ -44,6 +44,12 @@ class MonteCarloResult:
     corners : int
         How many of ``samples`` are box corners.
     seed : int
+
+    Examples
+    --------
+    >>> import kharitonov_ude as ku
+    >>> ku.monte_carlo(ku.example("first-order").with_T(2.0), 1000).to_dict()
+    {'samples': 1002, 'unstable': 330, 'unstable_sample': [-2.0], 'corners': 2, 'seed': 0}
     """
 
     samples: int
@@ -125,7 +131,15 @@ def _block_size(samples: int, index: int) -> int:
 
 
 def sample_members(target, count: int, seed: int = 0) -> np.ndarray:
-    """The first ``count`` random parameter vectors that :func:`monte_carlo` draws."""
+    """The first ``count`` random parameter vectors that :func:`monte_carlo` draws.
+
+    Examples
+    --------
+    >>> import kharitonov_ude as ku
+    >>> f = ku.sample_members(ku.example("servo"), 1000, seed=1)   # uniform in the box [0, 425] x [0, 25]
+    >>> f.shape, bool((f >= 0).all() and (f[:, 0] <= 425).all() and (f[:, 1] <= 25).all())
+    ((1000, 2), True)
+    """
     lo, hi = _box(target)
     blocks = [_block(lo, hi, seed, i, _block_size(count, i)) for i in range(_block_count(count))]
     return np.concatenate(blocks) if blocks else np.empty((0, lo.size))
@@ -198,6 +212,12 @@ def monte_carlo(
     MonteCarloResult
         ``unstable_sample`` is the first unstable member in the order corners,
         then the draws, whoever tested them.
+
+    Examples
+    --------
+    >>> import kharitonov_ude as ku
+    >>> ku.monte_carlo(ku.example("servo"), 100_000, seed=1)
+    MonteCarloResult(samples=100004, unstable=0, unstable_sample=None, corners=4, seed=1)
     """
     from .._parallel import map_chunks
 
@@ -229,7 +249,16 @@ def monte_carlo(
 
 
 def companion_roots(coeffs: np.ndarray) -> np.ndarray:
-    """Roots of many polynomials at once: (N, m+1) lowest power first -> (N, m) complex."""
+    """Roots of many polynomials at once: (N, m+1) lowest power first -> (N, m) complex.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import kharitonov_ude as ku
+    >>> np.sort_complex(ku.companion_roots([[2, 3, 1], [6, 5, 1]]))   # (s + 1)(s + 2), (s + 2)(s + 3)
+    array([[-2.+0.j, -1.+0.j],
+           [-3.+0.j, -2.+0.j]])
+    """
     c = np.atleast_2d(np.asarray(coeffs, dtype=float))
     m = c.shape[1] - 1
     comp = np.zeros((c.shape[0], m, m))
@@ -239,5 +268,13 @@ def companion_roots(coeffs: np.ndarray) -> np.ndarray:
 
 
 def sample_roots(target, count: int, seed: int = 0) -> np.ndarray:
-    """Roots of ``count`` sampled members (for root-cloud pictures): shape (count, degree)."""
+    """Roots of ``count`` sampled members (for root-cloud pictures): shape (count, degree).
+
+    Examples
+    --------
+    >>> import kharitonov_ude as ku
+    >>> roots = ku.sample_roots(ku.example("servo"), 500, seed=1)
+    >>> roots.shape, bool(roots.real.max() < -2.62)   # the exact decay rate is 2.6233
+    ((500, 3), True)
+    """
     return companion_roots(_to_poly(target, sample_members(target, count, seed)))

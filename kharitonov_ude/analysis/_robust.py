@@ -30,6 +30,13 @@ class VertexVerdict:
         Largest real part of its roots (numpy, for information).
     f : tuple of float or None
         The plant parameters of this vertex (UDE designs only).
+
+    Examples
+    --------
+    >>> import kharitonov_ude as ku
+    >>> v = ku.check_design(ku.example("servo")).vertices[2]
+    >>> v.name, v.coefficients, v.hurwitz, v.f
+    ('P21', (25.0, 12.25, 1.05, 0.005), True, (425.0, 0.0))
     """
 
     name: str
@@ -69,6 +76,15 @@ class RobustVerdict:
         ``"ude"`` or ``"interval"``.
     warnings : tuple of str
         Design warnings (a reference model or ``Pm + Pk`` that is not Hurwitz).
+
+    Examples
+    --------
+    >>> import kharitonov_ude as ku
+    >>> verdict = ku.check_design(ku.example("first-order").with_T(2.0))   # needs T < 1
+    >>> verdict.robustly_stable, verdict.counterexample, verdict.kind
+    (False, (-2.0,), 'ude')
+    >>> [v.name for v in verdict.vertices if not v.hurwitz]
+    ['P11', 'P12']
     """
 
     robustly_stable: bool

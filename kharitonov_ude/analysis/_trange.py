@@ -359,6 +359,16 @@ class ParameterRange:
         radicals or ``CRootOf``).
     lower, upper : float or None
         The open range the set was restricted to.
+
+    Examples
+    --------
+    ``1 + s + q s^2`` is Hurwitz for ``q > 0``; at ``q = 0`` the degree drops and
+    ``1 + s`` is Hurwitz, so that end is closed:
+
+    >>> import kharitonov_ude as ku
+    >>> r = ku.parameter_range([1, 1], [0, 0, 1])
+    >>> r.intervals, r.closed, r.contains(0.0), r.is_empty
+    (((0.0, None),), ((True, False),), True, False)
     """
 
     intervals: tuple[tuple[float | None, float | None], ...]
@@ -486,6 +496,16 @@ def common_parameter_range(families, exact: bool = False, *, lower=None, upper=N
     families : sequence of (D, N)
     exact, lower, upper, positive
         As in :func:`parameter_range`.
+
+    Examples
+    --------
+    ``(1 - q) + s`` needs ``q < 1``, ``(q - 1) + s`` needs ``q > 1``: no common ``q``.
+
+    >>> import kharitonov_ude as ku
+    >>> ku.common_parameter_range([([1, 1], [-1]), ([-1, 1], [1])]).intervals
+    ()
+    >>> ku.common_parameter_range([([1, 1], [-1]), ([0, 1], [1])]).intervals   # 0 < q < 1
+    ((0.0, 1.0),)
     """
     lo, hi = _bounds(lower, upper, positive)
     pairs = [_make_pair(D, N, f"families[{i}]") for i, (D, N) in enumerate(families)]
@@ -521,6 +541,15 @@ class AdmissibleT:
         With ``exact=True``: the same as sympy algebraic numbers.
     k : tuple of float
         The gains the set is for.
+
+    Examples
+    --------
+    >>> import kharitonov_ude as ku
+    >>> r = ku.admissible_T(ku.example("first-order"))   # robustly stable iff T < 1
+    >>> r.intervals, r.T_max, r.limiting, r.contains(0.5), r.contains(1.0)
+    (((0.0, 1.0),), 1.0, ('P11', 'P12'), True, False)
+    >>> r.to_dict()
+    {'admissible_T': [[0.0, 1.0]], 'T_max': 1.0}
     """
 
     intervals: tuple[tuple[float, float | None], ...]

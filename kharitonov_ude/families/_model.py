@@ -79,6 +79,13 @@ class IntervalPlant:
         Bounds of the uncertain ``f_i``; ``P - Pa = sum f_i s^(i-1)``.
     b : float
         Input gain, non-zero.
+
+    Examples
+    --------
+    >>> import kharitonov_ude as ku
+    >>> plant = ku.IntervalPlant(a=[0.0, 0.0], f_lower=[0.0, 0.0], f_upper=[425.0, 25.0], b=2500.0)
+    >>> plant.n, plant.characteristic((425.0, 25.0)), len(list(plant.corners()))
+    (2, (425.0, 25.0, 1.0), 4)
     """
 
     a: tuple[float, ...]
@@ -123,7 +130,14 @@ class IntervalPlant:
 
 @dataclass(frozen=True)
 class ReferenceModel:
-    """Reference model ``Gm = bm / Pm``, ``Pm = s^n + am[n-1] s^(n-1) + ... + am[0]``."""
+    """Reference model ``Gm = bm / Pm``, ``Pm = s^n + am[n-1] s^(n-1) + ... + am[0]``.
+
+    Examples
+    --------
+    >>> import kharitonov_ude as ku
+    >>> ku.ReferenceModel(am=[25.0, 10.0], bm=25.0).pm   # s^2 + 10 s + 25
+    (25.0, 10.0, 1.0)
+    """
 
     am: tuple[float, ...]
     bm: float = 1.0
@@ -152,6 +166,18 @@ class UDEDesign:
     T : float or None
         Filter time constant ``T > 0`` of ``Gf = 1/(T s + 1)``; None for a
         design whose T is still to be chosen.
+
+    Examples
+    --------
+    >>> import kharitonov_ude as ku
+    >>> plant = ku.IntervalPlant(a=[0.0, 0.0], f_lower=[0.0, 0.0], f_upper=[425.0, 25.0], b=2500.0)
+    >>> design = ku.UDEDesign(plant, ku.ReferenceModel(am=[25.0, 10.0], bm=25.0), k=[0.0, 0.0], T=0.005)
+    >>> design == ku.example("servo"), design.n
+    (True, 2)
+    >>> design.pc((425.0, 25.0))              # Pc at one corner of the box, eq. (19)
+    (25.0, 12.25, 1.175, 0.005)
+    >>> design.vertex_polynomials()["P11"]
+    (25.0, 10.125, 1.05, 0.005)
     """
 
     plant: IntervalPlant
