@@ -155,12 +155,23 @@ def test_reference_pages_are_listed():
     assert _reference_list(ROOT / "docs" / "README.md") - {"README.md"} == pages
 
 
+def _anchors(page: Path) -> set[str]:
+    """GitHub's anchors of a page's headings: lower case, punctuation dropped, spaces to hyphens."""
+    out = set()
+    for heading in re.findall(r"^#+ (.+)$", page.read_text("utf-8"), re.M):
+        out.add(re.sub(r"[^\w\- ]", "", heading.strip().lower()).replace(" ", "-"))
+    return out
+
+
 def test_relative_links_resolve():
     for page in PAGES:
-        for target in re.findall(r"\]\(([^)#\s]+)(?:#[^)]*)?\)", page.read_text("utf-8")):
+        for target, anchor in re.findall(r"\]\(([^)#\s]*)(?:#([^)\s]*))?\)", page.read_text("utf-8")):
             if re.match(r"\w+://", target):
                 continue
-            assert (page.parent / target).exists(), f"{page.relative_to(ROOT)}: broken link {target}"
+            path = page.parent / target if target else page
+            assert path.exists(), f"{page.relative_to(ROOT)}: broken link {target}"
+            if anchor:
+                assert anchor in _anchors(path), f"{page.relative_to(ROOT)}: no heading #{anchor} in {target or page.name}"
 
 
 # ----------------------------------------------------------------------------
