@@ -291,3 +291,9 @@ def test_helpers_are_not_top_level_names():
     assert len(set(ku.__all__)) == len(ku.__all__)
     for name in ku.__all__:
         getattr(ku, name)
+
+
+def test_readme_spec_is_the_example_file():
+    # The worked example shows examples/soft-servo.toml with comments of its own: the same spec.
+    shown = next(b for b in blocks(ROOT / "README.md") if b.lang == "toml")
+    assert ku.parse_spec(shown.text).design == ku.load_spec(ROOT / "examples" / "soft-servo.toml").design
