@@ -436,6 +436,12 @@ class Margins:
     box_scaling_exact : sympy number or None
         With ``exact=True``.
     T, k : the design's filter constant and gains.
+
+    Examples
+    --------
+    >>> import kharitonov_ude as ku
+    >>> ku.margins(ku.example("first-order").with_T(0.5)).to_dict()
+    {'decay_rate': 0.49999999..., 'box_scaling': 2.33333333...}
     """
 
     decay_rate: float
@@ -484,6 +490,12 @@ def margins(target, exact: bool = False) -> Margins:
     >>> m = margins(example("first-order").with_T(0.5))
     >>> round(m.decay_rate, 6), round(m.box_scaling, 6)
     (0.5, 2.333333)
+    >>> import kharitonov_ude as ku
+    >>> m = ku.margins(ku.example("servo"), exact=True)
+    >>> round(m.decay_rate, 6), m.decay_limit_kind, m.decay_limits
+    (2.623314, 'vertex', ((425.0, 0.0),))
+    >>> round(m.box_scaling, 6), m.box_limiting
+    (10.279128, ('P11',))
     """
     family = _margin_family(target)
     dr = _decay(family)

@@ -46,6 +46,12 @@ class MonteCarloResult:
     corners : int
         How many of ``samples`` are box corners.
     seed : int
+
+    Examples
+    --------
+    >>> import kharitonov_ude as ku
+    >>> ku.monte_carlo(ku.example("first-order").with_T(2.0), 1000).to_dict()
+    {'samples': 1002, 'unstable': 330, 'unstable_sample': [-2.0], 'corners': 2, 'seed': 0}
     """
 
     samples: int
@@ -125,9 +131,10 @@ def sample_members(target, count: int, seed: int = 0) -> np.ndarray:
 
     Examples
     --------
-    >>> from kharitonov_ude import example
-    >>> sample_members(example("servo"), 3, seed=1).shape
-    (3, 2)
+    >>> import kharitonov_ude as ku
+    >>> f = ku.sample_members(ku.example("servo"), 1000, seed=1)   # uniform in the box [0, 425] x [0, 25]
+    >>> f.shape, bool((f >= 0).all() and (f[:, 0] <= 425).all() and (f[:, 1] <= 25).all())
+    ((1000, 2), True)
     """
     if isinstance(count, bool) or not isinstance(count, numbers.Integral) or count < 0:
         raise SpecError("count", f"expected a whole number >= 0, got {count!r}")
@@ -205,6 +212,12 @@ def monte_carlo(
     MonteCarloResult
         ``unstable_sample`` is the first unstable member in the order corners,
         then the draws, whoever tested them.
+
+    Examples
+    --------
+    >>> import kharitonov_ude as ku
+    >>> ku.monte_carlo(ku.example("servo"), 100_000, seed=1)
+    MonteCarloResult(samples=100004, unstable=0, unstable_sample=None, corners=4, seed=1)
     """
     from .._parallel import map_chunks
 
@@ -235,7 +248,16 @@ def monte_carlo(
 
 
 def companion_roots(coeffs: np.ndarray) -> np.ndarray:
-    """Roots of many polynomials at once: (N, m+1) lowest power first -> (N, m) complex."""
+    """Roots of many polynomials at once: (N, m+1) lowest power first -> (N, m) complex.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import kharitonov_ude as ku
+    >>> np.sort_complex(ku.companion_roots([[2, 3, 1], [6, 5, 1]]))   # (s + 1)(s + 2), (s + 2)(s + 3)
+    array([[-2.+0.j, -1.+0.j],
+           [-3.+0.j, -2.+0.j]])
+    """
     c = np.atleast_2d(np.asarray(coeffs, dtype=float))
     m = c.shape[1] - 1
     comp = np.zeros((c.shape[0], m, m))
@@ -249,9 +271,10 @@ def sample_roots(target, count: int, seed: int = 0) -> np.ndarray:
 
     Examples
     --------
-    >>> from kharitonov_ude import example
-    >>> sample_roots(example("servo"), 4).shape
-    (4, 3)
+    >>> import kharitonov_ude as ku
+    >>> roots = ku.sample_roots(ku.example("servo"), 500, seed=1)
+    >>> roots.shape, bool(roots.real.max() < -2.62)   # the exact decay rate is 2.6233
+    ((500, 3), True)
     """
     family = family_of(target)
     return companion_roots(family.polynomials(sample_members(family, count, seed)))

@@ -48,6 +48,13 @@ class VertexVerdict:
         Largest real part of its roots (numpy, for information).
     f : tuple of float or None
         The plant parameters of this vertex (UDE designs only).
+
+    Examples
+    --------
+    >>> import kharitonov_ude as ku
+    >>> v = ku.check_design(ku.example("servo")).vertices[2]
+    >>> v.name, v.coefficients, v.hurwitz, v.f
+    ('P21', (25.0, 12.25, 1.05, 0.005), True, (425.0, 0.0))
     """
 
     name: str
@@ -138,6 +145,12 @@ class RobustVerdict:
     >>> v = check_interval_polynomial(IntervalPolynomial([1, 1, 1], [2, 2, 1]))
     >>> v.robustly_stable, v.method
     (True, 'vertices')
+    >>> import kharitonov_ude as ku
+    >>> verdict = ku.check_design(ku.example("first-order").with_T(2.0))   # needs T < 1
+    >>> verdict.robustly_stable, verdict.counterexample, verdict.kind
+    (False, (-2.0,), 'ude')
+    >>> [v.name for v in verdict.vertices if not v.hurwitz]
+    ['P11', 'P12']
     """
 
     robustly_stable: bool
@@ -223,7 +236,10 @@ def unstable_point_on_segment(p0, p1) -> Fraction:
 
     Examples
     --------
-    >>> unstable_point_on_segment([1, 2, 1], [1, -2, 1])
+    Both ends are Hurwitz, the members for ``0.2438 < l < 0.9731`` are not
+    (shared/notes/families-math.md, 2.2):
+
+    >>> unstable_point_on_segment([5, 5, 5, 3, 1], [1, 2, 3, 5, 1])
     Fraction(1, 2)
     """
     p0 = [Fraction(c) for c in p0]

@@ -59,6 +59,15 @@ class AdmissibleT:
         With ``exact=True``: the same as sympy algebraic numbers.
     k : tuple of float
         The gains the set is for.
+
+    Examples
+    --------
+    >>> import kharitonov_ude as ku
+    >>> r = ku.admissible_T(ku.example("first-order"))   # robustly stable iff T < 1
+    >>> r.intervals, r.T_max, r.limiting, r.contains(0.5), r.contains(1.0)
+    (((0.0, 1.0),), 1.0, ('P11', 'P12'), True, False)
+    >>> r.to_dict()
+    {'admissible_T': [[0.0, 1.0]], 'T_max': 1.0}
     """
 
     intervals: tuple[tuple[float, float | None], ...]

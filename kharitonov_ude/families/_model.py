@@ -162,6 +162,13 @@ class IntervalPlant:
     b : float or (float, float)
         Input gain: a non-zero number, or an interval ``[b_lo, b_hi]`` of
         known sign (not holding 0).
+
+    Examples
+    --------
+    >>> import kharitonov_ude as ku
+    >>> plant = ku.IntervalPlant(a=[0.0, 0.0], f_lower=[0.0, 0.0], f_upper=[425.0, 25.0], b=2500.0)
+    >>> plant.n, plant.characteristic((425.0, 25.0)), len(list(plant.corners()))
+    (2, (425.0, 25.0, 1.0), 4)
     """
 
     a: tuple[float, ...]
@@ -227,7 +234,14 @@ class IntervalPlant:
 
 @dataclass(frozen=True)
 class ReferenceModel:
-    """Reference model ``Gm = bm / Pm``, ``Pm = s^n + am[n-1] s^(n-1) + ... + am[0]``."""
+    """Reference model ``Gm = bm / Pm``, ``Pm = s^n + am[n-1] s^(n-1) + ... + am[0]``.
+
+    Examples
+    --------
+    >>> import kharitonov_ude as ku
+    >>> ku.ReferenceModel(am=[25.0, 10.0], bm=25.0).pm   # s^2 + 10 s + 25
+    (25.0, 10.0, 1.0)
+    """
 
     am: tuple[float, ...]
     bm: float = 1.0
@@ -267,10 +281,15 @@ class UDEDesign:
 
     Examples
     --------
-    >>> plant = IntervalPlant(a=[0, 0], f_lower=[0, 0], f_upper=[425, 25], b=2500)
-    >>> d = UDEDesign(plant, ReferenceModel(am=[25, 10], bm=25), k=[0, 0], T=0.005)
-    >>> d.pc((425, 25))
+    >>> import kharitonov_ude as ku
+    >>> plant = ku.IntervalPlant(a=[0.0, 0.0], f_lower=[0.0, 0.0], f_upper=[425.0, 25.0], b=2500.0)
+    >>> design = ku.UDEDesign(plant, ku.ReferenceModel(am=[25.0, 10.0], bm=25.0), k=[0.0, 0.0], T=0.005)
+    >>> design == ku.example("servo"), design.n
+    (True, 2)
+    >>> design.pc((425.0, 25.0))              # Pc at one corner of the box, eq. (19)
     (25.0, 12.25, 1.175, 0.005)
+    >>> design.vertex_polynomials()["P11"]
+    (25.0, 10.125, 1.05, 0.005)
     """
 
     plant: IntervalPlant

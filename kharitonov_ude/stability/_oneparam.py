@@ -445,6 +445,16 @@ class ParameterRange:
         radicals or ``CRootOf``).
     lower, upper : float or None
         The open range the set was restricted to.
+
+    Examples
+    --------
+    ``1 + s + q s^2`` is Hurwitz for ``q > 0``; at ``q = 0`` the degree drops and
+    ``1 + s`` is Hurwitz, so that end is closed:
+
+    >>> import kharitonov_ude as ku
+    >>> r = ku.parameter_range([1, 1], [0, 0, 1])
+    >>> r.intervals, r.closed, r.contains(0.0), r.is_empty
+    (((0.0, None),), ((True, False),), True, False)
     """
 
     intervals: tuple[tuple[float | None, float | None], ...]
@@ -572,6 +582,16 @@ def common_parameter_range(families, exact: bool = False, *, lower=None, upper=N
     families : sequence of (D, N)
     exact, lower, upper, positive
         As in :func:`parameter_range`.
+
+    Examples
+    --------
+    ``(1 - q) + s`` needs ``q < 1``, ``(q - 1) + s`` needs ``q > 1``: no common ``q``.
+
+    >>> import kharitonov_ude as ku
+    >>> ku.common_parameter_range([([1, 1], [-1]), ([-1, 1], [1])]).intervals
+    ()
+    >>> ku.common_parameter_range([([1, 1], [-1]), ([0, 1], [1])]).intervals   # 0 < q < 1
+    ((0.0, 1.0),)
     """
     lo, hi = _bounds(lower, upper, positive)
     pairs = [affine_family(D, N, f"families[{i}]") for i, (D, N) in enumerate(families)]
