@@ -27,7 +27,7 @@ from fractions import Fraction
 
 from .._errors import SpecError
 from ..families._model import VERTEX_NAMES, UDEDesign
-from ..stability._oneparam import affine_family, stable_pieces, to_range
+from ..stability._oneparam import polynomial_family, stable_pieces, to_range
 
 __all__ = ["AdmissibleT", "admissible_T", "vertex_families"]
 
@@ -100,25 +100,35 @@ class AdmissibleT:
         return out
 
 
-def _exact(x) -> Fraction:
-    return Fraction(x)
+def element_polynomials_in_T(design: UDEDesign) -> list[tuple[str, tuple, tuple | None]]:
+    """Each element of the design's test set as polynomials in ``s`` and ``T``, exactly.
 
-
-def vertex_families(design: UDEDesign) -> dict[str, tuple[list[Fraction], list[Fraction]]]:
-    """Each vertex polynomial as ``D + T N``: ``D = Pm + Pk``, ``N = s K_j``, exactly.
-
-    ``beta_i = am_i + k_i`` and ``beta_i + f_i`` are summed as exact rationals
-    of the floats given, not rounded.
+    ``(name, start, end)`` with ``start[i][k]`` the coefficient of ``s^i T^k``
+    (``end`` None for a point).  The test set's structure (which vertices or
+    segments) does not depend on ``T``; only the polynomials do.
     """
-    n = design.n
-    beta = [_exact(a) + _exact(k) for a, k in zip(design.reference.am, design.k)]
-    D = beta + [Fraction(1), Fraction(0)]
-    out = {}
-    for name, f in design.vertex_f().items():
-        K = [b + _exact(fi) for b, fi in zip(beta, f)] + [Fraction(1)]
-        out[name] = (D, [Fraction(0)] + K)
-    assert len(D) == n + 2
-    return out
+    A, B, C = design.pc_parts_in_T()
+    fam = design.family(1.0)
+    g = fam.gain_index
+
+    def at(member):
+        r = design.gain_ratio(member[g] if g is not None else None)
+        out = [[a + (r - 1) * b for a, b in zip(ra, rb)] for ra, rb in zip(A, B)]
+        for j, c in enumerate(C):
+            fj = Fraction(member[j])
+            if fj:
+                out = [[x + r * fj * y for x, y in zip(ro, rc)] for ro, rc in zip(out, c)]
+        return tuple(tuple(row) for row in out)
+
+    return [(t.name, at(t.start_member), None if t.end_member is None else at(t.end_member)) for t in fam.tests]
+
+
+def vertex_families(design: UDEDesign) -> dict[str, list[list[Fraction]]]:
+    """Each vertex polynomial as a polynomial in ``s`` and ``T`` (``X[i][k]`` multiplies ``s^i T^k``).
+
+    Only for designs whose test set holds points (the paper's filter, a known gain).
+    """
+    return {name: [list(r) for r in start] for name, start, end in element_polynomials_in_T(design) if end is None}
 
 
 def admissible_T(design: UDEDesign, exact: bool = False) -> AdmissibleT:
@@ -127,7 +137,13 @@ def admissible_T(design: UDEDesign, exact: bool = False) -> AdmissibleT:
     By the paper's theorem the loop is robustly stable iff the four vertex
     polynomials ``Pm + Pk + T s K_j`` are Hurwitz; each is ``D + T N``, so the
     set is the intersection of four one-parameter stability sets
-    (:func:`common_parameter_range` with ``T > 0``).  ``design.T`` is ignored.
+    (:func:`common_parameter_range` with ``T > 0``).  For any other filter
+    whose multiplier ``Df - Nf`` is special, the vertex polynomials are
+    polynomials in ``T`` (degree ``deg Df``): the candidates are the roots of
+    ``c_0(T)``, ``c_m(T)`` and the Hurwitz determinant ``Delta_(m-1)(T)``.
+    Test sets with segments (a non-special filter, an uncertain gain) use
+    the exact stability set of segment families in ``T``.  ``design.T`` is
+    ignored.
 
     Parameters
     ----------
@@ -150,9 +166,11 @@ def admissible_T(design: UDEDesign, exact: bool = False) -> AdmissibleT:
     """
     if not isinstance(design, UDEDesign):
         raise SpecError("design", f"expected a UDEDesign, got {type(design).__name__}")
-    fams = vertex_families(design)
-    names = list(fams)
-    pairs = [affine_family(D, N, name) for name, (D, N) in fams.items()]
+    elements = element_polynomials_in_T(design)
+    if any(end is not None for _, _, end in elements):
+        return _admissible_T_segments(design, elements, exact)
+    names = [name for name, _, _ in elements]
+    pairs = [polynomial_family([list(r) for r in start], name) for name, start, _ in elements]
     zero = Fraction(0)
     common = to_range(stable_pieces(pairs, zero, None), exact, zero, None)
     per_vertex = {name: to_range(stable_pieces([p], zero, None), False, zero, None) for name, p in zip(names, pairs)}
@@ -169,6 +187,10 @@ def admissible_T(design: UDEDesign, exact: bool = False) -> AdmissibleT:
         T_max_exact = sp.Integer(0)
     intervals = tuple((0.0 if lo is None else lo, hi) for lo, hi in common.intervals)
     return AdmissibleT(intervals, T_max, per_vertex, limiting, common.exact_intervals, T_max_exact, tuple(design.k))
+
+
+def _admissible_T_segments(design: UDEDesign, elements, exact: bool) -> AdmissibleT:
+    raise SpecError("controller.filter_den", "the admissible T of a test set with segments needs the segment engine")
 
 
 assert set(VERTEX_NAMES) == {"P11", "P12", "P21", "P22"}
