@@ -66,9 +66,9 @@ def __getattr__(name):
         return getattr(_symbolic_trange, name)
     # The pictures need matplotlib (the drawing functions import it): load them only when asked for.
     if name in _PLOTTING:
-        from .plotting import _plotting
+        from . import plotting
 
-        return getattr(_plotting, name)
+        return getattr(plotting, name)
     raise AttributeError(f"module 'kharitonov_ude' has no attribute {name!r}")
 
 

@@ -471,10 +471,10 @@ def test_tmax_map_on_dask_is_the_same(client):
 
 
 def test_strips_cover_the_grid_in_whole_rows():
-    from kharitonov_ude.plotting._plotting import _strips
+    from kharitonov_ude.plotting._common import strips
 
     for size, row in [(37 * 29, 37), (11, 1), (5, 5), (1, 1)]:
-        bounds = _strips(size, row)
+        bounds = strips(size, row)
         assert bounds[0][0] == 0 and bounds[-1][1] == size
         assert all(b == c for (_, b), (c, _) in zip(bounds, bounds[1:]))
         assert all((b - a) % row == 0 for a, b in bounds[:-1])

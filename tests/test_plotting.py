@@ -562,7 +562,7 @@ def test_cli_plot_bad_targets(tmp_path, capsys, args, message):
 
 
 def test_save_is_atomic_a_failed_save_leaves_the_old_file(tmp_path, monkeypatch):
-    from kharitonov_ude.plotting import _plotting
+    from kharitonov_ude.plotting._figure import save_figure
 
     out = tmp_path / "fig.png"
     out.write_bytes(b"old")
@@ -573,7 +573,7 @@ def test_save_is_atomic_a_failed_save_leaves_the_old_file(tmp_path, monkeypatch)
 
     monkeypatch.setattr(fig, "savefig", broken)
     with pytest.raises(OSError):
-        _plotting.save_figure(fig, out, force=True)
+        save_figure(fig, out, force=True)
     assert out.read_bytes() == b"old"
     assert os.listdir(tmp_path) == ["fig.png"]
 

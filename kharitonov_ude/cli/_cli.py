@@ -193,13 +193,13 @@ def _check_plot_target(args) -> None:
     if args.force and not args.plot:
         raise _UsageError("--force only applies together with --plot FILE")
     if args.plot:
-        from ..plotting._plotting import check_plot_path  # matplotlib only when a picture is asked for
+        from ..plotting._figure import check_plot_path  # matplotlib only when a picture is asked for
 
         check_plot_path(args.plot, args.force)
 
 
 def _write_plot(target, args) -> None:
-    from ..plotting._plotting import check_figure, save_figure  # matplotlib only when a picture is asked for
+    from ..plotting._figure import check_figure, save_figure  # matplotlib only when a picture is asked for
 
     fig = check_figure(target, args.samples or PLOT_SAMPLES, args.seed)
     try:

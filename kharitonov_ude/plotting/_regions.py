@@ -1,0 +1,254 @@
+"""The stability region in a plane of two design parameters (robust beside nominal).
+
+Every picture is a *data* function (numpy only, a frozen result with ``to_dict()``) and a
+*drawing* function taking that result or the data function's arguments and ``ax=None``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._errors import SpecError
+from .._validate import real_number
+from ..families._model import UDEDesign
+from ..stability._routh import is_hurwitz_batch
+from ._common import (
+    NOMINAL_COLOUR,
+    ROBUST_COLOUR,
+    UNSTABLE_COLOUR,
+    array_dict,
+    axes_or_current,
+    design_parameter,
+    fmt,
+    fmt_time,
+    grid_values,
+    level_lines,
+    nominal_f,
+    parameter_label,
+    pc_grid,
+    spectral_abscissa,
+    strips,
+)
+
+
+@dataclass(frozen=True, eq=False)
+class StabilityRegion:
+    """The robustly stable and the nominally stable set on a grid of two design parameters.
+
+    Attributes
+    ----------
+    x_name, y_name : str
+        ``"k1"`` .. ``"kn"`` or ``"T"``.
+    x, y : ndarray
+        Grid values, shapes (nx,) and (ny,).
+    robust : ndarray of bool, shape (ny, nx)
+        Exact vertex test: all four polynomials ``Pm + Pk + T s P_pq`` Hurwitz.
+    nominal : ndarray of bool, shape (ny, nx)
+        Exact Hurwitz test of the nominal plant's ``Pc`` only.
+    margin, nominal_margin : ndarray, shape (ny, nx)
+        Signed margins: minus the largest real part of the roots of the four
+        vertex polynomials (of the nominal ``Pc``); positive exactly where the
+        point is stable (up to rounding right at the boundary).
+    boundary, nominal_boundary : tuple of ndarray
+        Polylines, each of shape (p, 2) in (x, y), where the margin is zero.
+    T : float or None
+        The fixed filter time constant (None when T is an axis).
+    k : tuple of float
+        The gains held fixed (the axes' entries are replaced by the grid).
+    nominal_f : tuple of float
+        The plant parameters of the nominal plant.
+    point : tuple of float or None
+        The design's own (x, y), when it has both values.
+    n : int
+        Plant order (for the units of the gains).
+    """
+
+    x_name: str
+    y_name: str
+    x: np.ndarray
+    y: np.ndarray
+    robust: np.ndarray
+    nominal: np.ndarray
+    margin: np.ndarray
+    nominal_margin: np.ndarray
+    boundary: tuple
+    nominal_boundary: tuple
+    T: float | None
+    k: tuple[float, ...]
+    nominal_f: tuple[float, ...]
+    point: tuple[float, float] | None
+    n: int
+
+    def to_dict(self) -> dict:
+        return array_dict(self, self.__dataclass_fields__)
+
+
+def stability_region_data(
+    design: UDEDesign, x: str = "k1", y: str = "k2", x_values=None, y_values=None, *, T=None, nominal=None,
+    dask=None,
+) -> StabilityRegion:
+    """Robust and nominal stability on a grid of two design parameters.
+
+    Each grid point is decided exactly by the paper's vertex test: the four
+    vertex polynomials of all points are built at once and decided by one
+    call of :func:`is_hurwitz_batch`.  The boundary is traced as the zero
+    level set of a signed margin (minus the largest real part of the vertex
+    polynomials' roots).
+
+    Parameters
+    ----------
+    design : UDEDesign
+        Supplies the plant box, the reference model and the gains not on an axis.
+    x, y : str
+        Parameters on the axes: ``"k1"`` .. ``"kn"`` (the gains ``k_i``) or
+        ``"T"``; ``(k1, k2)`` for fixed T, or ``(k_i, T)``.
+    x_values, y_values : sequence of float
+        Strictly increasing grid values (T values > 0; log-spaced works well).
+    T : float, optional
+        Filter time constant when neither axis is ``"T"``; default ``design.T``.
+    nominal : sequence of float, optional
+        Nominal plant parameters ``f`` inside the box; default its centre.
+    dask : None, str or distributed.Client, optional
+        Decide the grid in strips on dask: ``"local"`` (a local cluster of
+        2 workers), a scheduler address ``"tcp://host:port"`` or a Client.
+        Each point's answer does not depend on the strip it is in, so the
+        result is the same as without.
+
+    Returns
+    -------
+    StabilityRegion
+    """
+    if not isinstance(design, UDEDesign):
+        raise SpecError("design", f"expected a UDEDesign, got {type(design).__name__}")
+    n = design.n
+    x = design_parameter("x", x, n)
+    y = design_parameter("y", y, n)
+    if x == y:
+        raise SpecError("y", f"the two axes must be different parameters, got {x!r} twice")
+    if x_values is None or y_values is None:
+        raise SpecError("x_values" if x_values is None else "y_values", "grid values are required")
+    xs = grid_values("x_values", x_values, positive=x == "T")
+    ys = grid_values("y_values", y_values, positive=y == "T")
+    if "T" in (x, y):
+        T_fixed = None
+    else:
+        T_fixed = design._require_T(None if T is None else real_number("T", T))
+        if T_fixed <= 0:
+            raise SpecError("T", f"the filter time constant must be > 0, got {T_fixed!r}")
+    f_nom = nominal_f(design, nominal)
+
+    X, Y = np.meshgrid(xs, ys)  # (ny, nx)
+    N = X.size
+    K = np.broadcast_to(np.asarray(design.k, dtype=float), (N, n)).copy()
+    Tgrid = np.full(N, np.nan if T_fixed is None else T_fixed)
+    for name, grid in ((x, X), (y, Y)):
+        if name == "T":
+            Tgrid = grid.ravel().copy()
+        else:
+            K[:, int(name[1:]) - 1] = grid.ravel()
+
+    vertex_f = np.array(list(design.vertex_f().values()), dtype=float)  # P11, P12, P21, P22
+    F = np.vstack([vertex_f, np.asarray(f_nom)[None, :]])
+    if dask is None:
+        verdicts, abscissa = _region_points(design, K, Tgrid, F)
+    else:
+        from .._parallel import map_chunks
+
+        bounds = strips(N, X.shape[1])
+        parts = map_chunks(_region_points, [(design, K[a:b], Tgrid[a:b], F) for a, b in bounds], dask=dask)
+        verdicts = np.concatenate([v for v, _ in parts])
+        abscissa = np.concatenate([r for _, r in parts])
+    shape = X.shape
+    robust = verdicts[:, :4].all(axis=1).reshape(shape)
+    nominal_ok = verdicts[:, 4].reshape(shape)
+    margin = (-abscissa[:, :4].max(axis=1)).reshape(shape)
+    nominal_margin = (-abscissa[:, 4]).reshape(shape)
+
+    values = {f"k{i + 1}": kv for i, kv in enumerate(design.k)}
+    values["T"] = design.T if T_fixed is None else T_fixed
+    point = None
+    if values[x] is not None and values[y] is not None:
+        point = (float(values[x]), float(values[y]))
+    return StabilityRegion(
+        x, y, xs, ys, robust, nominal_ok, margin, nominal_margin,
+        level_lines(xs, ys, margin), level_lines(xs, ys, nominal_margin),
+        T_fixed, tuple(design.k), f_nom, point, n,
+    )  # fmt: skip
+
+
+def _region_points(design: UDEDesign, K: np.ndarray, Tgrid: np.ndarray, F: np.ndarray):
+    """Verdicts and spectral abscissae (N, 5) of the four vertex polynomials and the nominal ``Pc``
+    at N grid points: one batched Routh call (and one batched eigenvalue call)."""
+    n = design.n
+    N = K.shape[0]
+    polys = pc_grid(design, K, Tgrid, F)  # (N, 5, n + 2)
+    verdicts = is_hurwitz_batch(polys.reshape(-1, n + 2)).reshape(N, 5)
+    abscissa = spectral_abscissa(polys.reshape(-1, n + 2)).reshape(N, 5)
+    return verdicts, abscissa
+
+
+
+def _log_axis(values: np.ndarray) -> bool:
+    return values[0] > 0 and values[-1] / values[0] > 20
+
+
+def plot_stability_region(design, x="k1", y="k2", x_values=None, y_values=None, *, T=None, nominal=None, ax=None):
+    """Draw the robustly stable region beside the nominal-only one.
+
+    Takes the arguments of :func:`stability_region_data`, or its result as
+    the first argument.  Robustly stable points are filled dark, points where
+    only the nominal plant is stable light (the price of robustness); the
+    boundaries are the margins' zero level sets.  A ``T`` axis spanning more
+    than a factor of 20 is drawn on a log scale.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+    """
+    from matplotlib.colors import ListedColormap
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    region = design if isinstance(design, StabilityRegion) else stability_region_data(
+        design, x, y, x_values, y_values, T=T, nominal=nominal
+    )
+    ax = axes_or_current(ax)
+    category = np.where(region.robust, 2, np.where(region.nominal, 1, 0))
+    cmap = ListedColormap([UNSTABLE_COLOUR, NOMINAL_COLOUR, ROBUST_COLOUR])
+    ax.pcolormesh(region.x, region.y, category, cmap=cmap, vmin=-0.5, vmax=2.5, shading="nearest", rasterized=True)
+    for line in region.nominal_boundary:
+        ax.plot(line[:, 0], line[:, 1], color="#b9770e", lw=1.5, ls="--")
+    for line in region.boundary:
+        ax.plot(line[:, 0], line[:, 1], color="#1b2a49", lw=1.8)
+    handles = [
+        Patch(color=ROBUST_COLOUR, label="robustly stable (4 vertex polynomials Hurwitz)"),
+        Patch(color=NOMINAL_COLOUR, label="stable for the nominal plant only"),
+        Patch(facecolor=UNSTABLE_COLOUR, edgecolor="#999999", label="unstable for the nominal plant"),
+        Line2D([], [], color="#1b2a49", lw=1.8, label="robust boundary"),
+        Line2D([], [], color="#b9770e", lw=1.5, ls="--", label="nominal boundary"),
+    ]
+    if region.point is not None:
+        px, py = region.point
+        if region.x[0] <= px <= region.x[-1] and region.y[0] <= py <= region.y[-1]:
+            ax.plot([px], [py], marker="*", ms=13, color="#e74c3c", mec="black", ls="none")
+            handles.append(
+                Line2D([], [], marker="*", ms=11, color="#e74c3c", mec="black", ls="none", label="the design")
+            )
+    for name, setter in ((region.x_name, ax.set_xscale), (region.y_name, ax.set_yscale)):
+        values = region.x if name == region.x_name else region.y
+        if name == "T" and _log_axis(values):
+            setter("log")
+    ax.set_xlabel(parameter_label(region.x_name, region.n))
+    ax.set_ylabel(parameter_label(region.y_name, region.n))
+    fixed = f"T = {fmt_time(region.T)}" if region.T is not None else "T on the axis"
+    others = [f"k{i + 1} = {fmt(v)}" for i, v in enumerate(region.k) if f"k{i + 1}" not in (region.x_name, region.y_name)]
+    ax.set_title(
+        f"Robust vs nominal stability in ({region.x_name}, {region.y_name}), {', '.join([fixed, *others])}\n"
+        f"exact vertex test at {region.robust.size} grid points; nominal f = "
+        f"[{', '.join(fmt(v) for v in region.nominal_f)}]",
+        fontsize=10,
+    )
+    ax.legend(handles=handles, loc="best", fontsize=8, framealpha=0.9)
+    return ax

@@ -1,0 +1,191 @@
+"""Monte-Carlo root clouds of a family, with the vertex polynomials' roots and the decay-rate line.
+
+Every picture is a *data* function (numpy only, a frozen result with ``to_dict()``) and a
+*drawing* function taking that result or the data function's arguments and ``ax=None``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._errors import SpecError
+from .._validate import real_number
+from ..analysis._montecarlo import companion_roots, sample_members
+from ..families._model import UDEDesign
+from ..stability._routh import is_hurwitz_batch
+from ._common import (
+    FAIL_COLOUR,
+    ROBUST_COLOUR,
+    VERTEX_MARKERS,
+    array_dict,
+    axes_or_current,
+    family_target,
+    fmt,
+)
+
+
+@dataclass(frozen=True, eq=False)
+class RootCloud:
+    """Roots of randomly sampled members of the family, and of its vertex polynomials.
+
+    Attributes
+    ----------
+    roots : ndarray of complex, shape (N, m)
+        Roots of the sampled members (:func:`sample_roots`'s draws).
+    stable : ndarray of bool, shape (N,)
+        Exact Hurwitz verdict of each sampled member (not from its roots).
+    vertex_roots : dict of str to ndarray of complex
+        Roots of ``P11`` .. ``P22`` (or ``K1`` .. ``K4``).
+    alpha : float or None
+        Where the decay-rate line ``Re s = -alpha`` is drawn.
+    alpha_source : str
+        ``"exact"`` (the family's decay rate from :func:`decay_rate`, edge
+        theorem: no member has a root right of the line), ``"given"``, or
+        ``"sampled"`` (minus the largest real part among the sampled and
+        vertex roots: what the samples show, not a bound).
+    samples, seed : int
+    kind : str
+    """
+
+    roots: np.ndarray
+    stable: np.ndarray
+    vertex_roots: dict
+    alpha: float | None
+    alpha_source: str
+    samples: int
+    seed: int
+    kind: str
+
+    def to_dict(self) -> dict:
+        return array_dict(self, self.__dataclass_fields__)
+
+
+def root_cloud_data(target, samples: int = 2000, seed: int = 0, *, alpha=None, T=None) -> RootCloud:
+    """Monte-Carlo roots of the family, with the vertex polynomials' roots.
+
+    Parameters
+    ----------
+    target : UDEDesign or IntervalPolynomial
+    samples : int
+        Random members (the draws of :func:`sample_members` for this seed).
+    seed : int
+    alpha : float or "exact" or "sampled", optional
+        Decay rate to draw as the line ``Re s = -alpha``.  Default: for a UDE
+        design the exact decay rate of the whole family (:func:`decay_rate`),
+        for an interval polynomial the sampled one, ``-max Re`` over all roots
+        computed.
+    T : float, optional
+        Filter time constant for a design; default ``design.T``.
+
+    Returns
+    -------
+    RootCloud
+    """
+    target = family_target(target)
+    if isinstance(samples, bool) or not isinstance(samples, int) or samples < 0:
+        raise SpecError("samples", f"expected a whole number >= 0, got {samples!r}")
+    if isinstance(target, UDEDesign):
+        if T is not None:
+            target = target.with_T(real_number("T", T))
+        target._require_T(None)
+        vertices = target.vertex_polynomials()
+        kind = "ude"
+    else:
+        vertices = target.kharitonov()
+        kind = "interval"
+    members = sample_members(target, samples, seed)
+    polys = target.pc_batch(members) if kind == "ude" else members
+    m = len(next(iter(vertices.values()))) - 1
+    roots = companion_roots(polys) if samples else np.empty((0, m), dtype=complex)
+    stable = is_hurwitz_batch(polys) if samples else np.empty(0, dtype=bool)
+    vertex_roots = dict(zip(vertices, companion_roots(np.array(list(vertices.values()), dtype=float))))
+    if alpha is None:
+        alpha = "exact" if kind == "ude" else "sampled"
+    if alpha == "exact":
+        if kind != "ude":
+            raise SpecError("alpha", "the exact decay rate is computed for UDE designs; use 'sampled' or a number")
+        from ..analysis._margins import decay_rate
+
+        alpha, source = float(decay_rate(target)), "exact"
+    elif alpha == "sampled":
+        everything = np.concatenate([roots.ravel(), *vertex_roots.values()])
+        alpha, source = float(-everything.real.max()), "sampled"
+    else:
+        alpha, source = real_number("alpha", alpha), "given"
+    return RootCloud(roots, stable, vertex_roots, alpha, source, samples, seed, kind)
+
+
+def plot_root_cloud(target, samples: int = 2000, seed: int = 0, *, alpha=None, T=None, xscale="auto", ax=None):
+    """Draw a Monte-Carlo root cloud with the vertex roots, the imaginary axis and the decay-rate line.
+
+    Takes the arguments of :func:`root_cloud_data`, or its result as the first
+    argument.  Roots of unstable members are red.
+
+    Parameters
+    ----------
+    xscale : {"auto", "linear", "symlog"}
+        ``"auto"`` uses a symmetric-log real axis (linear near the imaginary
+        axis) when the real parts spread over more than a factor of 30, as
+        they do with a fast filter pole near ``-1/T``.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+    """
+    from matplotlib.lines import Line2D
+
+    data = target if isinstance(target, RootCloud) else root_cloud_data(target, samples, seed, alpha=alpha, T=T)
+    ax = axes_or_current(ax)
+    handles = []
+    if data.samples:
+        good = data.roots[data.stable].ravel()
+        bad = data.roots[~data.stable].ravel()
+        ax.scatter(good.real, good.imag, s=4, color=ROBUST_COLOUR, alpha=0.35, lw=0, rasterized=True)
+        handles.append(Line2D([], [], ls="none", marker=".", color=ROBUST_COLOUR,
+                              label=f"roots of {int(data.stable.sum())} stable sampled members"))  # fmt: skip
+        if bad.size:
+            ax.scatter(bad.real, bad.imag, s=6, color=FAIL_COLOUR, alpha=0.6, lw=0, rasterized=True)
+            handles.append(Line2D([], [], ls="none", marker=".", color=FAIL_COLOUR,
+                                  label=f"roots of {int((~data.stable).sum())} unstable sampled members"))  # fmt: skip
+    for name, r in data.vertex_roots.items():
+        ax.plot(r.real, r.imag, ls="none", marker=VERTEX_MARKERS[name], ms=7, mfc="none", mec="black", mew=1.2)
+        handles.append(Line2D([], [], ls="none", marker=VERTEX_MARKERS[name], mfc="none", mec="black",
+                              label=f"roots of vertex {name}"))  # fmt: skip
+    ax.axvline(0, color="black", lw=1.2)
+    handles.append(Line2D([], [], color="black", lw=1.2, label="imaginary axis"))
+    if data.alpha is not None:
+        ax.axvline(-data.alpha, color="#8e44ad", lw=1.2, ls="--")
+        what = {"sampled": "sampled decay rate", "given": "decay rate", "exact": "decay rate of the family"}[
+            data.alpha_source
+        ]
+        sign = " (< 0: unstable)" if data.alpha < 0 else ""
+        handles.append(Line2D([], [], color="#8e44ad", lw=1.2, ls="--",
+                              label=rf"Re $s = -\alpha$, {what} $\alpha$ = {fmt(data.alpha)} 1/s{sign}"))  # fmt: skip
+    if xscale not in ("auto", "linear", "symlog"):
+        raise SpecError("xscale", f"expected 'auto', 'linear' or 'symlog', got {xscale!r}")
+    re = np.abs(np.concatenate([data.roots.ravel(), *data.vertex_roots.values()]).real)
+    re = re[re > 0]
+    threshold = None
+    if re.size and xscale != "linear":
+        threshold = 10.0 ** math.ceil(math.log10(2 * float(np.median(re))))
+        if xscale == "auto" and re.max() <= 30 * np.median(re):
+            threshold = None
+    if threshold is not None:
+        ax.set_xscale("symlog", linthresh=threshold, linscale=1.5)
+    ax.margins(x=0.06, y=0.08)
+    scale_note = f", symmetric-log beyond |Re s| = {fmt(threshold)}" if threshold is not None else ""
+    ax.set_xlabel(rf"Re $s$ (1/s{scale_note})")
+    ax.set_ylabel(r"Im $s$ (rad/s)")
+    unstable = int((~data.stable).sum())
+    what = r"$P_c$ (the closed loop)" if data.kind == "ude" else "the interval polynomial"
+    vertices = "vertex" if data.kind == "ude" else "Kharitonov"
+    ax.set_title(
+        f"Roots of {data.samples} random members (seed {data.seed}) and the 4 {vertices} polynomials\n"
+        f"of {what}: {unstable} of {data.samples} sampled members unstable",
+        fontsize=10,
+    )
+    ax.legend(handles=handles, loc="best", fontsize=8, framealpha=0.9)
+    return ax
