@@ -496,6 +496,140 @@ def test_value_set_drawing_reports_the_origin_entering():
 
 
 # ----------------------------------------------------------------------------
+# readability: legends clear of the data, readable scales, round contours, few value sets
+# ----------------------------------------------------------------------------
+
+
+def _overlap(a, b) -> bool:
+    return a.x0 < b.x1 and b.x0 < a.x1 and a.y0 < b.y1 and b.y0 < a.y1
+
+
+def test_legends_sit_outside_the_axes():
+    design = soft_servo(0.05)
+    calls = [
+        lambda ax: ku.plot_root_cloud(design, 200, ax=ax),
+        lambda ax: ku.plot_root_cloud(example("servo"), 200, ax=ax),
+        lambda ax: ku.plot_value_sets(design, ax=ax),
+        lambda ax: ku.plot_stability_region(design, "k1", "k2", np.linspace(-40, 60, 12), np.linspace(-20, 20, 12), ax=ax),
+        lambda ax: ku.plot_tmax_map(design, "k1", "k2", np.linspace(-40, 560, 5), np.linspace(-8, 40, 4), ax=ax),
+    ]
+    for call in calls:
+        fig, ax = plt.subplots(figsize=(7, 6), layout="constrained")
+        call(ax)
+        fig.canvas.draw()
+        renderer = fig.canvas.get_renderer()
+        legend = ax.get_legend().get_window_extent(renderer)
+        assert not _overlap(legend, ax.get_window_extent(renderer))
+        assert not _overlap(legend, ax.xaxis.label.get_window_extent(renderer))  # and clear of the x label
+        assert fig.bbox.contains(legend.x0, legend.y0) and fig.bbox.contains(legend.x1, legend.y1)  # on the page
+        plt.close(fig)
+
+
+def test_symlog_threshold_separates_slow_and_fast_roots():
+    from kharitonov_ude.plotting._rootcloud import symlog_threshold
+
+    rng = np.random.default_rng(0)
+    slow, fast = -rng.uniform(2.6, 9.5, 200), -rng.uniform(190, 230, 100)  # the servo's two groups
+    assert symlog_threshold(np.concatenate([slow, fast])) == 20.0  # 1.5 x 9.5 = 14.25 -> 20
+    assert symlog_threshold(-rng.uniform(0.1, 60, 300)) is None  # one spread: a linear axis
+    assert symlog_threshold(-rng.uniform(0.1, 60, 300), forced=True) > 0
+    assert symlog_threshold(np.array([])) is None
+
+
+def test_servo_root_cloud_is_readable_near_the_imaginary_axis():
+    """The servo (T = 5 ms) has a filter pole near -1/T = -200 and its slow roots within -10 < Re s < -2.
+    The slow roots must fill the linear part of the axis, and the axis must carry enough tick labels."""
+    data = ku.root_cloud_data(example("servo"), 500, seed=1)
+    fig, ax = plt.subplots(figsize=(7, 5), layout="constrained")
+    ku.plot_root_cloud(data, ax=ax)
+    fig.canvas.draw()
+    assert ax.get_xscale() == "symlog"
+    threshold = ax.xaxis.get_transform().linthresh
+    re = data.roots.real.ravel()
+    slow = re[re > -50]
+    assert slow.size == 2 * data.samples  # two slow roots per member, one fast
+    assert slow.min() > -threshold and -slow.min() > threshold / 4  # inside the linear part, and filling it
+    lo, hi = ax.get_xlim()
+    assert lo < re.min() and hi > 0  # every root and the imaginary axis are in view
+    labels = [t.get_text() for t in ax.get_xticklabels() if t.get_text()]
+    assert len(labels) >= 6, labels
+    # the slow part spans more than a quarter of the axis width (it was a 3 % stripe)
+    x = ax.transData.transform(np.column_stack([[slow.min(), 0.0], [0.0, 0.0]]))[:, 0]
+    assert (x[1] - x[0]) / ax.get_window_extent().width > 1 / 4
+
+
+def test_round_levels():
+    from kharitonov_ude.plotting._common import nice_ceil, round_levels
+
+    assert round_levels(0.0095, 0.65) == [0.01, 0.02, 0.05, 0.1, 0.2, 0.5]
+    many = round_levels(1e-4, 1e4)
+    assert 2 <= len(many) <= 7 and all(1e-4 < v < 1e4 for v in many)
+    assert round_levels(0.3, 0.4) == [] and round_levels(0.0, 1.0) == []
+    assert [nice_ceil(x) for x in (0.7, 1.0, 1.2, 3.0, 14.25, 60.0)] == [1.0, 1.0, 2.0, 5.0, 20.0, 100.0]
+
+
+def test_tmax_contours_are_round_unbroken_and_labelled(tmax_map):
+    from matplotlib.contour import ContourSet
+
+    fig, ax = plt.subplots(layout="constrained")
+    ku.plot_tmax_map(tmax_map, ax=ax)
+    sets = [c for c in ax.get_children() if isinstance(c, ContourSet)]
+    white = [c for c in sets if list(c.levels) != [tmax_map.T]]
+    assert len(white) == 1
+    levels = list(white[0].levels)
+    assert levels
+    for v in levels:
+        mantissa = v / 10.0 ** np.floor(np.log10(v) + 1e-12)
+        assert min(abs(mantissa - m) for m in (1, 2, 5)) < 1e-9, v
+    assert all(abs(np.log(v / tmax_map.T)) > np.log(1.05) for v in levels)  # the design's T is drawn in red
+    assert len(white[0].labelTexts) >= len(levels)  # every level labelled
+    # labels drawn beside, not cut into, the lines: the segments are contourpy's own
+    import contourpy
+
+    z = np.where(np.isfinite(tmax_map.T_max) & (tmax_map.T_max > 0), tmax_map.T_max, np.nan)
+    gen = contourpy.contour_generator(tmax_map.x, tmax_map.y, z, line_type=contourpy.LineType.Separate)
+    for level, segments in zip(levels, white[0].allsegs):
+        assert len(segments) == len(gen.lines(level))
+
+
+def _band_by_solving(design, omega):
+    """Where 0 is in the Pc value set, found independently: solve Q(jw) = -D(jw)/(jwT) for the plant
+    parameters (Re Q = beta_1 + f_1 - w^2, Im Q = w (beta_2 + f_2)) and ask whether they are in the box."""
+    beta = design.pm_plus_pk
+    z = -_pv(beta, 1j * omega) / (1j * omega * design.T)
+    f1 = z.real - beta[0] + omega**2
+    f2 = z.imag / omega - beta[1]
+    (lo1, lo2), (hi1, hi2) = design.plant.f_lower, design.plant.f_upper
+    return (lo1 <= f1) & (f1 <= hi1) & (lo2 <= f2) & (f2 <= hi2)
+
+
+def test_failing_value_sets_show_one_clear_frequency_and_the_band():
+    design = soft_servo(0.05)
+    data = ku.value_set_data(design)
+    fine = np.geomspace(1.0, 10.0, 200_001)
+    inside = _band_by_solving(design, fine)
+    true_lo, true_hi = fine[inside].min(), fine[inside].max()
+    assert inside[np.argmax(inside) : len(inside) - np.argmax(inside[::-1])].all()  # one band
+    band_lo, band_hi = data.origin_band
+    step = np.log(1.01)  # the dense sweep's step is about 0.2 % here
+    assert abs(np.log(band_lo / true_lo)) < step and abs(np.log(band_hi / true_hi)) < step
+    hits = data.omega[data.contains_origin]
+    assert hits.size == 1 and true_lo < hits[0] < true_hi  # one value set holding 0, inside the band
+    others = data.omega[~data.contains_origin]
+    assert np.all((others < band_lo / 1.5) | (others > band_hi * 1.5))  # neighbours clearly outside
+    assert data.to_dict()["origin_band"] == [band_lo, band_hi]
+    fig, ax = plt.subplots()
+    ku.plot_value_sets(data, ax=ax)
+    assert f"0 enters at ω = {band_lo:.4g}" in ax.get_title()
+    assert any(t.get_text().startswith("ω = ") for t in ax.texts)  # the red rectangle's frequency is written
+    # frequencies that miss the band: the picture says 0 is excluded at those, and where it is not
+    fig, ax = plt.subplots()
+    ku.plot_value_sets(design, [1.0, 10.0], ax=ax)
+    assert "0 excluded at the 2 frequencies shown, but it lies in the value sets" in ax.get_title()
+    assert ku.value_set_data(soft_servo(0.005)).origin_band is None
+
+
+# ----------------------------------------------------------------------------
 # CLI --plot
 # ----------------------------------------------------------------------------
 

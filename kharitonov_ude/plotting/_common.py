@@ -7,6 +7,7 @@ Private to :mod:`kharitonov_ude.plotting`; numpy only (matplotlib is imported in
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 
@@ -149,3 +150,68 @@ def strips(size: int, row: int) -> list[tuple[int, int]]:
     rows = max(1, size // max(row, 1))
     step = max(1, -(-rows // DASK_STRIPS)) * max(row, 1)
     return [(a, min(a + step, size)) for a in range(0, size, step)]
+
+
+def legend_below(ax, handles, ncol: int = 2, fontsize: float = 8, reserve: float = 0.0):
+    """The legend under the Axes (below its x label), so it never covers data.
+
+    Anchored a fixed distance in points below the Axes (room for the tick labels and the x
+    label), which holds for any Axes size; constrained layout then makes room for it.  Uses at
+    most ``ncol`` columns, fewer when the labels would not fit the width of the Axes' grid slot
+    less ``reserve`` points (a colour bar beside it)."""
+    from matplotlib.transforms import ScaledTranslation
+
+    fig = ax.figure
+    width = ax.get_position().width * fig.get_figwidth() * 72  # points; before layout, a pessimistic guess
+    spec = ax.get_subplotspec()
+    if spec is not None:  # the Axes' share of the figure, as constrained layout will give it
+        ncols = spec.get_gridspec().get_geometry()[1]
+        width = max(width, 0.85 * fig.get_figwidth() * 72 * len(spec.colspan) / ncols - 40 - reserve)
+    ncol = max(1, min(ncol, len(handles)))
+    while ncol > 1 and _legend_width(handles, ncol, fontsize) > width:
+        ncol -= 1
+    drop = ScaledTranslation(0, -(2.4 * ax.xaxis.label.get_size() + 6) / 72, fig.dpi_scale_trans)
+    return ax.legend(
+        handles=handles, loc="upper center", bbox_to_anchor=(0.5, 0.0), bbox_transform=ax.transAxes + drop,
+        ncol=ncol, fontsize=fontsize, frameon=False, handlelength=1.6, columnspacing=1.5,
+    )  # fmt: skip
+
+
+def _legend_width(handles, ncol: int, fontsize: float) -> float:
+    """Rough width in points of a legend (0.55 em a character, mathtext commands as one)."""
+
+    def text(h):
+        lines = re.sub(r"\\[a-zA-Z]+|[${}^_]", lambda m: "x" if len(m[0]) > 1 else "", h.get_label()).split("\n")
+        return 0.55 * fontsize * max(len(line) for line in lines)
+
+    rows = -(-len(handles) // ncol)
+    columns = [handles[i : i + rows] for i in range(0, len(handles), rows)]  # filled column by column
+    return sum(max(text(h) for h in col) + 2.4 * fontsize for col in columns) + 1.5 * fontsize * (len(columns) - 1)
+
+
+def nice_ceil(x: float) -> float:
+    """The smallest 1-2-5 number (1, 2, 5, 10, 20, ...) >= ``x > 0``."""
+    e = math.floor(math.log10(x))
+    for m in (1.0, 2.0, 5.0, 10.0):
+        if m * 10.0**e >= x * (1 - 1e-12):
+            return m * 10.0**e
+    return 10.0 ** (e + 1)  # pragma: no cover (rounding)
+
+
+def round_levels(lo: float, hi: float, count: int = 7) -> list[float]:
+    """Round contour levels (1-2-5 per decade, thinned to about ``count``) strictly inside ``(lo, hi)``."""
+    if not (0 < lo < hi and math.isfinite(hi)):
+        return []
+    for steps in ((1.0, 2.0, 5.0), (1.0, 3.0), (1.0,)):
+        levels = [
+            m * 10.0**e
+            for e in range(math.floor(math.log10(lo)) - 1, math.ceil(math.log10(hi)) + 1)
+            for m in steps
+            if lo < m * 10.0**e < hi
+        ]
+        if len(levels) <= count:
+            break
+    if len(levels) > count:  # many decades: every k-th decade
+        k = -(-len(levels) // count)
+        levels = levels[::k]
+    return levels

@@ -31,7 +31,7 @@ def check_figure(target, samples: int = 1000, seed: int = 0, omegas=None):
     with warnings.catch_warnings():  # the verdict only titles the figure; callers report warnings themselves
         warnings.simplefilter("ignore", KharitonovWarning)
         verdict = check_design(target) if isinstance(target, UDEDesign) else check_interval_polynomial(target)
-    fig = Figure(figsize=(13, 5.6), layout="constrained")
+    fig = Figure(figsize=(13, 6.2), layout="constrained")
     left, right = fig.subplots(1, 2)
     plot_value_sets(target, omegas, ax=left)
     plot_root_cloud(target, samples, seed, ax=right)

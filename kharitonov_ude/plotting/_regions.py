@@ -24,6 +24,7 @@ from ._common import (
     fmt,
     fmt_time,
     grid_values,
+    legend_below,
     level_lines,
     nominal_f,
     parameter_label,
@@ -250,5 +251,5 @@ def plot_stability_region(design, x="k1", y="k2", x_values=None, y_values=None, 
         f"[{', '.join(fmt(v) for v in region.nominal_f)}]",
         fontsize=10,
     )
-    ax.legend(handles=handles, loc="best", fontsize=8, framealpha=0.9)
+    legend_below(ax, handles, ncol=2)
     return ax

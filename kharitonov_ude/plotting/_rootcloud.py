@@ -24,6 +24,8 @@ from ._common import (
     axes_or_current,
     family_target,
     fmt,
+    legend_below,
+    nice_ceil,
 )
 
 
@@ -145,15 +147,15 @@ def plot_root_cloud(target, samples: int = 2000, seed: int = 0, *, alpha=None, T
         bad = data.roots[~data.stable].ravel()
         ax.scatter(good.real, good.imag, s=4, color=ROBUST_COLOUR, alpha=0.35, lw=0, rasterized=True)
         handles.append(Line2D([], [], ls="none", marker=".", color=ROBUST_COLOUR,
-                              label=f"roots of {int(data.stable.sum())} stable sampled members"))  # fmt: skip
+                              label=f"roots of {int(data.stable.sum())} stable members"))  # fmt: skip
         if bad.size:
             ax.scatter(bad.real, bad.imag, s=6, color=FAIL_COLOUR, alpha=0.6, lw=0, rasterized=True)
             handles.append(Line2D([], [], ls="none", marker=".", color=FAIL_COLOUR,
-                                  label=f"roots of {int((~data.stable).sum())} unstable sampled members"))  # fmt: skip
+                                  label=f"roots of {int((~data.stable).sum())} unstable members"))  # fmt: skip
     for name, r in data.vertex_roots.items():
         ax.plot(r.real, r.imag, ls="none", marker=VERTEX_MARKERS[name], ms=7, mfc="none", mec="black", mew=1.2)
         handles.append(Line2D([], [], ls="none", marker=VERTEX_MARKERS[name], mfc="none", mec="black",
-                              label=f"roots of vertex {name}"))  # fmt: skip
+                              label=f"roots of {name}"))  # fmt: skip
     ax.axvline(0, color="black", lw=1.2)
     handles.append(Line2D([], [], color="black", lw=1.2, label="imaginary axis"))
     if data.alpha is not None:
@@ -163,20 +165,17 @@ def plot_root_cloud(target, samples: int = 2000, seed: int = 0, *, alpha=None, T
         ]
         sign = " (< 0: unstable)" if data.alpha < 0 else ""
         handles.append(Line2D([], [], color="#8e44ad", lw=1.2, ls="--",
-                              label=rf"Re $s = -\alpha$, {what} $\alpha$ = {fmt(data.alpha)} 1/s{sign}"))  # fmt: skip
+                              label=rf"Re $s = -\alpha$, $\alpha$ = {fmt(data.alpha)} 1/s:" f"\n{what}{sign}"))  # fmt: skip
     if xscale not in ("auto", "linear", "symlog"):
         raise SpecError("xscale", f"expected 'auto', 'linear' or 'symlog', got {xscale!r}")
-    re = np.abs(np.concatenate([data.roots.ravel(), *data.vertex_roots.values()]).real)
-    re = re[re > 0]
-    threshold = None
-    if re.size and xscale != "linear":
-        threshold = 10.0 ** math.ceil(math.log10(2 * float(np.median(re))))
-        if xscale == "auto" and re.max() <= 30 * np.median(re):
-            threshold = None
-    if threshold is not None:
-        ax.set_xscale("symlog", linthresh=threshold, linscale=1.5)
+    every = np.concatenate([data.roots.ravel(), *data.vertex_roots.values()])
+    threshold = symlog_threshold(every.real, forced=xscale == "symlog") if xscale != "linear" else None
     ax.margins(x=0.06, y=0.08)
-    scale_note = f", symmetric-log beyond |Re s| = {fmt(threshold)}" if threshold is not None else ""
+    if threshold is not None:
+        _symlog_axis(ax, threshold)
+        scale_note = f"; linear for |Re s| ≤ {fmt(threshold)}, logarithmic beyond (shaded)"
+    else:
+        scale_note = ""
     ax.set_xlabel(rf"Re $s$ (1/s{scale_note})")
     ax.set_ylabel(r"Im $s$ (rad/s)")
     unstable = int((~data.stable).sum())
@@ -187,5 +186,61 @@ def plot_root_cloud(target, samples: int = 2000, seed: int = 0, *, alpha=None, T
         f"of {what}: {unstable} of {data.samples} sampled members unstable",
         fontsize=10,
     )
-    ax.legend(handles=handles, loc="best", fontsize=8, framealpha=0.9)
+    legend_below(ax, handles, ncol=2)
     return ax
+
+
+#: A gap of at least this factor between the slow and the fast real parts earns a symlog axis.
+SYMLOG_GAP = 5.0
+
+
+def symlog_threshold(re: np.ndarray, forced: bool = False) -> float | None:
+    """Where the linear part of a symmetric-log real axis should end, or None for a linear axis.
+
+    The roots of a UDE loop come in two groups: the slow ones near the imaginary axis (the ones
+    that decide stability and decay) and fast ones near ``-1/T`` (the filter).  A linear axis
+    squeezes the slow group into a stripe, so the largest gap (a factor of at least
+    ``SYMLOG_GAP``) in the sorted ``|Re s|`` separates them, and the threshold is the round
+    (1-2-5) number at or above 1.5 times the slow group's largest ``|Re s|``: the slow group fills
+    the linear part.  ``forced``: a threshold even without a gap (twice the median, rounded)."""
+    a = np.sort(np.abs(np.asarray(re, dtype=float)))
+    a = a[a > 1e-9 * a[-1]] if a.size and a[-1] > 0 else a[:0]
+    if a.size < 2:
+        return 1.0 if forced else None
+    logs = np.log10(a)
+    gaps = np.diff(logs)
+    gaps[: max(1, a.size // 10) - 1] = 0.0  # the slow group holds at least a tenth of the roots
+    i = int(np.argmax(gaps))
+    if gaps[i] >= math.log10(SYMLOG_GAP):
+        threshold = nice_ceil(1.5 * a[i])
+        if a[-1] >= 3 * threshold:
+            return threshold
+    return nice_ceil(2 * float(np.median(a))) if forced else None
+
+
+def _symlog_axis(ax, threshold: float) -> None:
+    """A symlog x axis: the linear part twice as wide as a decade, ticks at round numbers in both
+    parts (a step of about a quarter of the threshold inside, 1-2-5 per decade outside), and the
+    logarithmic part shaded, so a reader does not take distances there at face value."""
+    from matplotlib.ticker import FixedLocator, FuncFormatter, NullLocator
+
+    ax.set_xscale("symlog", linthresh=threshold, linscale=2.0)
+    ax.autoscale_view()
+    lo, hi = ax.get_xlim()
+    step = nice_ceil(threshold / 5)
+    inner = np.arange(-threshold, threshold + step / 2, step)
+    outer = [
+        sign * m * 10.0**e
+        for e in range(math.floor(math.log10(threshold)), math.ceil(math.log10(max(abs(lo), abs(hi), threshold))) + 1)
+        for m in (1.0, 2.0, 5.0)
+        for sign in (-1.0, 1.0)
+        if m * 10.0**e > threshold * (1 + 1e-9)
+    ]
+    ticks = sorted(t for t in [*inner, *outer] if lo <= t <= hi)
+    ax.xaxis.set_major_locator(FixedLocator(ticks))
+    ax.xaxis.set_minor_locator(NullLocator())
+    ax.xaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}".replace("-", "\u2212")))
+    for a, b in ((lo, -threshold), (threshold, hi)):
+        if a < b:
+            ax.axvspan(a, b, color="#000000", alpha=0.05, lw=0, zorder=0)
+    ax.set_xlim(lo, hi)

@@ -21,7 +21,9 @@ from ._common import (
     fmt,
     fmt_time,
     grid_values,
+    legend_below,
     parameter_label,
+    round_levels,
     strips,
 )
 
@@ -141,7 +143,7 @@ def plot_tmax_map(design, x="k1", y="k2", x_values=None, y_values=None, *, level
     Parameters
     ----------
     levels : sequence of float, optional
-        Contour levels in seconds; default about six log-spaced values.
+        Contour levels in seconds; default round values (1, 2, 5 per decade) inside the range.
 
     Returns
     -------
@@ -164,14 +166,26 @@ def plot_tmax_map(design, x="k1", y="k2", x_values=None, y_values=None, *, level
         mesh = ax.pcolormesh(
             data.x, data.y, np.where(finite, tm, np.nan), norm=norm, cmap="viridis", shading="nearest", rasterized=True
         )
-        ax.figure.colorbar(mesh, ax=ax, label=r"$T_{\max}$ (s)")
+        cbar = ax.figure.colorbar(mesh, ax=ax, label=r"$T_{\max}$")
         if levels is None:
-            levels = np.geomspace(lo, hi, 8)[1:-1] if hi / lo > 1.01 else []
-        levels = [v for v in levels if lo < v < hi]
+            levels = round_levels(lo, hi)
+        levels = [float(v) for v in levels if lo < v < hi]
+        if data.T is not None:  # the design's T gets its own (red) contour below
+            levels = [v for v in levels if abs(math.log(v / data.T)) > math.log(1.05)]
         if levels:
-            cs = ax.contour(data.x, data.y, np.where(finite, tm, np.nan), levels=levels, colors="white", linewidths=0.9)
-            ax.clabel(cs, fmt=lambda v: fmt_time(v), fontsize=7)
-            handles.append(Line2D([], [], color="0.55", lw=0.9, label=r"contours of $T_{\max}$ (white)"))
+            z = np.where(finite, tm, np.nan)
+            cs = ax.contour(data.x, data.y, z, levels=levels, colors="white", linewidths=1.0)
+            # inline=False keeps each line whole; a translucent box keeps its label readable on it
+            for text in ax.clabel(cs, inline=False, fmt=fmt_time, fontsize=7.5, colors="black"):
+                text.set_bbox(dict(boxstyle="round,pad=0.15", facecolor="white", edgecolor="none", alpha=0.75))
+            handles.append(Line2D([], [], color="0.55", lw=1.0, label=r"contours of $T_{\max}$ (white, labelled)"))
+            cbar.add_lines(cs)
+        design_T = [data.T] if data.T is not None and lo < data.T < hi else []
+        ticks = sorted({*levels, *design_T}) or [lo, hi]
+        if design_T:
+            cbar.ax.axhline(data.T, color="#e74c3c", lw=1.8)
+        cbar.set_ticks(ticks, labels=[fmt_time(v) for v in ticks])
+        cbar.minorticks_off()
     special = np.where(np.isinf(tm), 1.0, np.where(tm == 0, 0.0, np.nan))
     if np.isfinite(special).any():
         ax.pcolormesh(data.x, data.y, special, cmap=ListedColormap(["#7f7f7f", UNBOUNDED_COLOUR]), vmin=0, vmax=1,
@@ -201,5 +215,5 @@ def plot_tmax_map(design, x="k1", y="k2", x_values=None, y_values=None, *, level
         fontsize=10,
     )
     if handles:
-        ax.legend(handles=handles, loc="best", fontsize=8, framealpha=0.9)
+        legend_below(ax, handles, ncol=3, reserve=90)
     return ax

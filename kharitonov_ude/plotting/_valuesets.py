@@ -24,6 +24,7 @@ from ._common import (
     family_target,
     fmt,
     fmt_time,
+    legend_below,
 )
 
 #: Order of the vertices around the value-set rectangle for w > 0:
@@ -66,6 +67,12 @@ class ValueSets:
         ``"ude"`` or ``"interval"``.
     n : int
         Degree of ``Q`` (the plant order for a design).
+    origin_band : tuple of float or None
+        ``(w_enter, w_leave)``, rad/s: the first band of frequencies where 0 lies in the
+        decisive value set (``Pc``'s, or an interval polynomial's own), found on a dense log
+        sweep (``DENSE_SWEEP`` points over :func:`frequency_sweep`'s range) whatever
+        ``omega`` is; None when 0 is excluded all along that sweep (it can still touch a
+        value set between two of its points: the vertex test is the proof).
     """
 
     omega: np.ndarray
@@ -80,6 +87,7 @@ class ValueSets:
     T: float | None
     kind: str
     n: int
+    origin_band: tuple[float, float] | None = None
 
     def to_dict(self) -> dict:
         return array_dict(self, self.__dataclass_fields__)
@@ -135,32 +143,50 @@ def _vertex_root_magnitudes(target, T) -> np.ndarray:
     return r[r > 1e-12 * max(1.0, r.max(initial=0.0))]
 
 
-def frequency_sweep(target, count: int = 12, T=None) -> np.ndarray:
-    """``count`` log-spaced frequencies (rad/s) covering the vertex polynomials' root magnitudes.
+#: Frequencies of the dense sweep that looks for the band where 0 enters the value sets.
+DENSE_SWEEP = 4000
 
-    When a dense sweep finds frequencies where 0 lies in the value set, the
-    first such band is resolved: its ends, its middle and a frequency just
-    before and just after it replace the nearby grid points, so a picture of a
-    failing family shows the origin entering and leaving.
-    """
-    target = family_target(target)
-    if isinstance(count, bool) or not isinstance(count, int) or count < 2:
-        raise SpecError("count", f"expected a whole number >= 2, got {count!r}")
+
+def _sweep_range(target, T) -> tuple[float, float]:
+    """Two decades or more around the vertex polynomials' root magnitudes (rad/s)."""
     r = _vertex_root_magnitudes(target, T)
     lo, hi = (r.min() / 5, r.max() * 5) if r.size else (0.1, 10.0)
     if hi / lo < 100:
         mid = math.sqrt(lo * hi)
         lo, hi = mid / 10, mid * 10
-    omega = np.geomspace(lo, hi, count)
-    dense = np.geomspace(lo, hi, 4000)
+    return float(lo), float(hi)
+
+
+def _origin_band(target, T) -> tuple[float, float] | None:
+    """The first band of a dense sweep where 0 is in the decisive value set, or None."""
+    dense = np.geomspace(*_sweep_range(target, T), DENSE_SWEEP)
     inside = _raw_value_sets(target, dense, T)[7]
-    if inside.any():
-        first = int(np.argmax(inside))
-        last = first + (int(np.argmin(inside[first:])) - 1 if not inside[first:].all() else inside[first:].size - 1)
-        band_lo, band_hi = dense[first], dense[last]
-        picks = np.array([band_lo / 1.25, band_lo, math.sqrt(band_lo * band_hi), band_hi, band_hi * 1.25])
-        far = np.min(np.abs(np.log(omega)[:, None] - np.log(picks)[None, :]), axis=1) > math.log(1.5)
-        omega = np.unique(np.concatenate([omega[far], picks]))
+    if not inside.any():
+        return None
+    first = int(np.argmax(inside))
+    last = first + (int(np.argmin(inside[first:])) - 1 if not inside[first:].all() else inside[first:].size - 1)
+    return float(dense[first]), float(dense[last])
+
+
+def frequency_sweep(target, count: int = 12, T=None) -> np.ndarray:
+    """``count`` log-spaced frequencies (rad/s) covering the vertex polynomials' root magnitudes.
+
+    When a dense sweep finds frequencies where 0 lies in the value set, the
+    middle (geometric mean) of the first such band replaces the grid points
+    within a factor 1.5 of the band: one value set that clearly holds 0, and
+    neighbours that clearly do not, instead of a stack of nearly equal
+    rectangles.  The band's ends are :attr:`ValueSets.origin_band`.
+    """
+    target = family_target(target)
+    if isinstance(count, bool) or not isinstance(count, int) or count < 2:
+        raise SpecError("count", f"expected a whole number >= 2, got {count!r}")
+    lo, hi = _sweep_range(target, T)
+    omega = np.geomspace(lo, hi, count)
+    band = _origin_band(target, T)
+    if band is not None:
+        band_lo, band_hi = band
+        far = (omega < band_lo / 1.5) | (omega > band_hi * 1.5)
+        omega = np.unique(np.concatenate([omega[far], [math.sqrt(band_lo * band_hi)]]))
     return omega
 
 
@@ -214,7 +240,8 @@ def value_set_data(target, omegas=None, *, T=None, normalize: bool = True, count
         d = d / pc_scale
     kind = "ude" if isinstance(target, UDEDesign) else "interval"
     n = target.n if kind == "ude" else target.degree
-    return ValueSets(omega, q_rect, q_vertices, pc_rect, pc_vertices, d, inside, q_scale, pc_scale, T, kind, n)
+    band = _origin_band(target, T)
+    return ValueSets(omega, q_rect, q_vertices, pc_rect, pc_vertices, d, inside, q_scale, pc_scale, T, kind, n, band)
 
 
 def plot_value_sets(target, omegas=None, *, which: str = "pc", T=None, normalize: bool = True, count: int = 12, ax=None):
@@ -236,9 +263,10 @@ def plot_value_sets(target, omegas=None, *, which: str = "pc", T=None, normalize
     matplotlib.axes.Axes
     """
     from matplotlib import cm
-    from matplotlib.colors import LogNorm, Normalize
+    from matplotlib.colors import LogNorm, Normalize, to_rgb
     from matplotlib.lines import Line2D
     from matplotlib.patches import Patch, Polygon
+    from matplotlib.ticker import FuncFormatter, NullFormatter
 
     data = target if isinstance(target, ValueSets) else value_set_data(
         target, omegas, T=T, normalize=normalize, count=count
@@ -264,21 +292,25 @@ def plot_value_sets(target, omegas=None, *, which: str = "pc", T=None, normalize
     )
     cmap = cm.viridis
     fails = data.contains_origin if decisive else np.zeros(omega.size, dtype=bool)
-    for i, w in enumerate(omega):
-        colour = cmap(norm(w)) if w > 0 or not isinstance(norm, LogNorm) else cmap(0.0)
+    colours = [cmap(norm(w)) if w > 0 or not isinstance(norm, LogNorm) else cmap(0.0) for w in omega]
+    # Outlines only, coloured by frequency: overlapping rectangles stay distinguishable.  The ones
+    # holding 0 are filled red and drawn last, on top, with their frequency written beside them.
+    order = sorted(range(omega.size), key=lambda i: (bool(fails[i]), i))
+    for i in order:
         corners = np.column_stack([rect[i].real, rect[i].imag])
-        bad = fails[i]
-        ax.add_patch(Polygon(corners, closed=True, facecolor=colour, alpha=0.12 if not bad else 0.35, edgecolor="none"))
-        ax.add_patch(Polygon(corners, closed=True, fill=False, edgecolor=FAIL_COLOUR if bad else colour,
-                             lw=2.4 if bad else 1.2))  # fmt: skip
+        if fails[i]:
+            ax.add_patch(Polygon(corners, closed=True, facecolor=FAIL_COLOUR, alpha=0.16, edgecolor="none", zorder=2))
+        ax.add_patch(Polygon(corners, closed=True, fill=False, edgecolor=FAIL_COLOUR if fails[i] else colours[i],
+                             lw=2.2 if fails[i] else 1.3, zorder=2.5 if fails[i] else 2))  # fmt: skip
     handles = []
     for name, values in vertices.items():
-        ax.scatter(values.real, values.imag, c=[cmap(norm(w)) if w > 0 else cmap(0.0) for w in omega],
-                   marker=VERTEX_MARKERS[name], s=22, edgecolors="black", linewidths=0.5, zorder=3)  # fmt: skip
+        ax.scatter(values.real, values.imag, c=colours, marker=VERTEX_MARKERS[name], s=16,
+                   edgecolors="black", linewidths=0.4, zorder=3)  # fmt: skip
         label = f"vertex {name}" + (f" = {_KHARITONOV_OF[name]}" if which == "q" and name in _KHARITONOV_OF else "")
         handles.append(
             Line2D([], [], ls="none", marker=VERTEX_MARKERS[name], mfc="#bbbbbb", mec="black", label=label)
         )
+    _label_failing(ax, rect, omega, fails)
     ax.plot([0], [0], marker="+", ms=14, mew=2.2, color="black", ls="none", zorder=4)
     handles.append(Line2D([], [], ls="none", marker="+", ms=11, mew=2.2, color="black", label="origin"))
     if which == "pc" and omega.size <= 3:  # few frequencies: show the shift D(jw) as well
@@ -287,12 +319,17 @@ def plot_value_sets(target, omegas=None, *, which: str = "pc", T=None, normalize
                               label=r"shift $D(j\omega) = (P_m + P_k)(j\omega)$"))  # fmt: skip
     single = omega.size == 1
     label = f"value set at ω = {fmt(omega[0])} rad/s" if single else "value set at one ω"
-    handles.insert(0, Patch(facecolor=cmap(0.5), alpha=0.4, edgecolor=cmap(0.5), label=label))
+    handles.insert(0, Patch(fill=False, edgecolor=cmap(0.5), lw=1.3, label=label))
     if fails.any():
-        handles.insert(1, Patch(facecolor=FAIL_COLOUR, alpha=0.35, edgecolor=FAIL_COLOUR, label="value set holding 0"))
+        handles.insert(1, Patch(facecolor=(*to_rgb(FAIL_COLOUR), 0.16), edgecolor=FAIL_COLOUR, lw=2.2,
+                                label="value set holding 0"))  # fmt: skip
     if not single:
         sm = cm.ScalarMappable(norm=norm, cmap=cmap)
-        ax.figure.colorbar(sm, ax=ax, label=r"frequency $\omega$ (rad/s)")
+        cbar = ax.figure.colorbar(sm, ax=ax, label=r"frequency $\omega$ (rad/s)")
+        plain = FuncFormatter(lambda v, _: f"{v:g}")  # 0.6, not 6 x 10^-1
+        cbar.ax.yaxis.set_major_formatter(plain)
+        cbar.ax.yaxis.set_minor_formatter(plain if norm.vmax / max(norm.vmin, 1e-300) < 10 else NullFormatter())
+    ax.margins(x=0.05, y=0.12 if fails.any() else 0.05)  # room for the red labels above the rectangles
     ax.autoscale_view()
     ax.set_aspect("equal", adjustable="datalim")
     ax.axhline(0, color="#999999", lw=0.6, zorder=0)
@@ -312,14 +349,29 @@ def plot_value_sets(target, omegas=None, *, which: str = "pc", T=None, normalize
     else:
         what = r"Kharitonov rectangles of the interval polynomial $p(j\omega)$"
     shown = f"ω = {fmt(omega[0])} rad/s" if single else f"{omega.size} frequencies"
+    band = data.origin_band if decisive else None
+    dense = f"ω in [{fmt(band[0])}, {fmt(band[1])}] rad/s" if band is not None else ""
     if not decisive:
         verdict = f"{shown} (Q itself need not exclude 0)"
     elif fails.any():
         hits = omega[fails]
         where = f"ω = {fmt(hits[0])}" if hits.size == 1 else f"ω in [{fmt(hits.min())}, {fmt(hits.max())}]"
-        verdict = f"0 lies in the value set at {fails.sum()} of {shown}, {where} rad/s"
+        verdict = f"0 lies in the value set at {fails.sum()} of {shown}, {where} rad/s (red)"
+        if band is not None:
+            verdict += f";\n0 enters at ω = {fmt(band[0])} and leaves at {fmt(band[1])} rad/s (dense sweep)"
+    elif band is not None:
+        verdict = f"0 excluded at the {shown} shown, but it lies in the value sets for {dense} (dense sweep)"
     else:
         verdict = f"0 excluded at {shown}" if single else f"0 excluded at all {shown} shown"
     ax.set_title(f"{what}\n{verdict}", fontsize=10)
-    ax.legend(handles=handles, loc="best", fontsize=8, framealpha=0.9)
+    legend_below(ax, handles, ncol=3, reserve=0 if single else 90)
     return ax
+
+
+def _label_failing(ax, rect: np.ndarray, omega: np.ndarray, fails: np.ndarray) -> None:
+    """Write ``w = ...`` above each rectangle that holds 0 (stacked when there are several)."""
+    for k, i in enumerate(np.flatnonzero(fails)):
+        re, im = rect[i].real, rect[i].imag
+        ax.annotate(f"ω = {fmt(omega[i])} rad/s", ((re.min() + re.max()) / 2, im.max()), xytext=(0, 3 + 10 * k),
+                    textcoords="offset points", ha="center", va="bottom", fontsize=7.5, color=FAIL_COLOUR,
+                    zorder=5)  # fmt: skip

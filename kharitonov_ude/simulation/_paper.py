@@ -272,27 +272,64 @@ def _time_constant_figure(fig, results, scenarios):
     fig.suptitle("Effect of the filter time constant T (f = 1): the error shrinks in proportion to T")
 
 
+#: Below this |error| (rad) a simulated tracking error is round-off: the output is the reference model's.
+ROUND_OFF = 1e-12
+
+
+def _zoom_window(scenarios) -> tuple[float, float]:
+    """Ten periods of the TDC oscillation (period L) from t = 1 s, where the transient is over."""
+    L = max(sc.time_constant for sc in scenarios)
+    return (1.0, round(1.0 + 10 * L, 6))
+
+
 def _servo_rows(fig, results, scenarios, rows, zoom=None):
+    """One column per controller; rows "output", "control", "zoom" (the control over ``zoom``)
+    and "error".  Each row shares its y axis across the columns, so UDE and TDC are compared
+    on one scale (the UDE's round-off error is drawn as the zero it is)."""
     units = _UNITS["4.2"]
-    axes = fig.subplots(len(rows), 2, sharex=zoom is None, squeeze=False)
+    axes = fig.subplots(len(rows), 2, squeeze=False, sharey="row")
+    full = [axes[r, c] for r, what in enumerate(rows) if what != "zoom" for c in range(2)]
+    for ax in full[1:]:
+        ax.sharex(full[0])
     for col, (res, sc) in enumerate(zip(results, scenarios)):
         letter = "(a) UDE control" if sc.controller == "UDE" else "(b) time delay control"
         tc = ("T" if sc.controller == "UDE" else "L") + f" = {_ms(sc)}"
         for row, what in enumerate(rows):
             ax = axes[row, col]
-            window = zoom if (what == "control" and zoom is not None and row > 0) else None
+            title = f"{letter}, {tc}" if row == 0 else None
             if what == "output":
                 plot_signal(res, "reference", ax, label="reference theta_m", color="k", linestyle="--")
                 plot_signal(res, "output", ax, label=f"theta, {sc.controller}", color="C0")
                 ylabel = units["x"]
             elif what == "control":
-                plot_signal(res, "control", ax, label=f"tau, {sc.controller}", color="C3", window=window, linewidth=0.8)
+                plot_signal(res, "control", ax, label=f"tau, {sc.controller}", color="C3", linewidth=0.8)
                 ylabel = units["u"]
+            elif what == "zoom":
+                plot_signal(res, "control", ax, label=f"tau, {sc.controller}", color="C3", window=zoom, linewidth=0.9,
+                            marker=".", markersize=2.5)  # fmt: skip
+                keep = (res.t >= zoom[0] - 1e-12) & (res.t <= zoom[1] + 1e-12)
+                swing = float(np.ptp(res.u[keep, 0]))
+                ylabel = units["u"]
+                title = (f"{title}\n" if title else "") + (
+                    f"zoom into t in [{zoom[0]:g}, {zoom[1]:g}] s: tau varies by {swing:.2g} N m"
+                )
             else:
-                plot_signal(res, "error", ax, label=f"theta_m - theta, {sc.controller}", color="C2")
+                e_max = float(np.max(np.abs(res.e[:, 0])))
+                label = f"theta_m - theta, {sc.controller}"
+                if e_max < ROUND_OFF:
+                    label += f" (max |.| = {e_max:.1g} rad: round-off, zero on this scale)"
+                plot_signal(res, "error", ax, label=label, color="C2")
                 ylabel = units["e"]
-            title = f"{letter}, {tc}" if row == 0 else ("zoom into " + f"t in [{window[0]:g}, {window[1]:g}] s" if window else None)
-            _finish(ax, ylabel=ylabel, title=title, xlabel="t (s)" if row == len(rows) - 1 or zoom else None)
+            last = row == len(rows) - 1
+            _finish(ax, ylabel=ylabel, title=title, xlabel="t (s)" if last or what == "zoom" else None,
+                    legend=False)  # fmt: skip
+            ax.legend(fontsize=8, loc="lower right" if what == "output" else "upper right")
+            if not last and what != "zoom" and rows[row + 1] != "zoom":
+                ax.tick_params(labelbottom=False)
+    for row, what in enumerate(rows):
+        if what in ("control", "zoom"):  # headroom: the legend sits above the signal, not on it
+            lo, hi = axes[row, 0].get_ylim()
+            axes[row, 0].set_ylim(lo, hi + 0.3 * (hi - lo))
     return axes
 
 
@@ -325,11 +362,11 @@ def paper_figure(number: int, results: dict[str, SimulationResult] | None = None
         fig.suptitle("Servo motor, nominal plant (ks = bs = ds = 0): responses under UDE and TDC, T = L = 5 ms")
     elif number == 6:
         fig = Figure(figsize=figsize or (11, 6), layout="constrained")
-        _servo_rows(fig, res, scs, ("control", "control"), zoom=(1.0, 1.05))
+        _servo_rows(fig, res, scs, ("control", "zoom"), zoom=(1.0, 1.05))
         fig.suptitle("Servo motor, nominal plant: the control signals (TDC oscillates with period L)")
     else:
-        fig = Figure(figsize=figsize or (11, 8), layout="constrained")
-        _servo_rows(fig, res, scs, ("output", "control", "error"))
+        fig = Figure(figsize=figsize or (11, 10.5), layout="constrained")
+        _servo_rows(fig, res, scs, ("output", "control", "zoom", "error"), zoom=_zoom_window(scs))
         ms = _ms(scs[0])
         fig.suptitle(f"Servo motor, robust case (ks = 0.17 Nm/rad, bs = 0.01 Nms/rad, ds = 0.1): T = L = {ms}")
     return fig
