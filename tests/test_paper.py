@@ -160,6 +160,45 @@ def test_figures_have_labels_legends_and_the_reference(results):
             assert any(label.startswith("reference") for label in labels), number
 
 
+def test_figure_5_draws_the_ude_round_off_as_zero(results):
+    """Under UDE the nominal servo follows the reference model exactly: its error is round-off
+    (~1e-16 rad).  It shares the error axis with TDC's (~1e-3 rad), so it is drawn as the zero it is,
+    and the legend states its size instead of an autoscaled staircase."""
+    e_ude = np.abs(results["servo_nominal_ude_5ms"].e[:, 0]).max()
+    e_tdc = np.abs(results["servo_nominal_tdc_5ms"].e[:, 0]).max()
+    assert e_ude < 1e-12 < 1e-4 < e_tdc
+    fig = ku.paper_figure(5, results)
+    ude, tdc = (ax for ax in fig.get_axes() if "theta_m - theta" in ax.get_ylabel())
+    assert ude.get_ylim() == tdc.get_ylim()
+    lo, hi = ude.get_ylim()
+    assert hi - lo > 1e6 * e_ude
+    label = ude.get_legend().get_texts()[0].get_text()
+    assert "round-off" in label and f"{e_ude:.1g}" in label
+
+
+@pytest.mark.parametrize("number", [7, 8])
+def test_figures_7_and_8_zoom_into_the_tdc_oscillation(results, number):
+    """A row zooms into ten periods of L from t = 1 s, on one torque scale for both controllers: TDC's
+    torque swings by far more than UDE's there (the oscillation of period L), and the titles say by how much."""
+    ude_name, tdc_name = ku.PAPER_FIGURES[number]
+    L = ku.paper_scenario(tdc_name).time_constant
+    fig = ku.paper_figure(number, results)
+    zooms = [ax for ax in fig.get_axes() if ax.get_title().lstrip().startswith("zoom")]
+    assert len(zooms) == 2
+    swings = []
+    for ax, name in zip(zooms, (ude_name, tdc_name)):
+        t0, t1 = ax.get_xlim()
+        assert t0 <= 1.0 and 1.0 + 10 * L <= t1 < 1.0 + 12 * L
+        res = results[name]
+        keep = (res.t >= 1.0 - 1e-12) & (res.t <= 1.0 + 10 * L + 1e-12)
+        swings.append(np.ptp(res.u[keep, 0]))
+        assert f"varies by {swings[-1]:.2g} N m" in ax.get_title()
+    assert zooms[0].get_ylim() == zooms[1].get_ylim()
+    assert swings[1] > 5 * swings[0]
+    lo, hi = zooms[1].get_ylim()
+    assert swings[1] > 0.5 * (hi - lo)  # the oscillation fills the panel
+
+
 @pytest.fixture()
 def quick_cli(monkeypatch, results):
     # The CLI's own simulation is the same deterministic code as the fixture's.
