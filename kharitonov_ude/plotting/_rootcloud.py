@@ -149,7 +149,8 @@ def plot_root_cloud(target, samples: int = 2000, seed: int = 0, *, alpha=None, T
         handles.append(Line2D([], [], ls="none", marker=".", color=ROBUST_COLOUR,
                               label=f"roots of {int(data.stable.sum())} stable members"))  # fmt: skip
         if bad.size:
-            ax.scatter(bad.real, bad.imag, s=6, color=FAIL_COLOUR, alpha=0.6, lw=0, rasterized=True)
+            # on top of the vertex markers: the unstable members' roots are the news
+            ax.scatter(bad.real, bad.imag, s=9, color=FAIL_COLOUR, alpha=0.7, lw=0, rasterized=True, zorder=3)
             handles.append(Line2D([], [], ls="none", marker=".", color=FAIL_COLOUR,
                                   label=f"roots of {int((~data.stable).sum())} unstable members"))  # fmt: skip
     for name, r in data.vertex_roots.items():
