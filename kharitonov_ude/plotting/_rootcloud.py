@@ -129,9 +129,12 @@ def plot_root_cloud(target, samples: int = 2000, seed: int = 0, *, alpha=None, T
     Parameters
     ----------
     xscale : {"auto", "linear", "symlog"}
-        ``"auto"`` uses a symmetric-log real axis (linear near the imaginary
-        axis) when the real parts spread over more than a factor of 30, as
-        they do with a fast filter pole near ``-1/T``.
+        ``"auto"`` uses a symmetric-log real axis when the roots fall into a
+        slow group near the imaginary axis and a fast one (a filter pole near
+        ``-1/T``) with a gap of at least a factor ``SYMLOG_GAP`` between them
+        (:func:`symlog_threshold`): the slow group fills the linear part, the
+        fast one is drawn on the shaded logarithmic part.  The legend is drawn
+        below the Axes.
 
     Returns
     -------
