@@ -138,7 +138,10 @@ def plot_tmax_map(design, x="k1", y="k2", x_values=None, y_values=None, *, level
 
     Takes the arguments of :func:`tmax_map_data`, or its result as the first
     argument.  Unbounded ``T_max`` and ``T_max = 0`` get their own colours;
-    the design's own ``T`` is drawn as a contour (gains left of it admit that T).
+    the design's own ``T`` is drawn as a red contour (the gains on its side of
+    larger ``T_max`` admit that T).  The contours are whole lines at round
+    values, labelled in ms or s and marked on the colour bar; the legend is
+    drawn below the Axes.
 
     Parameters
     ----------

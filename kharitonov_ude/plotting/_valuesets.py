@@ -248,8 +248,11 @@ def plot_value_sets(target, omegas=None, *, which: str = "pc", T=None, normalize
     """Draw the value-set rectangles with their four vertex images and the origin.
 
     Takes the arguments of :func:`value_set_data`, or its result as the first
-    argument.  Rectangles are coloured by frequency (colour bar); a rectangle
-    that holds the origin is drawn thick and red.
+    argument.  Rectangles are outlines coloured by frequency (colour bar); a
+    rectangle that holds the origin is filled red, drawn on top and labelled
+    with its frequency, and the title gives the band of frequencies where 0
+    lies in the value sets (:attr:`ValueSets.origin_band`), also when the
+    frequencies drawn miss it.  The legend is drawn below the Axes.
 
     Parameters
     ----------
