@@ -284,7 +284,7 @@ def test_helpers_are_not_top_level_names():
     # Helpers the package uses itself stay in their modules and are not part of the public namespace.
     from kharitonov_ude._io import atomic_write_bytes, atomic_write_text  # noqa: F401
     from kharitonov_ude.families._model import TransferFunction  # noqa: F401
-    from kharitonov_ude.plotting._plotting import check_figure, save_figure  # noqa: F401
+    from kharitonov_ude.plotting._figure import check_figure, save_figure  # noqa: F401
 
     for name in ("atomic_write_bytes", "atomic_write_text", "check_figure", "save_figure", "TransferFunction"):
         assert name not in ku.__all__
