@@ -36,6 +36,7 @@ from ..stability._routh import hurwitz_float_verdicts
 from ..stability._routh import hurwitz_exact
 from ..stability._oneparam import affine_family, stable_pieces
 from ..stability._segments import bialas_float, segment_is_stable, segment_is_stable_exact
+from ..stability._regions import int_shift as _int_shift, rows_to_float as _rows_to_float
 
 __all__ = [
     "Margins",
@@ -71,38 +72,6 @@ def _exact_pc(design: UDEDesign, f) -> list[Fraction]:
     for i, fi in enumerate(f):
         out[i + 1] += T * Fraction(fi)
     return out
-
-
-def _int_shift(P: list[int], alpha: Fraction) -> list[int]:
-    """Integer coefficients of ``c p(s - alpha)`` in the variable ``x = 2^k s``
-    (``alpha = a / 2^k``, ``c > 0``), exactly: ``R(x) = P'(x - a)`` with
-    ``P'_i = P_i 2^(k (m - i))``.  ``R`` is Hurwitz iff ``p(s - alpha)`` is, and
-    the map is linear, so segments stay segments."""
-    a, den = alpha.numerator, alpha.denominator
-    k = den.bit_length() - 1  # den is a power of two (see _dyadic)
-    m = len(P) - 1
-    R = [c << (k * (m - i)) for i, c in enumerate(P)]
-    shift = -a
-    for i in range(m):
-        for j in range(m - 1, i - 1, -1):
-            R[j] += shift * R[j + 1]
-    return R
-
-
-def _rows_to_float(rows: list[list[int]], k: int):
-    """Correctly rounded floats of the coefficients of ``p(s - alpha)`` (up to
-    a positive factor), ``R_i / 2^(k (m - i))`` (int true division rounds
-    once), and whether each row converted without underflow."""
-    m = len(rows[0]) - 1
-    top = max(max(abs(c).bit_length() - k * (m - i) for i, c in enumerate(r)) for r in rows)
-    out = np.empty((len(rows), m + 1))
-    for r, row in enumerate(rows):
-        for i, c in enumerate(row):
-            e = k * (m - i) + top  # scale the largest to about 1: no overflow
-            out[r, i] = c / (1 << e) if e >= 0 else float(c << -e)
-    exact_zero = np.array([[c == 0 for c in row] for row in rows])
-    lossless = ~np.any((out == 0) & ~exact_zero, axis=1)
-    return out, lossless
 
 
 def _dyadic(x: float, resolution: float) -> Fraction:
