@@ -180,7 +180,7 @@ def test_sector_segment_worked_example():
     ref = sorted(r.real for r in np.roots([52, 43, -17, -15, 1]) if abs(r.imag) < 1e-12 and 0 < r.real < 1)
     assert ls == pytest.approx(ref, abs=1e-12)
     assert ls == pytest.approx([0.062946, 0.561523], abs=1e-6)
-    member = lambda l: [(1 - l) * a + l * b for a, b in zip(p0, p1)]  # noqa: E731
+    member = lambda l: [(1 - l) * a + l * b for a, b in zip(p0, p1)]
     assert damping(member(0.3)) < 0.5 < min(damping(member(0.05)), damping(member(0.6)))
     w = region_witness([p0, p1], [(0, 1)], damping_sector(F(1, 4)))
     assert w.kind == "edge" and ls[0] < w.l < ls[1] and w.strict
@@ -225,7 +225,7 @@ def test_bilinear_matrix_and_degree_caveat():
     assert bilinear_matrix(2) == [[1, 1, 1], [-2, 0, 2], [1, -1, 1]]
     f = [F(1, 3), F(-1, 2), 1, F(1, 4)]
     g = schur_to_hurwitz(f)
-    ev = lambda p, x: sum(c * x**i for i, c in enumerate(p))  # noqa: E731
+    ev = lambda p, x: sum(c * x**i for i, c in enumerate(p))
     assert g[0] == ev(f, 1) and g[-1] == (-1) ** 3 * ev(f, -1)
     # a root at z = -1: g loses its degree and f is not Schur
     f = [F(-1, 2), F(1, 2), 1]  # (z + 1)(z - 1/2)
@@ -251,7 +251,7 @@ def test_disc_kharitonov_vertices_are_not_enough():
 
 def test_disc_all_corners_are_not_enough():
     # note 3.3 (b): f = -0.028 + a1 z - 0.118 z^2 + 0.868 z^3 + a4 z^4 + z^5
-    f = lambda a1, a4: [F(-28, 1000), a1, F(-118, 1000), F(868, 1000), a4, F(1)]  # noqa: E731
+    f = lambda a1, a4: [F(-28, 1000), a1, F(-118, 1000), F(868, 1000), a4, F(1)]
     a1s, a4s = (F(-127, 1000), F(309, 1000)), (F(12, 1000), F(404, 1000))
     corners = [f(x, y) for x in a1s for y in a4s]
     edges = [(0, 1), (2, 3), (0, 2), (1, 3)]

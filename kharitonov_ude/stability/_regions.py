@@ -1502,12 +1502,12 @@ def smallest_damping_ratio(corners, edges) -> Extreme:
     if w is not None:
         # Not robustly Hurwitz: report the worst float damping ratio seen on the witness.
         if w.kind == "corner":
-            v = float(_metric("damping_ratio", poly.floats[[w.index]])[0])
+            v = float(_metric("damping_ratio", poly.floats[[w.index]])[0]) + 0.0  # no -0.0
             return Extreme("damping_ratio", v, "corner", w.index, w.corners, None,
                            tuple(poly.floats[w.index].tolist()), False)
         out = _where(poly, [("edge", w.index)], "damping_ratio", 0.0, False)
         seen = _metric("damping_ratio", np.array([out.member, [float(c) for c in w.member]]))
-        v = float(np.nanmin(seen)) if np.any(np.isfinite(seen)) else 0.0
+        v = float(np.nanmin(seen)) + 0.0 if np.any(np.isfinite(seen)) else 0.0
         return Extreme("damping_ratio", min(v, 0.0) if w.strict else v, "edge", w.index, w.corners,
                        out.l, out.member, False)
     damp = _metric("damping_ratio", poly.floats)
