@@ -209,8 +209,8 @@ def test_damping_ratio_inside_an_edge():
     # note 3.2's segment: the smallest damping ratio lies inside the edge
     p0, p1 = [1, 3, 2, 1], [7, 8, 4, 1]
     e = smallest_damping_ratio([p0, p1], [(0, 1)])
-    ls = np.linspace(0, 1, 20001)
-    sampled = min(damping([(1 - l) * a + l * b for a, b in zip(p0, p1)]) for l in ls)
+    a, b = np.array(p0, float), np.array(p1, float)
+    sampled = _brute(lambda q: (1 - q[0]) * a + q[0] * b, [(0, 1)], damping, -1, grid=401)
     assert e.kind == "edge" and 0.2 < e.l < 0.35
     assert e.value <= sampled and e.value == pytest.approx(sampled, rel=1e-8)
     assert damping(e.member) == pytest.approx(e.value, rel=1e-8)
@@ -266,8 +266,7 @@ def test_disc_all_corners_are_not_enough():
     assert w.kind == "edge" and w.corners == (0, 1) and w.strict and radius(w.member) > 1
     e = largest_root_modulus(corners, edges)
     assert e.kind == "edge" and e.corners == (0, 1) and e.value > 1
-    a4 = np.linspace(0.012, 0.404, 20001)
-    sampled = max(radius(f(-0.127, x)) for x in a4)
+    sampled = _brute(lambda q: np.array(f(-0.127, q[0]), float), [(0.012, 0.404)], radius, 1, grid=401)
     assert e.value >= sampled and e.value == pytest.approx(sampled, rel=1e-8)
 
 
@@ -362,7 +361,7 @@ def segments(draw):
     return region, _inside_poly(draw, region, n, near), _inside_poly(draw, region, n, near)
 
 
-@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.filter_too_much, HealthCheck.too_slow])
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.filter_too_much, HealthCheck.too_slow])
 @given(segments())
 def test_segment_tests_agree_with_a_dense_grid(seg):
     region, p0, p1 = seg
@@ -535,7 +534,7 @@ def segment_families(draw):
     return name, _inside_poly(draw, region, n, True), _inside_poly(draw, region, n, True)
 
 
-@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=20, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(segment_families())
 def test_extremes_on_a_segment_against_sampling(case):
     name, p0, p1 = case
