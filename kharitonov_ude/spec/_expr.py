@@ -25,6 +25,7 @@ input is refused in milliseconds with one :class:`SpecError` line.
 from __future__ import annotations
 
 import difflib
+import math
 import re
 import sys
 from fractions import Fraction
@@ -42,6 +43,7 @@ __all__ = [
     "MAX_PARAMETER_DEGREE",
     "MAX_TERMS",
     "MAX_WORK",
+    "MAX_NUMBER_DIGITS",
 ]
 
 #: Longest expression accepted, in characters.
@@ -57,7 +59,11 @@ MAX_PARAMETER_DEGREE = MAX_ORDER + 1
 #: Most terms (monomials in ``s`` and the parameters) in any intermediate result.
 MAX_TERMS = 20_000
 #: Most products of two terms while multiplying out one expression.
-MAX_WORK = 50_000
+MAX_WORK = 100_000
+#: Most digits of a numerator or denominator while multiplying out (exact
+#: arithmetic on longer numbers would be slow, not wrong).
+MAX_NUMBER_DIGITS = 2000
+MAX_BITS = int(MAX_NUMBER_DIGITS * math.log2(10)) + 1
 
 _FLOAT_MAX = Fraction(sys.float_info.max)
 _FLOAT_MIN = Fraction(sys.float_info.min)  # smallest normal float
@@ -310,20 +316,35 @@ class _Parser:
     def mul(self, a: dict, b: dict, tok: _Tok) -> dict:
         if not a or not b:
             return {}
-        self.check_degrees([x + y for x, y in zip(self.degrees(a), self.degrees(b))], tok)
+        da, db = self.degrees(a), self.degrees(b)
+        self.check_degrees([x + y for x, y in zip(da, db)], tok)
+        bound = min(len(a) * len(b), math.prod(x + y + 1 for x, y in zip(da, db)))
+        if bound > MAX_TERMS:
+            raise self.fail(f"the expansion {self.at(tok)} could have {bound} terms, above the limit {MAX_TERMS}")
         self.work += len(a) * len(b)
         if self.work > MAX_WORK:
             raise self.fail(f"multiplying out {self.at(tok)} takes more than {MAX_WORK} term products; expand by hand or simplify")
-        out: dict = {}
-        get = out.get
-        for ka, va in a.items():
-            for kb, vb in b.items():
+        # Integers over one denominator per operand: Fraction products would cost a gcd each.
+        la, lb = _lcm(a.values()), _lcm(b.values())
+        ia = [(k, int(v * la)) for k, v in a.items()]
+        ib = [(k, int(v * lb)) for k, v in b.items()]
+        top = max(abs(v).bit_length() for _, v in ia) + max(abs(v).bit_length() for _, v in ib) + min(len(a), len(b)).bit_length()
+        if max(top, (la * lb).bit_length()) > MAX_BITS:
+            raise self.fail(self.too_long(tok))
+        acc: dict = {}
+        get = acc.get
+        for ka, va in ia:
+            for kb, vb in ib:
                 key = tuple(x + y for x, y in zip(ka, kb))
-                out[key] = get(key, 0) + va * vb
-        out = {k: v for k, v in out.items() if v}
-        if len(out) > MAX_TERMS:
-            raise self.fail(f"the expansion {self.at(tok)} has {len(out)} terms, above the limit {MAX_TERMS}")
-        return out
+                acc[key] = get(key, 0) + va * vb
+        den = la * lb
+        return {k: Fraction(v, den) for k, v in acc.items() if v}
+
+    def too_long(self, tok: _Tok) -> str:
+        return (
+            f"the exact numbers multiplied out {self.at(tok)} would have more than {MAX_NUMBER_DIGITS} digits; "
+            "use fewer digits or a smaller power"
+        )
 
     def pow(self, base: dict, k: int, tok: _Tok) -> dict:
         if k == 0:
@@ -333,9 +354,9 @@ class _Parser:
         self.check_degrees([k * e for e in self.degrees(base)], tok)
         if len(base) == 1 and not any(next(iter(base))):  # a constant: bound its size first
             c = next(iter(base.values()))
+            if k * max(c.numerator.bit_length(), c.denominator.bit_length()) > MAX_BITS:
+                raise self.fail(self.too_long(tok))
             if abs(c) != 1:
-                import math
-
                 order = k * (math.log10(abs(c.numerator)) - math.log10(c.denominator))
                 if not -309 < order < 309:
                     raise self.fail(f"the power {self.at(tok)} is {'beyond' if order > 0 else 'below'} the float range")
@@ -348,6 +369,13 @@ class _Parser:
             if not k:
                 return result
             square = self.mul(square, square, tok)
+
+
+def _lcm(values) -> int:
+    out = 1
+    for v in values:
+        out = out * v.denominator // math.gcd(out, v.denominator)
+    return out
 
 
 def parse_polynomial(text, parameters=(), field: str = "expression") -> ParametricPolynomial:
@@ -379,7 +407,8 @@ def parse_polynomial(text, parameters=(), field: str = "expression") -> Parametr
         number beyond the float range or of more than :data:`MAX_DIGITS`
         digits, a degree above :data:`MAX_DEGREE`, nesting deeper than
         :data:`MAX_NESTING`, an expansion above :data:`MAX_TERMS` terms or
-        :data:`MAX_WORK` products, a coefficient beyond the float range.
+        :data:`MAX_WORK` products or numbers of more than :data:`MAX_NUMBER_DIGITS`
+        digits, a coefficient beyond the float range.
 
     Examples
     --------
