@@ -337,22 +337,26 @@ def _split(box) -> tuple:
 # ----------------------------------------------------------------------------
 
 
-def _bounds(poly: ParametricPolynomial, box) -> tuple[list[Fraction], list[Fraction]]:
+def _bounds(poly: ParametricPolynomial, box) -> tuple[list[Fraction], list[Fraction], list[str]]:
+    """Exact bounds in the order of ``poly.names``, and the names a counterexample shows."""
     names = poly.names
     if isinstance(box, Mapping):
         extra = [k for k in box if k not in names]
         if extra:
             raise SpecError("box", f"a range for {extra[0]!r}, which is not a parameter of the polynomial ({', '.join(names) or 'none'})")
-        missing = [n for n in names if n not in box]
+        used = poly.parameter_degrees()
+        missing = [n for n, e in zip(names, used) if n not in box and e]
         if missing:
             raise SpecError("box", f"missing a range [lo, hi] for {missing[0]!r}")
-        pairs = [(n, box[n]) for n in names]
+        pairs = [(n, box.get(n, (0, 0))) for n in names]  # a parameter that does not appear needs none
+        shown = [n for n, e in zip(names, used) if e or n in box]
     elif isinstance(box, (str, bytes)) or not hasattr(box, "__len__"):
         raise SpecError("box", f"expected a mapping name -> [lo, hi], got {describe(box)}")
     else:
         if len(box) != len(names):
             raise SpecError("box", f"expected {len(names)} ranges ({', '.join(names)}), got {len(box)}")
         pairs = list(zip(names, box))
+        shown = list(names)
     lo, hi = [], []
     for name, r in pairs:
         if isinstance(r, (str, bytes, Mapping)) or not hasattr(r, "__len__") or len(r) != 2:
@@ -362,7 +366,7 @@ def _bounds(poly: ParametricPolynomial, box) -> tuple[list[Fraction], list[Fract
             raise SpecError(f"box.{name}", f"lower bound {float(a)!r} exceeds upper bound {float(b)!r}")
         lo.append(a)
         hi.append(b)
-    return lo, hi
+    return lo, hi, shown
 
 
 def _lead_sign(lead: _Family, d: int, names: list[str], lo, hi, free) -> int:
@@ -377,7 +381,7 @@ def _lead_sign(lead: _Family, d: int, names: list[str], lo, hi, free) -> int:
     root = tuple((0, 0) for _ in range(d))
     first = _vertices(lead, root)[lead.diag[0]][0]
     if first == 0:
-        raise SpecError("polynomial", f"the leading coefficient is 0 at {point([Fraction(0)] * d)}: the degree must be the same for every member")
+        raise SpecError("polynomial", f"the leading coefficient vanishes at {point([Fraction(0)] * d)}: the degree must be the same for every member")
     sign = 1 if first > 0 else -1
     queue, spent = [root], 0
     while queue:
@@ -473,7 +477,7 @@ def check_multilinear(polynomial: ParametricPolynomial, box, budget: int = MAPPI
     if polynomial.is_zero:
         raise SpecError("polynomial", "the zero polynomial has no roots to decide")
     names = list(polynomial.names)
-    lo, hi = _bounds(polynomial, box)
+    lo, hi, shown = _bounds(polynomial, box)
     used = polynomial.parameter_degrees()
     free = [j for j in range(len(names)) if lo[j] < hi[j] and used[j] > 0]
     d = len(free)
@@ -490,7 +494,7 @@ def check_multilinear(polynomial: ParametricPolynomial, box, budget: int = MAPPI
         q = list(lo)
         for i, j in enumerate(free):
             q[j] = lo[j] + (hi[j] - lo[j]) * u[i]
-        return dict(zip(names, q)), polynomial.evaluate(q)
+        return {n: v for n, v in zip(names, q) if n in shown}, polynomial.evaluate(q)
 
     level = [tuple((0, 0) for _ in range(d))]
     examined = 0

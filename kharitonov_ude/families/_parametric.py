@@ -254,6 +254,8 @@ class ParametricPolynomial:
         extra = expr.free_symbols - set(params) - {s}
         if extra:
             raise SpecError("expression", f"has symbols other than {s.name} and the parameters: {', '.join(sorted(map(str, extra)))}")
+        # Floats as the rationals they represent, before sympy rounds the rest into its float domain.
+        expr = expr.xreplace({f: sp.Rational(f) for f in expr.atoms(sp.Float)})
         try:
             poly = sp.Poly(sp.expand(expr), s, *params)
         except (sp.PolynomialError, sp.GeneratorsNeeded) as exc:
