@@ -15,6 +15,9 @@ from ._io import atomic_write_bytes, atomic_write_text
 from .analysis._margins import Margins, box_scaling, decay_rate, decays_faster_than, margins
 from .stability._segments import segment_is_stable
 from .families._model import IntervalPlant, ReferenceModel, TransferFunction, UDEDesign
+from .families._parametric import ParametricPolynomial, format_polynomial
+from .analysis._mapping import MappingResult, check_multilinear
+from .spec._expr import parse_polynomial
 from .simulation._paper import (
     PAPER_FIGURES,
     PAPER_SCENARIOS,
@@ -104,6 +107,11 @@ __all__ = [
     "ReferenceModel",
     "TransferFunction",
     "UDEDesign",
+    "ParametricPolynomial",
+    "parse_polynomial",
+    "format_polynomial",
+    "MappingResult",
+    "check_multilinear",
     "MonteCarloResult",
     "monte_carlo",
     "sample_members",

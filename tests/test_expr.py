@@ -346,8 +346,7 @@ def test_nothing_is_executed(tmp_path, monkeypatch):
     assert "PWNED" not in globals() and not hasattr(builtins, "PWNED")
 
 
-def test_the_parser_module_imports_no_evaluator():
+def test_the_parser_module_uses_no_evaluator():
     source = open(_expr.__file__, encoding="utf-8").read()
-    for word in ("eval(", "exec(", "sympify", "parse_expr", "import ast", "literal_eval", "__import__"):
+    for word in ("eval(", "exec(", "compile(", "sympify", "parse_expr", "import ast", "literal_eval", "__import__", "import re"):
         assert word not in source
-    assert source.count("compile(") == source.count("re.compile(") == 1  # the tokenizer's regular expression

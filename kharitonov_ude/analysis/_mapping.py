@@ -504,15 +504,10 @@ def check_multilinear(polynomial: ParametricPolynomial, box, budget: int = MAPPI
     while level:
         todo = level[: budget - examined]
         rest = len(level) - len(todo)
-        chunks = [(fam, todo[i : i + CHUNK_BOXES]) for i in range(0, len(todo), CHUNK_BOXES)]
         if dask is None:
-            outcomes = []
-            for args in chunks:  # in order, stopping at the first refutation
-                got = _examine_chunk(*args)
-                outcomes += got
-                if any(o[0] == "refuted" for o in got):
-                    break
+            outcomes = (_examine(fam, box) for box in todo)  # lazily: stop at the first refutation
         else:
+            chunks = [(fam, todo[i : i + CHUNK_BOXES]) for i in range(0, len(todo), CHUNK_BOXES)]
             outcomes = [o for part in map_chunks(_examine_chunk, chunks, dask=dask) for o in part]
         nxt = []
         for box, outcome in zip(todo, outcomes):
@@ -523,7 +518,7 @@ def check_multilinear(polynomial: ParametricPolynomial, box, budget: int = MAPPI
                 q, coeffs = member(outcome[1])
                 if not hurwitz_exact(list(coeffs)):  # checked again on the original polynomial
                     return MappingResult(False, q, coeffs, float(certified), examined, budget, 0, dependence, fam.D)
-                nxt.extend(_split(box))  # pragma: no cover - the evaluation is exact, so this cannot happen
+                nxt.extend(_split(box))  # pragma: no cover - exact evaluation: cannot happen
             else:
                 nxt.extend(_split(box))
         if rest or (nxt and examined >= budget):

@@ -13,7 +13,6 @@ GKT), a polytope (edge theorem), or multilinear / polynomial (mapping theorem,
 from __future__ import annotations
 
 import math
-import re
 from collections.abc import Mapping
 from dataclasses import dataclass
 from fractions import Fraction
@@ -26,7 +25,6 @@ from .._validate import describe
 
 __all__ = ["ParametricPolynomial", "format_polynomial", "format_number", "check_names", "from_terms", "multiply_terms"]
 
-_NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
 
 #: Significant digits of the numbers in :meth:`ParametricPolynomial.to_text` and :func:`format_polynomial`.
 TEXT_DIGITS = 12
@@ -47,7 +45,7 @@ def check_names(field: str, names) -> tuple[str, ...]:
         raise SpecError(field, f"expected a list of parameter names, got {describe(names)}")
     out = tuple(names)
     for name in out:
-        if not isinstance(name, str) or not _NAME.match(name):
+        if not isinstance(name, str) or not (name.isascii() and name.isidentifier()):
             raise SpecError(field, f"expected parameter names of letters, digits and _ (not starting with a digit), got {describe(name)}")
         if name == "s":
             raise SpecError(field, "'s' is the Laplace variable and cannot be a parameter name")
@@ -247,10 +245,10 @@ class ParametricPolynomial:
         names = check_names("parameters", [q.name for q in params])
         if s in params:
             raise SpecError("parameters", f"{s.name!r} is the Laplace variable and cannot be a parameter")
-        try:
-            expr = sp.sympify(expr, strict=True)  # numbers and sympy objects only; a string is refused above
-        except (sp.SympifyError, TypeError):
-            raise SpecError("expression", f"expected a sympy expression, got {describe(expr)}") from None
+        if isinstance(expr, Real) and not isinstance(expr, bool):
+            expr = sp.Rational(*_number("expression", expr).as_integer_ratio())
+        elif not isinstance(expr, sp.Basic):
+            raise SpecError("expression", f"expected a sympy expression, got {describe(expr)}")
         extra = expr.free_symbols - set(params) - {s}
         if extra:
             raise SpecError("expression", f"has symbols other than {s.name} and the parameters: {', '.join(sorted(map(str, extra)))}")

@@ -26,7 +26,6 @@ from __future__ import annotations
 
 import difflib
 import math
-import re
 import sys
 from fractions import Fraction
 
@@ -68,12 +67,11 @@ MAX_BITS = int(MAX_NUMBER_DIGITS * math.log2(10)) + 1
 _FLOAT_MAX = Fraction(sys.float_info.max)
 _FLOAT_MIN = Fraction(sys.float_info.min)  # smallest normal float
 
-_TOKEN = re.compile(
-    r"(?P<space>[ \t\r\n]+)"
-    r"|(?P<num>(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?)"
-    r"|(?P<name>[A-Za-z_][A-Za-z0-9_]*)"
-    r"|(?P<op>\*\*|[-+*/^()])"
-)
+_SPACE = " \t\r\n"
+_OPS = "+-*/^()"
+_DIGITS = "0123456789"
+_NAME_START = "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ_"
+_NAME_REST = _NAME_START + _DIGITS
 
 
 class _Tok:
@@ -83,16 +81,51 @@ class _Tok:
         self.kind, self.text, self.col = kind, text, col
 
 
+def _number_end(text: str, i: int) -> int:
+    """End of the number starting at ``i``: ``12``, ``1.5``, ``.5``, ``1.``, ``2e-3``."""
+    n = len(text)
+    while i < n and text[i] in _DIGITS:
+        i += 1
+    if i < n and text[i] == ".":
+        i += 1
+        while i < n and text[i] in _DIGITS:
+            i += 1
+    if i < n and text[i] in "eE":  # an exponent only if digits follow: "2e" is 2 times e
+        j = i + 1
+        if j < n and text[j] in "+-":
+            j += 1
+        if j < n and text[j] in _DIGITS:
+            while j < n and text[j] in _DIGITS:
+                j += 1
+            i = j
+    return i
+
+
 def _tokens(text: str) -> list[_Tok]:
     out, i, n = [], 0, len(text)
     while i < n:
-        m = _TOKEN.match(text, i)
-        if m is None:
-            out.append(_Tok("bad", text[i], i + 1))
+        ch = text[i]
+        if ch in _SPACE:
+            i += 1
+        elif ch in _DIGITS or (ch == "." and i + 1 < n and text[i + 1] in _DIGITS):
+            j = _number_end(text, i)
+            out.append(_Tok("num", text[i:j], i + 1))
+            i = j
+        elif ch in _NAME_START:
+            j = i + 1
+            while j < n and text[j] in _NAME_REST:
+                j += 1
+            out.append(_Tok("name", text[i:j], i + 1))
+            i = j
+        elif text.startswith("**", i):
+            out.append(_Tok("op", "**", i + 1))
+            i += 2
+        elif ch in _OPS:
+            out.append(_Tok("op", ch, i + 1))
+            i += 1
+        else:
+            out.append(_Tok("bad", ch, i + 1))
             break  # nothing after an unexpected character is read
-        if m.lastgroup != "space":
-            out.append(_Tok(m.lastgroup, m.group(), i + 1))
-        i = m.end()
     out.append(_Tok("end", "", n + 1))
     return out
 
