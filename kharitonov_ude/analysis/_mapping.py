@@ -157,7 +157,8 @@ class _Family:
 
 def _binomial_terms(lo: Fraction, w: Fraction, e: int) -> dict[int, Fraction]:
     """``(lo + w u)^e`` as ``{power of u: coefficient}``."""
-    return {i: math.comb(e, i) * lo ** (e - i) * w**i for i in range(e + 1) if math.comb(e, i) * lo ** (e - i) * w**i}
+    terms = {i: math.comb(e, i) * lo ** (e - i) * w**i for i in range(e + 1)}
+    return {i: v for i, v in terms.items() if v}
 
 
 def _normalised_terms(poly: ParametricPolynomial, lo, hi, free: list[int]) -> dict:
@@ -205,8 +206,7 @@ def _family(terms: dict, d: int, m: int, rows: tuple[int, ...] | None = None) ->
     den = 1
     for v in terms.values():
         den = den * v.denominator // math.gcd(den, v.denominator)
-    tensor = np.zeros((2,) * D + (len(keep),), dtype=object)
-    tensor[...] = 0
+    tensor = np.zeros((2,) * D + (len(keep),), dtype=object)  # Python ints: exact
     col = {k: i for i, k in enumerate(keep)}
     for (k, exps), v in terms.items():
         if k not in col:
