@@ -19,7 +19,7 @@ from .families._affine import AffinePolynomial
 from .families._family import PolynomialFamily, TestElement, is_special_multiplier
 from .families._interval import IntervalPolynomial
 from .families._loop import IntervalPlantLoop
-from .analysis._margins import Margins, box_scaling, decay_rate, decays_faster_than, margins
+from .analysis._margins import Margins, box_scaling, damping_ratio, decay_rate, decays_faster_than, margins, spectral_radius
 from .stability._segments import segment_is_stable
 from .families._model import IntervalPlant, ReferenceModel, UDEDesign
 from .families._parametric import ParametricPolynomial, format_polynomial
@@ -153,6 +153,8 @@ __all__ = [
     "Margins",
     "margins",
     "decay_rate",
+    "damping_ratio",
+    "spectral_radius",
     "decays_faster_than",
     "box_scaling",
     "segment_is_stable",

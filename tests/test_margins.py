@@ -121,7 +121,10 @@ def test_first_order_margins_by_hand():
     assert m.decay_limit_kind == "vertex" and m.decay_limits == ((-2.0,),)
     assert m.box_scaling == pytest.approx(7 / 3, rel=1e-14)
     assert set(m.box_limiting) == {"P11", "P12"}
-    assert m.to_dict() == {"decay_rate": m.decay_rate, "box_scaling": m.box_scaling}
+    # Damping (issue 12): at f1 = -2, Pc / 0.5 = s^2 + s + 2, wn = sqrt 2, 2 zeta wn = 1: zeta = 1/(2 sqrt 2),
+    # the least damped member (2 zeta wn = 3 + f1 grows with f1, wn is fixed).
+    assert m.damping_ratio == pytest.approx(1 / (2 * 2**0.5), rel=1e-8) and m.damping_ratio <= 1 / (2 * 2**0.5)
+    assert m.to_dict() == {"decay_rate": m.decay_rate, "box_scaling": m.box_scaling, "damping_ratio": m.damping_ratio}
 
 
 def test_box_scaling_exact_radical():
@@ -284,7 +287,7 @@ def test_segment_with_stable_ends_and_unstable_middle():
 def test_cli_margins_json(capsys):
     assert main(["--example", "servo", "--margins", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
-    assert set(out) == {"decay_rate", "box_scaling"}
+    assert set(out) == {"decay_rate", "box_scaling", "damping_ratio"}  # damping_ratio: issue 12
     assert out["decay_rate"] == pytest.approx(decay_rate(example("servo")))
     assert out["box_scaling"] == pytest.approx(box_scaling(example("servo")))
 

@@ -49,6 +49,8 @@ from ..stability._segments import bialas_float, segment_is_stable, segment_is_st
 from ..stability._regions import int_shift, rows_to_float
 
 __all__ = [
+    "damping_ratio",
+    "spectral_radius",
     "Margins",
     "margins",
     "decay_rate",
@@ -305,8 +307,20 @@ def _scaled_tests(family: PolynomialFamily):
     return out
 
 
-def _scaled_stable(scaled, rho: Fraction) -> bool:
+def _scaled_stable(scaled, rho: Fraction, discrete: bool = False) -> bool:
     from ._robust import segment_verdicts, point_verdicts
+
+    if discrete:
+        from ..stability._regions import is_schur, segment_is_schur
+
+        for _name, D, N0, end in scaled:
+            start = [d + rho * n for d, n in zip(D, N0)]
+            if end is None:
+                if not is_schur(start):
+                    return False
+            elif not segment_is_schur(start, [d + rho * n for d, n in zip(*end)]):
+                return False
+        return True
 
     points, segs = [], []
     for _name, D, N0, end in scaled:
@@ -323,14 +337,15 @@ def _scaled_stable(scaled, rho: Fraction) -> bool:
 
 def _box_scaling(family: PolynomialFamily, exact: bool = False) -> BoxScaling:
     scaled = _scaled_tests(family)
+    discrete = family.domain == "discrete"
     zero = None
-    if not _scaled_stable(scaled, Fraction(0)):
+    if not _scaled_stable(scaled, Fraction(0), discrete):
         if exact:
             import sympy as sp
 
             zero = sp.Integer(0)
         return BoxScaling(0.0, (), zero)
-    if all(end is None for _n, _D, _N, end in scaled):
+    if not discrete and all(end is None for _n, _D, _N, end in scaled):
         names = [name for name, *_ in scaled]
         pairs = [affine_family(D, N, name) for name, D, N, _ in scaled]
         for piece in stable_pieces(pairs, None, None):
@@ -344,7 +359,7 @@ def _box_scaling(family: PolynomialFamily, exact: bool = False) -> BoxScaling:
         raise ArithmeticError("the centre is stable but no piece contains rho = 0")  # pragma: no cover
     # Segments: bisection on rho (nested boxes: the stable rho form [0, rho*)), exact tests.
     lo, hi = Fraction(0), Fraction(1)
-    while _scaled_stable(scaled, hi):
+    while _scaled_stable(scaled, hi, discrete):
         lo, hi = hi, hi * 2
         if hi > 2**40:
             return BoxScaling(None, (), None)
@@ -352,7 +367,7 @@ def _box_scaling(family: PolynomialFamily, exact: bool = False) -> BoxScaling:
         mid = _dyadic(float((lo + hi) / 2), float(hi - lo) / 8)
         if not lo < mid < hi:
             mid = (lo + hi) / 2
-        if _scaled_stable(scaled, mid):
+        if _scaled_stable(scaled, mid, discrete):
             lo = mid
         else:
             hi = mid
@@ -423,13 +438,27 @@ class Margins:
     box_scaling_exact: object = None
     T: float | None = None
     k: tuple[float, ...] = ()
+    damping_ratio: float | None = None
+    damping_limit: dict | None = None
+    spectral_radius: float | None = None
+    spectral_limit: dict | None = None
 
     def to_dict(self, detail: bool = False) -> dict:
-        """JSON form: ``decay_rate`` and ``box_scaling`` (number or null); with
-        ``detail`` also what limits each."""
+        """JSON form: ``decay_rate``, ``box_scaling`` (number or null) and
+        ``damping_ratio`` (continuous time) or ``spectral_radius`` (discrete
+        time); with ``detail`` also what limits each."""
         bs = None if self.box_scaling is None or math.isinf(self.box_scaling) else self.box_scaling
         out = {"decay_rate": self.decay_rate, "box_scaling": bs}
+        if self.spectral_radius is not None:
+            out["spectral_radius"] = self.spectral_radius
+        else:
+            out["damping_ratio"] = self.damping_ratio
         if detail:
+            if self.damping_limit is not None:
+                out["damping_limit"] = self.damping_limit
+            if self.spectral_limit is not None:
+                out["spectral_limit"] = self.spectral_limit
+        if detail and self.decay_rate is not None:
             if self.decay_limit_kind == "vertex":
                 limits = [list(f) for f in self.decay_limits]
             else:
@@ -469,8 +498,68 @@ def margins(target, exact: bool = False) -> Margins:
     (10.279128, ('P11',))
     """
     family = _margin_family(target)
-    dr = _decay(family)
-    bs = _box_scaling(family, exact)
     T = target.T if isinstance(target, UDEDesign) else None
     k = tuple(target.k) if isinstance(target, UDEDesign) else ()
-    return Margins(dr.value, bs.value, dr.kind, dr.limits, bs.limiting, bs.exact, T, k)
+    bs = _box_scaling(family, exact)
+    if family.domain == "discrete":
+        radius, where = _extreme(family, "spectral_radius")
+        return Margins(None, bs.value, "", (), bs.limiting, bs.exact, T, k, None, None, radius, where)
+    dr = _decay(family)
+    zeta, where = _extreme(family, "damping_ratio")
+    return Margins(dr.value, bs.value, dr.kind, dr.limits, bs.limiting, bs.exact, T, k, zeta, where)
+
+
+def _extreme(family: PolynomialFamily, quantity: str) -> tuple[float, dict]:
+    """The smallest damping ratio or the largest root modulus over the family's polytope, and where."""
+    from ..stability._regions import largest_root_modulus, smallest_damping_ratio
+
+    poly = family.polytope(MAX_EDGE_DIMENSION)
+    corners = [list(c) for c in poly.corners]
+    edges = [tuple(int(x) for x in e) for e in poly.edges]
+    extreme = (smallest_damping_ratio if quantity == "damping_ratio" else largest_root_modulus)(corners, edges)
+    if extreme.kind == "corner":
+        q = poly.members[extreme.index]
+    else:
+        q = family.member_at(family.edge_element(poly, extreme.index), extreme.l)
+    where = {"kind": extreme.kind, "member": family.describe_member(q) or {"coefficients": list(q)},
+             "coefficients": [float(c) for c in extreme.member]}
+    if quantity == "damping_ratio" and not extreme.certified:
+        where["certified"] = False
+    return float(extreme.value), where
+
+
+def damping_ratio(target) -> float:
+    """The smallest damping ratio ``-Re(s)/|s|`` of any root of any member (exact edge tests, bisection).
+
+    By the edge theorem on the damping sector (Bartlett, Hollot & Lin 1988):
+    every edge of the family's polytope is tested exactly on the sector's
+    boundary.  Certified on the safe side, to ~1e-9 relative.
+
+    Examples
+    --------
+    The servo at ``T = 5 ms``: the least damped member is the corner ``f = (0, 25)``.
+
+    >>> import kharitonov_ude as ku
+    >>> round(ku.damping_ratio(ku.example("servo")), 4)
+    0.9418
+    """
+    family = _margin_family(target)
+    if family.domain == "discrete":
+        raise SpecError("domain", "the damping ratio is a continuous-time measure; a discrete-time family has "
+                        "spectral_radius")
+    return _extreme(family, "damping_ratio")[0]
+
+
+def spectral_radius(target) -> float:
+    """The largest ``|z|`` of any root of any member of a discrete-time family (exact edge tests).
+
+    Examples
+    --------
+    >>> import kharitonov_ude as ku
+    >>> round(ku.spectral_radius(ku.IntervalPolynomial([0.1, 0.2, 1], [0.2, 0.3, 1], domain="discrete")), 6)
+    0.447214
+    """
+    family = _margin_family(target)
+    if family.domain != "discrete":
+        raise SpecError("domain", "the spectral radius is for discrete-time families (domain = \"discrete\")")
+    return _extreme(family, "spectral_radius")[0]

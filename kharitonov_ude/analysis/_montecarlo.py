@@ -145,7 +145,12 @@ def sample_members(target, count: int, seed: int = 0) -> np.ndarray:
 
 def _test(target, cols: np.ndarray):
     """(tested, unstable, first unstable parameters or None) for parameters held column-wise."""
-    stable = is_hurwitz_columns(target.polynomials_columns(cols))
+    polys = target.polynomials_columns(cols)
+    if target.domain == "discrete":  # Schur iff the bilinear image (1 - s)^n f((1 + s)/(1 - s)) is Hurwitz
+        from ..stability._regions import bilinear_matrix
+
+        polys = np.asarray(bilinear_matrix(polys.shape[0] - 1), dtype=float) @ polys
+    stable = is_hurwitz_columns(polys)
     bad = np.flatnonzero(~stable)
     first = tuple(float(v) for v in cols[:, bad[0]]) if bad.size else None
     return cols.shape[1], int(bad.size), first

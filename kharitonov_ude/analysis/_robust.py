@@ -114,7 +114,8 @@ class RobustVerdict:
     Attributes
     ----------
     robustly_stable : bool
-        Every member of the family is Hurwitz.
+        Every member of the family is Hurwitz (Schur, for a family with
+        ``domain = "discrete"``).
     vertices : tuple of VertexVerdict
         The points of the test set (the four vertex polynomials of the
         paper's theorem, Kharitonov's four, the 16 GKT vertices...).
@@ -289,6 +290,8 @@ def check_family(family: PolynomialFamily) -> RobustVerdict:
     """
     if not isinstance(family, PolynomialFamily):
         raise SpecError("family", f"expected a PolynomialFamily, got {describe(family)}")
+    if family.domain == "discrete":
+        return _check_schur(family)
     tests = family.tests
     points = [t for t in tests if not t.is_segment]
     segs = [t for t in tests if t.is_segment]
@@ -331,6 +334,39 @@ def check_family(family: PolynomialFamily) -> RobustVerdict:
         coeffs = tuple(float(c) for c in poly)
         member = family.describe_member(q)
     return RobustVerdict(stable, vertices, counterexample, family.kind, (), family.method, family.reason,
+                         segments, coeffs, member)
+
+
+def _check_schur(family: PolynomialFamily) -> RobustVerdict:
+    """Robust Schur stability: the edge theorem on the unit disc (exact segment tests after the bilinear map)."""
+    from ..stability._regions import disc, region_witness
+
+    poly = family.polytope()
+    corners = [list(c) for c in poly.corners]
+    edges = [tuple(int(x) for x in e) for e in poly.edges]
+    witness = region_witness(corners, edges, disc()) if edges else None
+    if not edges:
+        from ..stability._regions import is_schur
+
+        if not is_schur(corners[0]):
+            witness = "nominal"
+    segments: tuple = ()
+    counterexample = coeffs = member = None
+    if witness is not None:
+        if witness == "nominal":
+            q, poly_c = poly.members[0], poly.corners[0]
+        elif witness.kind == "corner":
+            q, poly_c = poly.members[witness.index], poly.corners[witness.index]
+        else:
+            element = family.edge_element(poly, witness.index)
+            q, poly_c = family.member_at(element, witness.l), witness.member
+            segments = (SegmentVerdict(element.name, tuple(_floats(element.start).tolist()),
+                                       tuple(_floats(element.end).tolist()), False,
+                                       tuple(element.start_member), tuple(element.end_member)),)
+        counterexample = tuple(float(x) for x in q)
+        coeffs = tuple(float(c) for c in poly_c)
+        member = family.describe_member(q)
+    return RobustVerdict(witness is None, (), counterexample, family.kind, (), family.method, family.reason,
                          segments, coeffs, member)
 
 

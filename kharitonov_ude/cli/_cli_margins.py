@@ -71,20 +71,38 @@ def margins_report(spec, exact: bool):
     """``(dict for JSON, text)`` of the decay rate and box scaling of a spec's design."""
     from ..analysis._margins import margins
 
-    design = _require_design(spec, "--margins")
-    if design.T is None:
-        raise SpecError("controller.T", "missing required key (--margins needs the filter time constant)")
-    result = margins(design, exact=exact)
+    target = spec.target
+    if spec.kind == "ude":
+        design = spec.design
+        if design.T is None:
+            raise SpecError("controller.T", "missing required key (--margins needs the filter time constant)")
+        lines = [f"{spec.name}: robustness margins at T = {design.T:g}, k = {list(design.k)}"]
+        what = "f = "
+    else:
+        lines = [f"{spec.name}: robustness margins of the family"]
+        what = "parameters "
+    result = margins(target, exact=exact)
     out = result.to_dict()
     if exact and result.box_scaling_exact is not None:
         out["box_scaling_exact"] = str(result.box_scaling_exact)
-    lines = [f"{spec.name}: robustness margins at T = {design.T:g}, k = {list(design.k)}"]
-    if result.decay_limit_kind == "vertex":
-        where = "the corner f = " + " and ".join(_vec(f) for f in result.decay_limits)
-    else:
-        where = "the edge " + "; ".join(f"{_vec(a)} -- {_vec(b)}" for a, b in result.decay_limits)
-    a = result.decay_rate
-    lines.append(f"  decay rate   {a:.7g}: every root of every member has Re <= {-a:.7g}; set by {where}")
+    if result.decay_rate is not None:
+        if result.decay_limit_kind == "vertex":
+            where = f"the corner {what}" + " and ".join(_vec(f) for f in result.decay_limits)
+        else:
+            where = "the edge " + "; ".join(f"{_vec(a)} -- {_vec(b)}" for a, b in result.decay_limits)
+        a = result.decay_rate
+        lines.append(f"  decay rate   {a:.7g}: every root of every member has Re <= {-a:.7g}; set by {where}")
+    if result.damping_ratio is not None:
+        z = result.damping_ratio
+        place = _where(result.damping_limit)
+        if z > 0:
+            lines.append(f"  damping      {z:.7g}: every root of every member has damping ratio -Re/|s| >= {z:.6g}; "
+                         f"least damped at {place}")
+        else:
+            lines.append(f"  damping      {z:.7g}: some member has a root in the closed right half-plane ({place})")
+    if result.spectral_radius is not None:
+        lines.append(f"  spectral radius {result.spectral_radius:.7g}: every root of every member has |z| <= "
+                     f"{result.spectral_radius:.7g}; largest at {_where(result.spectral_limit)}")
     if result.box_scaling is None:
         lines.append("  box scaling  unbounded: the box scaled about its centre by any rho stays robustly stable")
     elif result.box_scaling == 0.0:
@@ -93,9 +111,23 @@ def margins_report(spec, exact: bool):
         exact_text = f" = {result.box_scaling_exact}" if exact else ""
         lines.append(
             f"  box scaling  {result.box_scaling:.10g}{exact_text}: the box scaled about its centre by "
-            f"rho < {result.box_scaling:.6g} stays robustly stable; set by {', '.join(result.box_limiting)}"
+            f"rho < {result.box_scaling:.6g} stays robustly stable"
+            + (f"; set by {', '.join(result.box_limiting)}" if result.box_limiting else "")
         )
     return out, "\n".join(lines)
+
+
+def _where(limit: dict) -> str:
+    member = limit.get("member", {})
+    if "f" in member:
+        text = f"f = {_vec(member['f'])}" + (f", b = {member['b']:g}" if "b" in member else "")
+    elif "num" in member:
+        text = f"plant num = {_vec(member['num'])}, den = {_vec(member['den'])}"
+    elif "q" in member:
+        text = ", ".join(f"{k} = {v:g}" for k, v in member["q"].items())
+    else:
+        text = f"coefficients {_vec(limit['coefficients'])}"
+    return f"the {limit['kind']} member {text}"
 
 
 def _vec(f) -> str:

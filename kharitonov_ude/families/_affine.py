@@ -32,6 +32,9 @@ class AffinePolynomial:
     parameters : mapping of str to (range, coefficients)
         For each parameter name, its ``(lo, hi)`` range and its polynomial
         ``p_j`` (the same length as ``constant``).
+    domain : str
+        ``"continuous"`` (Hurwitz, default) or ``"discrete"`` (Schur; the
+        edge theorem holds for the unit disc too).
 
     Examples
     --------
@@ -47,8 +50,12 @@ class AffinePolynomial:
 
     constant: tuple[float, ...]
     parameters: dict
+    domain: str = "continuous"
 
     def __post_init__(self) -> None:
+        if self.domain not in ("continuous", "discrete"):
+            raise SpecError("affine_polynomial.domain", f"expected \"continuous\" or \"discrete\", got "
+                            f"{self.domain!r}")
         c = real_vector("affine_polynomial.constant", self.constant)
         if len(c) < 2:
             raise SpecError("affine_polynomial.constant", f"expected at least 2 coefficients (degree >= 1), "
@@ -123,7 +130,7 @@ class AffinePolynomial:
         directions = tuple(d[: top + 1] for d in directions)
         zero = (Fraction(0),) * len(A)
         fam = PolynomialFamily("affine_polynomial", names, lower, upper, A, zero, directions, None, None,
-                               "edges", "", ())
+                               "edges", "", (), self.domain)
         poly = fam.polytope(MAX_POLYTOPE_PARAMETERS)
         free = fam.free_parameters()
         tests = []
@@ -135,7 +142,8 @@ class AffinePolynomial:
             fixed = ", ".join(f"{names[j]}={'lo' if qa[j] == lower[j] else 'hi'}" for j in free if j != moving)
             name = f"{names[moving]}" + (f" ({fixed})" if fixed else "")
             tests.append(TestElement(name, poly.corners[a], poly.corners[b], qa, qb))
+        region = "Schur stable (roots in |z| < 1)" if self.domain == "discrete" else "Hurwitz"
         return replace(fam, method="edges", reason=(
             "edge theorem (Bartlett, Hollot & Lin 1988): a polytope of polynomials of fixed degree is robustly "
-            f"Hurwitz iff its edges are; the {len(poly.edges)} edges of the parameter box are tested"),
+            f"{region} iff its edges are; the {len(poly.edges)} edges of the parameter box are tested"),
             tests=tuple(tests))

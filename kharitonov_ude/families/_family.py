@@ -302,6 +302,9 @@ class PolynomialFamily:
     reason : str
         Why the test set suffices.
     tests : tuple of TestElement
+    domain : str
+        ``"continuous"`` (stability: every root in ``Re s < 0``) or
+        ``"discrete"`` (every root in ``|z| < 1``, Schur).
 
     Examples
     --------
@@ -323,6 +326,7 @@ class PolynomialFamily:
     method: str
     reason: str
     tests: tuple[TestElement, ...]
+    domain: str = "continuous"
 
     # -- members ---------------------------------------------------------------
     @property
@@ -473,8 +477,19 @@ class PolynomialFamily:
     def centre(self) -> tuple[float, ...]:
         return tuple((a + b) / 2 for a, b in zip(self.lower, self.upper))
 
+    def with_edge_tests(self, reason: str) -> "PolynomialFamily":
+        """The same family with every edge of its box as the test set (the edge theorem)."""
+        from dataclasses import replace
+
+        poly = self.polytope()
+        tests = [self.edge_element(poly, i) for i in range(len(poly.edges))]
+        if not tests:
+            tests = [TestElement("nominal", poly.corners[0], None, poly.members[0])]
+        return replace(self, method="edges", reason=reason, tests=tuple(tests))
+
     def to_dict(self) -> dict:
         return {
+            "domain": self.domain,
             "kind": self.kind,
             "parameters": {n: [lo, hi] for n, lo, hi in zip(self.names, self.lower, self.upper)},
             "method": self.method,

@@ -32,6 +32,11 @@ class IntervalPolynomial:
         Coefficient bounds, lowest power first, of equal length ``m + 1``.
         The leading interval must not contain 0, so every member has degree
         ``m`` (Kharitonov's theorem needs a fixed degree).
+    domain : str
+        ``"continuous"`` (default: Hurwitz stability, Kharitonov's four
+        polynomials decide) or ``"discrete"`` (Schur stability, every root in
+        ``|z| < 1``: Kharitonov's vertices are not enough above degree 3, even
+        all corners fail at degree 5, so every edge of the box is tested).
 
     Raises
     ------
@@ -58,8 +63,11 @@ class IntervalPolynomial:
 
     lower: tuple[float, ...]
     upper: tuple[float, ...]
+    domain: str = "continuous"
 
     def __post_init__(self) -> None:
+        if self.domain not in ("continuous", "discrete"):
+            raise SpecError("domain", f"expected \"continuous\" or \"discrete\", got {self.domain!r}")
         lower = real_vector("lower", self.lower)
         upper = real_vector("upper", self.upper, len(lower), "the length of lower")
         if len(lower) < 2:
@@ -76,6 +84,10 @@ class IntervalPolynomial:
             )
         object.__setattr__(self, "lower", lower)
         object.__setattr__(self, "upper", upper)
+
+    def __repr__(self) -> str:
+        extra = "" if self.domain == "continuous" else f", domain={self.domain!r}"
+        return f"IntervalPolynomial(lower={self.lower!r}, upper={self.upper!r}{extra})"
 
     @property
     def degree(self) -> int:
@@ -129,7 +141,10 @@ class IntervalPolynomial:
             yield tuple(hi if pick else lo for pick, lo, hi in zip(choice, self.lower, self.upper))
 
     def to_dict(self) -> dict:
-        return {"lower": list(self.lower), "upper": list(self.upper)}
+        out = {"lower": list(self.lower), "upper": list(self.upper)}
+        if self.domain != "continuous":
+            out["domain"] = self.domain
+        return out
 
     def family(self):
         """The family model: coefficients ``c_i`` as parameters, Kharitonov's four vertices as the test set.
@@ -147,9 +162,14 @@ class IntervalPolynomial:
         tests = tuple(
             TestElement(name, exact_poly(coeffs), None, tuple(coeffs)) for name, coeffs in self.kharitonov().items()
         )
-        return PolynomialFamily(
+        fam = PolynomialFamily(
             "interval", tuple(f"c{i}" for i in range(m + 1)), self.lower, self.upper, zero, zero, directions,
             None, None, "vertices",
             "Kharitonov's theorem: an interval polynomial of fixed degree is robustly Hurwitz iff its four "
-            "Kharitonov polynomials are", tests,
+            "Kharitonov polynomials are", tests, self.domain,
         )
+        if self.domain == "discrete":
+            fam = fam.with_edge_tests(
+                "unit disc: Kharitonov's vertices are not enough for Schur stability (degree >= 4; even all "
+                "corners fail at degree 5), so by the edge theorem every edge of the coefficient box is tested")
+        return fam

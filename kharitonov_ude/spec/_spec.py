@@ -25,12 +25,12 @@ _UDE_TABLES = {
     "reference": {"am": True, "bm": False},
     "controller": {"k": False, "T": False, "filter_num": False, "filter_den": False, "b_nominal": False},
 }
-_INTERVAL_TABLES = {"interval_polynomial": {"lower": True, "upper": True}}
+_INTERVAL_TABLES = {"interval_polynomial": {"lower": True, "upper": True, "domain": False}}
 _LOOP_TABLES = {
     "interval_plant": {"num_lower": True, "num_upper": True, "den_lower": True, "den_upper": True},
     "fixed_controller": {"num": True, "den": True},
 }
-_AFFINE_TABLES = {"affine_polynomial": {"constant": True, "parameters": False}}
+_AFFINE_TABLES = {"affine_polynomial": {"constant": True, "parameters": False, "domain": False}}
 #: The kinds of spec, each a group of tables that belong together.
 _KINDS = {"ude": _UDE_TABLES, "interval": _INTERVAL_TABLES, "interval_plant": _LOOP_TABLES,
           "affine_polynomial": _AFFINE_TABLES}
@@ -121,6 +121,13 @@ def _sub(table: str, exc: SpecError) -> SpecError:
     return SpecError(field, exc.problem)
 
 
+def _domain(field: str, table: dict) -> str:
+    domain = table.get("domain", "continuous")
+    if domain not in ("continuous", "discrete"):
+        raise SpecError(field, f"expected \"continuous\" or \"discrete\", got {describe(domain)}")
+    return domain
+
+
 def _affine_from_table(table: dict) -> AffinePolynomial:
     params = table.get("parameters", {})
     if not isinstance(params, dict):
@@ -140,7 +147,7 @@ def _affine_from_table(table: dict) -> AffinePolynomial:
         if not isinstance(entry["range"], list) or len(entry["range"]) != 2:
             raise SpecError(f"{field}.range", f"expected [lo, hi], got {describe(entry['range'])}")
         out[pname] = (tuple(entry["range"]), entry["coefficients"])
-    return AffinePolynomial(table["constant"], out)
+    return AffinePolynomial(table["constant"], out, _domain("affine_polynomial.domain", table))
 
 
 def spec_from_dict(data: dict, name: str = "spec") -> Spec:
@@ -160,7 +167,7 @@ def spec_from_dict(data: dict, name: str = "spec") -> Spec:
     if "interval_polynomial" in data:
         table = data["interval_polynomial"]
         try:
-            family = IntervalPolynomial(table["lower"], table["upper"])
+            family = IntervalPolynomial(table["lower"], table["upper"], _domain("domain", table))
         except SpecError as exc:
             raise SpecError(f"interval_polynomial.{exc.field}", exc.problem) from None
         return Spec(name, family=family)
