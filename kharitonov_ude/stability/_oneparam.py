@@ -43,6 +43,7 @@ __all__ = [
     "stable_pieces",
     "ParameterRange",
     "to_range",
+    "range_bounds",
     "parameter_range",
     "common_parameter_range",
 ]
@@ -133,6 +134,10 @@ class OneParameterFamily:
                 v = v * q + c
             out.append(v)
         return out
+
+    def stable_at(self, q: Fraction) -> bool:
+        """Whether the member at the rational ``q`` is Hurwitz (exact)."""
+        return hurwitz_exact(self.at(q))
 
 
 def _delta_poly(Ci: list[list[int]], m: int, K: int) -> list[Fraction]:
@@ -312,8 +317,45 @@ def separate_roots(roots: list[rr.RealRoot]) -> list[rr.RealRoot]:
             return roots
 
 
-def stable_pieces(pairs: list[OneParameterFamily], lower: Fraction | None, upper: Fraction | None) -> list[StablePiece]:
-    """The set of ``q`` in ``(lower, upper)`` where every family is Hurwitz."""
+def stable_pieces(
+    pairs: list,
+    lower: Fraction | None,
+    upper: Fraction | None,
+    *,
+    gap_test=None,
+    point_test=None,
+    trace: list | None = None,
+) -> list[StablePiece]:
+    """The set of ``q`` in ``(lower, upper)`` where every family is stable.
+
+    Parameters
+    ----------
+    pairs : list
+        The families.  Each has ``factors`` (square-free integer polynomials
+        in ``q`` whose real roots are the only points where its verdict can
+        change), ``drops`` (rational points to make exact; for point families
+        the degree-drop points) and, unless ``gap_test`` is given,
+        ``stable_at(q)`` (the exact verdict at a rational ``q``):
+        :class:`OneParameterFamily` or a segment family.
+    lower, upper : Fraction or None
+        The open range.
+    gap_test : callable, optional
+        ``gap_test(q) -> bool``: the verdict of all families at a rational
+        ``q`` inside a gap between candidate points (default: every family's
+        ``stable_at``).
+    point_test : callable, optional
+        ``point_test(end, left_ok, right_ok) -> bool``: whether the candidate
+        point ``end`` (a :class:`SetEnd`, never a range bound) is in the set,
+        given the verdicts of the two gaps beside it.  The default keeps only
+        rational degree-drop points (``drops``) where the lower-degree
+        polynomial passes ``gap_test``; every other candidate of a point
+        family is a root of ``c_0`` or ``Delta_(m-1)`` at full degree, never
+        Hurwitz.
+    trace : list, optional
+        Receives ``(q, ok)`` for every gap tested inside the range, in order
+        (``q`` the rational test point), so a caller can tell which family
+        fails just beyond an end.
+    """
     # All candidate points: the real roots of every factor, through a coprime
     # basis so that a point shared by several factors is found once, exactly.
     factors, factor_pairs = [], []
@@ -375,18 +417,34 @@ def stable_pieces(pairs: list[OneParameterFamily], lower: Fraction | None, upper
             # an exact point (a bound, an exact root) touches an open interval: narrow it
             (b if a.root.is_rational else a).root.bisect()
 
-    def stable(q: Fraction) -> bool:
-        return all(hurwitz_exact(p.at(q)) for p in pairs)
+    if gap_test is None:
+        def gap_test(q: Fraction) -> bool:
+            return all(p.stable_at(q) for p in pairs)
+
+    if point_test is None:
+        def point_test(e: SetEnd, left_ok: bool, right_ok: bool) -> bool:
+            return e.root.is_rational and e.root.lo in drops and gap_test(e.root.lo)
 
     # Sequence: gap0, point0, gap1, point1, ..., gapK, each with its verdict.
-    seq = []
+    # The gaps first: a point's verdict may depend on both of its neighbours.
     bounds = [None] + points + [None]
+    gap_ok = []
     for k in range(len(points) + 1):
         outside = (k == 0 and left is not None) or (k == len(points) and right is not None)
-        seq.append(("gap", (not outside) and stable(gap_point(bounds[k], bounds[k + 1])), None))
+        if outside:
+            gap_ok.append(False)
+            continue
+        q = gap_point(bounds[k], bounds[k + 1])
+        ok = gap_test(q)
+        gap_ok.append(ok)
+        if trace is not None:
+            trace.append((q, ok))
+    seq = []
+    for k in range(len(points) + 1):
+        seq.append(("gap", gap_ok[k], None))
         if k < len(points):
             e = points[k]
-            ok = e is not left and e is not right and e.root.is_rational and e.root.lo in drops and stable(e.root.lo)
+            ok = e is not left and e is not right and point_test(e, gap_ok[k], gap_ok[k + 1])
             seq.append(("point", ok, e))
 
     pieces = []
@@ -459,6 +517,12 @@ class ParameterRange:
     def is_empty(self) -> bool:
         return not self.intervals
 
+    @property
+    def sources(self) -> tuple[tuple[frozenset, frozenset], ...]:
+        """For each interval, the indices of the families that limit it at its
+        lower and upper end (empty at an infinite end or a range bound)."""
+        return self._sources
+
     def contains(self, q) -> bool:
         """Whether the float ``q`` lies in the set (ends compared as floats)."""
         q = float(q)
@@ -501,7 +565,8 @@ def to_range(pieces: list[StablePiece], exact: bool, lower, upper) -> ParameterR
     )
 
 
-def _bounds(lower, upper, positive):
+def range_bounds(lower, upper, positive):
+    """The open range ``(lower, upper)`` as exact rationals (``None``: infinite), validated."""
     lo = None if lower is None else exact_number("lower", lower)
     hi = None if upper is None else exact_number("upper", upper)
     if positive:
@@ -554,7 +619,7 @@ def parameter_range(D, N, exact: bool = False, *, lower=None, upper=None, positi
     >>> r.exact_intervals[0][0]
     -17/2 + sqrt(33)/2
     """
-    lo, hi = _bounds(lower, upper, positive)
+    lo, hi = range_bounds(lower, upper, positive)
     pair = affine_family(D, N)
     return to_range(stable_pieces([pair], lo, hi), exact, lo, hi)
 
@@ -573,7 +638,7 @@ def common_parameter_range(families, exact: bool = False, *, lower=None, upper=N
     exact, lower, upper, positive
         As in :func:`parameter_range`.
     """
-    lo, hi = _bounds(lower, upper, positive)
+    lo, hi = range_bounds(lower, upper, positive)
     pairs = [affine_family(D, N, f"families[{i}]") for i, (D, N) in enumerate(families)]
     if not pairs:
         raise SpecError("families", "expected at least one (D, N) pair, got none")
