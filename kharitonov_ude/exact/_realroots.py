@@ -27,6 +27,7 @@ __all__ = [
     "interpolate_int",
     "simplest_between",
     "compare",
+    "sign_at_root",
     "has_root_in_unit",
 ]
 
@@ -50,13 +51,18 @@ def _trim(p):
 def int_primitive(p) -> list[int]:
     """Integer polynomial with the same roots: denominators cleared, content
     removed, leading coefficient positive.  ``p`` may hold ints or Fractions."""
-    p = _trim([Fraction(c) for c in p])
-    if not p:
-        return []
-    den = 1
-    for c in p:
-        den = den * c.denominator // math.gcd(den, c.denominator)
-    ints = [int(c * den) for c in p]
+    if all(type(c) is int for c in p):  # the common case: no Fractions needed
+        ints = _trim(p)
+        if not ints:
+            return []
+    else:
+        p = _trim([Fraction(c) for c in p])
+        if not p:
+            return []
+        den = 1
+        for c in p:
+            den = den * c.denominator // math.gcd(den, c.denominator)
+        ints = [int(c * den) for c in p]
     g = 0
     for c in ints:
         g = math.gcd(g, c)
@@ -90,6 +96,10 @@ def gcd_int(a, b) -> list[int]:
         a, b = b, a
     if _coprime(a, b):
         return [1]
+    if len(b) > 1:
+        g = _gcd_modular(a, b)
+        if g is not None:
+            return g
     while b and len(b) > 1:
         # pseudo-remainder of a by b
         r = list(a)
@@ -107,6 +117,121 @@ def gcd_int(a, b) -> list[int]:
         g = _content(r)
         a, b = b, [c // g for c in r]
     return [1] if b else int_primitive(a)
+
+
+def _is_prime(n: int) -> bool:
+    """Deterministic Miller-Rabin for ``n < 3.3e24`` (these bases suffice)."""
+    if n < 2:
+        return False
+    bases = (2, 3, 5, 7, 11, 13, 17, 19, 23, 29, 31, 37, 41)
+    for q in bases:
+        if n % q == 0:
+            return n == q
+    d, r = n - 1, 0
+    while d % 2 == 0:
+        d //= 2
+        r += 1
+    for a in bases:
+        x = pow(a, d, n)
+        if x in (1, n - 1):
+            continue
+        for _ in range(r - 1):
+            x = x * x % n
+            if x == n - 1:
+                break
+        else:
+            return False
+    return True
+
+
+_PRIMES: list[int] = []
+
+
+def _primes():
+    """Primes below 2^61, largest first (computed once, as needed)."""
+    i = 0
+    while True:
+        if i == len(_PRIMES):
+            n = (_PRIMES[-1] if _PRIMES else 2**61 + 1) - 2
+            while not _is_prime(n):
+                n -= 2
+            _PRIMES.append(n)
+        yield _PRIMES[i]
+        i += 1
+
+
+def _gcd_mod(x: list[int], y: list[int], p: int) -> list[int]:
+    """Monic gcd of two polynomials modulo the prime ``p`` (``y`` non-zero mod ``p``)."""
+    x = _trim([c % p for c in x])
+    y = _trim([c % p for c in y])
+    while y:
+        inv = pow(y[-1], -1, p)
+        dy = len(y) - 1
+        while len(x) - 1 >= dy and x:
+            q = x[-1] * inv % p
+            shift = len(x) - 1 - dy
+            for i, c in enumerate(y):
+                x[shift + i] = (x[shift + i] - q * c) % p
+            x = _trim(x)
+        x, y = y, x
+    inv = pow(x[-1], -1, p)
+    return [c * inv % p for c in x]
+
+
+def _divides(b: list[int], a: list[int]) -> bool:
+    """Whether the primitive integer polynomial ``b`` divides ``a`` (exact integer division)."""
+    r = list(a)
+    db = len(b) - 1
+    lead = b[-1]
+    while len(r) - 1 >= db:
+        coef, rem = divmod(r[-1], lead)
+        if rem:
+            return False
+        shift = len(r) - 1 - db
+        for i, c in enumerate(b):
+            r[shift + i] -= coef * c
+        r = _trim(r)
+        if not r:
+            return True
+    return not r
+
+
+def _gcd_modular(a: list[int], b: list[int], max_primes: int = 200) -> list[int] | None:
+    """gcd of primitive integer polynomials by gcds modulo large primes and the
+    Chinese remainder theorem (Brown/Collins), verified by exact division.
+
+    A modular gcd (for a prime dividing neither leading coefficient) has at
+    least the degree of the true one; a candidate of the least degree seen
+    that divides both inputs exactly is therefore the gcd.  ``None`` if
+    ``max_primes`` primes did not settle it (the caller falls back to the PRS).
+    """
+    lc = math.gcd(a[-1], b[-1])
+    best, M, G, previous = None, 1, None, None
+    for count, p in enumerate(_primes()):
+        if count >= max_primes:
+            return None
+        if a[-1] % p == 0 or b[-1] % p == 0:
+            continue
+        g = _gcd_mod(a, b, p)
+        d = len(g) - 1
+        if d == 0:
+            return [1]
+        g = [c * lc % p for c in g]  # the gcd times lc / lc(gcd) has leading coefficient lc
+        if best is None or d < best:
+            best, M, G, previous = d, p, g, None
+        elif d > best:
+            continue  # an unlucky prime
+        else:
+            # CRT: G (mod M) and g (mod p) -> mod M p
+            inv = pow(M, -1, p)
+            G = [x + M * ((y - x) * inv % p) for x, y in zip(G, g)]
+            M *= p
+        half = M // 2
+        cand = int_primitive([x - M if x > half else x for x in G])
+        if cand == previous and _divides(cand, a) and _divides(cand, b):
+            return cand
+        previous = cand
+    return None  # pragma: no cover
 
 
 def divexact_int(a: list[int], b: list[int]) -> list[int]:
@@ -363,6 +488,59 @@ def compare(root: RealRoot, x) -> int:
         if x >= root.hi:
             return -1
         root.split_at(x)
+
+
+def _affine_image(p: list[int], a: Fraction, w: Fraction) -> list[int]:
+    """Integer coefficients of ``c p(a + w x)`` for some ``c > 0`` (same signs, same roots)."""
+    a, w = Fraction(a), Fraction(w)
+    den = a.denominator * w.denominator // math.gcd(a.denominator, w.denominator)
+    P, W = int(a * den), int(w * den)
+    # Horner in integers: den^d p((P + W x) / den) = R_0, R_i = R_(i+1) (P + W x) + p_i den^(d-i)
+    d = len(p) - 1
+    out = [p[d]]
+    dpow = 1
+    for i in range(d - 1, -1, -1):
+        dpow *= den
+        nxt = [P * c for c in out] + [0]
+        for j, c in enumerate(out):
+            nxt[j + 1] += W * c
+        nxt[0] += p[i] * dpow
+        out = nxt
+    return out
+
+
+def sign_at_root(p, root: RealRoot) -> int:
+    """Exact sign of the integer polynomial ``p`` at the algebraic number ``root``.
+
+    Zero exactly when ``gcd(p, root.poly)`` vanishes at the root (a divisor of
+    the square-free ``root.poly`` changes sign across its isolating interval
+    iff the root is its root); otherwise the interval is narrowed until
+    Descartes' rule shows ``p`` has no root in it, and the sign at an interior
+    point is the answer.  Narrows ``root`` (it stays a valid isolation).
+
+    Examples
+    --------
+    >>> r = RealRoot([-2, 0, 1], Fraction(1), Fraction(2))  # sqrt(2)
+    >>> sign_at_root([-141, 100], r), sign_at_root([-142, 100], r), sign_at_root([-4, 0, 2], r)
+    (1, -1, 0)
+    """
+    p = _trim([int(c) for c in p])
+    if not p:
+        return 0
+    if len(p) == 1:
+        return (p[0] > 0) - (p[0] < 0)
+    if root.is_rational:
+        return sign_at(p, root.lo)
+    # The ends of an isolating interval are no roots of root.poly, so of no divisor of it.
+    g = gcd_int(p, root.poly)
+    if len(g) > 1 and sign_at(g, root.lo) != sign_at(g, root.hi):
+        return 0
+    while True:
+        if root.is_rational:
+            return sign_at(p, root.lo)
+        if _descartes_01(_affine_image(p, root.lo, root.hi - root.lo)) == 0:
+            return sign_at(p, (root.lo + root.hi) / 2)
+        root.bisect()
 
 
 def has_root_in_unit(p) -> bool:
