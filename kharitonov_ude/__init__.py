@@ -52,6 +52,7 @@ from .spec._spec import Spec, example, example_names, load_spec, parse_spec
 from .synthesis._synthesis import SynthesisResult, synthesize
 from .analysis._trange import AdmissibleT, admissible_T
 from .stability._oneparam import ParameterRange, common_parameter_range, parameter_range
+from .stability._segment_range import SegmentFamily, segment_family, segment_parameter_range
 
 __version__ = "0.1.0"
 
@@ -128,6 +129,9 @@ __all__ = [
     "ParameterRange",
     "parameter_range",
     "common_parameter_range",
+    "SegmentFamily",
+    "segment_family",
+    "segment_parameter_range",
     "AdmissibleT",
     "admissible_T",
     "Margins",
