@@ -439,6 +439,93 @@ def test_delta_positive_everywhere_gives_the_whole_range():
 
 
 # ----------------------------------------------------------------------------
+# the exact helpers against sympy and numpy
+# ----------------------------------------------------------------------------
+
+
+def test_resultant_and_subresultant_against_sympy():
+    import sympy as sp
+
+    from kharitonov_ude.exact import _bivariate as bv
+
+    k, l = sp.symbols("k l")
+    rng = np.random.default_rng(4)
+
+    def sym(P):
+        return sum(int(c) * k**j * l**i for i, row in enumerate(P) for j, c in enumerate(row))
+
+    for _ in range(12):
+        n = int(rng.integers(2, 6))
+        P = bv.trim([[int(c) for c in rng.integers(-3, 4, size=int(rng.integers(1, 4)))] for _ in range(n)] + [[1, 1]])
+        Q = bv.derivative_l(P)
+        res = sp.expand(sym([bv.resultant_l(P, Q)]))
+        assert res == sp.expand(sp.resultant(sym(P), sym(Q), l)) or res == -sp.expand(sp.resultant(sym(P), sym(Q), l))
+        s10, s11 = bv.subresultant_l(P, Q, 1)
+        ours = sp.expand(sym([s10]) + l * sym([s11]))
+        theirs = [e for e in sp.subresultants(sp.Poly(sym(P), l), sp.Poly(sym(Q), l)) if sp.Poly(e, l).degree() == 1]
+        if theirs:
+            assert sp.expand(ours - theirs[0].as_expr()) == 0
+
+
+def test_squarefree_part_in_l():
+    import sympy as sp
+
+    from kharitonov_ude.exact import _bivariate as bv
+
+    # (l - k)^2 (l + 2) (k^2 + 1): square-free part (l - k)(l + 2) = l^2 + (2 - k) l - 2 k (content dropped)
+    k, l = sp.symbols("k l")
+    poly = sp.Poly(sp.expand((l - k) ** 2 * (l + 2) * (k**2 + 1)), l, k)
+    P = [[0] * 5 for _ in range(4)]
+    for (i, j), c in poly.terms():
+        P[i][j] = int(c)
+    D, R = bv.squarefree_l(P)
+    assert D == [[0, -2], [2, -1], [1]] and R
+
+
+def test_modular_gcd_and_sign_at_root():
+    import sympy as sp
+
+    from kharitonov_ude.exact import _realroots as rr
+
+    x = sp.Symbol("x")
+    rng = np.random.default_rng(9)
+    for _ in range(25):
+        g = [int(c) for c in rng.integers(-9, 10, size=int(rng.integers(2, 5)))] + [1]
+        a = rr._mul_int(g, [int(c) for c in rng.integers(-10**6, 10**6, size=int(rng.integers(2, 9)))])
+        b = rr._mul_int(g, [int(c) for c in rng.integers(-10**6, 10**6, size=int(rng.integers(2, 9)))])
+        expected = sp.Poly(sp.gcd(sp.Poly(a[::-1], x), sp.Poly(b[::-1], x)), x).all_coeffs()[::-1]
+        assert rr.gcd_int(a, b) == rr.int_primitive([int(c) for c in expected])
+    # the sign of an integer polynomial at every real root of another, against floats and exact zeros
+    p = [-2, 0, 0, 1]  # x^3 - 2: one real root 2^(1/3)
+    (lo, hi), = rr.isolate_real_roots(p)
+    for h, expected in (([0, -2, 0, 0, 1], 0), ([-4, 0, 0, 0, 0, 0, 1], 0), ([-3, 0, 0, 1], -1), ([-1, 0, 0, 1], 1)):
+        assert rr.sign_at_root(h, rr.RealRoot(p, lo, hi)) == expected  # x^4 - 2x, x^6 - 4, x^3 - 3, x^3 - 1
+    q = [-5, 0, 1]  # x^2 - 5
+    for lo, hi in rr.isolate_real_roots(q):
+        root = rr.RealRoot(q, lo, hi)
+        value = float(root)
+        for h in ([1, -2], [-5, 0, 1, 1], [3, 1, -1], [-25, 0, 0, 0, 1]):
+            expected = 0 if h == [-25, 0, 0, 0, 1] else int(np.sign(np.polyval(h[::-1], value)))
+            assert rr.sign_at_root(h, rr.RealRoot(q, lo, hi)) == expected
+
+
+def test_may_have_roots_in_never_hides_a_root():
+    from kharitonov_ude.exact import _realroots as rr
+
+    rng = np.random.default_rng(2)
+    for _ in range(200):
+        p = [int(c) for c in rng.integers(-6, 7, size=int(rng.integers(2, 8)))]
+        if p[-1] == 0:
+            p[-1] = 1
+        roots = np.roots(p[::-1])
+        real = roots[np.abs(roots.imag) < 1e-9].real
+        for lo, hi in [(0, None), (-1, 2), (None, 1), (F(1, 3), None)]:
+            inside = [r for r in real if (lo is None or r > lo + 1e-9) and (hi is None or r < hi - 1e-9)]
+            if inside:
+                assert rr.may_have_roots_in(p, None if lo is None else F(lo), None if hi is None else F(hi))
+
+
+# ----------------------------------------------------------------------------
 # (4) bad input
 # ----------------------------------------------------------------------------
 

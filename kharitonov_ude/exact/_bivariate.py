@@ -21,6 +21,7 @@ from . import _realroots as rr
 __all__ = [
     "trim",
     "interpolate_grid",
+    "interpolate_range",
     "at_k",
     "at_l01",
     "derivative_l",
@@ -110,15 +111,45 @@ def interpolate_grid(values: list[list[int]]) -> list[list[int]]:
     [[1], [0, 1]]
     """
     nk, nl = len(values), len(values[0])
-    # in l for every k, then in k for every power of l
-    rows = [rr.interpolate_int(list(range(nl)), list(v)) for v in values]
+    # in l for every k, then in k for every power of l (each an integer polynomial)
+    rows = [interpolate_range(list(v)) for v in values]
+    return trim([interpolate_range([r[i] for r in rows]) for i in range(nl)])
+
+
+def interpolate_range(ys: list[int]) -> list[int]:
+    """The integer polynomial of degree ``< len(ys)`` with ``p(x) = ys[x]`` at ``x = 0, 1, ...``
+    (Newton's forward differences over falling factorials, in integers).
+
+    Raises ``ArithmeticError`` if that polynomial does not have integer coefficients.
+
+    Examples
+    --------
+    >>> interpolate_range([1, 2, 5, 10])   # 1 + x^2
+    [1, 0, 1, 0]
+    """
+    n = len(ys)
+    diffs = []
+    row = list(ys)
+    for _ in range(n):
+        diffs.append(row[0])
+        row = [b - a for a, b in zip(row, row[1:])]
+    total = [0] * n
+    falling = [1]  # x (x - 1) ... (x - j + 1), lowest power first
+    fact = math.factorial(n - 1) if n else 1
+    jfact = 1
+    for j in range(n):
+        weight = diffs[j] * (fact // jfact)
+        for i, c in enumerate(falling):
+            total[i] += weight * c
+        falling = [-j * falling[0]] + [falling[i - 1] - j * falling[i] for i in range(1, len(falling))] + [falling[-1]]
+        jfact *= j + 1
     out = []
-    for i in range(nl):
-        coef = rr.interpolate_int(list(range(nk)), [r[i] for r in rows])
-        if any(c.denominator != 1 for c in coef):
+    for c in total:
+        q, r = divmod(c, fact)
+        if r:
             raise ArithmeticError("interpolated a non-integer polynomial")  # pragma: no cover - integer inputs
-        out.append([int(c) for c in coef])
-    return trim(out)
+        out.append(q)
+    return out
 
 
 def at_k(P: list[list[int]], k: int) -> list[int]:
@@ -226,13 +257,7 @@ def subresultant_l(F: list[list[int]], G: list[list[int]], j: int) -> list[list[
     if j == 0:
         bound = min(bound, max(n2 * total_degree(F) + n * total_degree(G) - n * n2, 0))
     values = [_subres_coefficients_at(at_k(F, k), at_k(G, k), j) for k in range(bound + 1)]
-    out = []
-    for i in range(j + 1):
-        coef = rr.interpolate_int(list(range(bound + 1)), [v[i] for v in values])
-        if any(c.denominator != 1 for c in coef):
-            raise ArithmeticError("interpolated a non-integer polynomial")  # pragma: no cover - integer inputs
-        out.append(_trim1([int(c) for c in coef]))
-    return out
+    return [_trim1(interpolate_range([v[i] for v in values])) for i in range(j + 1)]
 
 
 def resultant_l(F: list[list[int]], G: list[list[int]]) -> list[int]:

@@ -28,6 +28,7 @@ __all__ = [
     "simplest_between",
     "compare",
     "sign_at_root",
+    "may_have_roots_in",
     "has_root_in_unit",
 ]
 
@@ -237,6 +238,22 @@ def _gcd_modular(a: list[int], b: list[int], max_primes: int = 200) -> list[int]
 def divexact_int(a: list[int], b: list[int]) -> list[int]:
     """``a / b`` for integer polynomials where ``b`` divides ``a`` over the rationals
     (the quotient is computed over the rationals and made primitive)."""
+    if all(type(c) is int for c in a) and all(type(c) is int for c in b) and b and b[-1]:
+        # integers first: exact when b is primitive (Gauss's lemma), the usual case
+        r, db, lead = list(a), len(b) - 1, b[-1]
+        q = [0] * max(len(a) - db, 0)
+        while len(r) - 1 >= db:
+            coef, rem = divmod(r[-1], lead)
+            if rem:
+                break
+            shift = len(r) - 1 - db
+            q[shift] = coef
+            for i, c in enumerate(b):
+                r[shift + i] -= coef * c
+            r = _trim(r)
+            if not r:
+                return int_primitive(q)
+        # a remainder (b not primitive, or not a divisor): the rational path decides
     fa, fb = [Fraction(c) for c in a], [Fraction(c) for c in b]
     q, r = xp.divmod_poly(fa, fb)
     if r:  # pragma: no cover - callers pass divisors
@@ -541,6 +558,29 @@ def sign_at_root(p, root: RealRoot) -> int:
         if _descartes_01(_affine_image(p, root.lo, root.hi - root.lo)) == 0:
             return sign_at(p, (root.lo + root.hi) / 2)
         root.bisect()
+
+
+def may_have_roots_in(p, lower: Fraction | None, upper: Fraction | None) -> bool:
+    """False only if the integer polynomial ``p`` certainly has no root in the open
+    range ``(lower, upper)`` (``None``: infinite): Descartes' rule after mapping
+    the range onto ``(0, inf)`` or ``(0, 1)`` shows no sign variation.
+
+    Examples
+    --------
+    >>> may_have_roots_in([-2, 0, 1], Fraction(0), None), may_have_roots_in([2, 3, 1], Fraction(0), None)
+    (True, False)
+    >>> may_have_roots_in([-2, 0, 1], Fraction(-1), Fraction(1))
+    False
+    """
+    p = _trim([int(c) for c in p])
+    if len(p) <= 1:
+        return False
+    if lower is None and upper is None:
+        return True
+    if lower is not None and upper is not None:
+        return _descartes_01(_affine_image(p, Fraction(lower), Fraction(upper) - Fraction(lower))) > 0
+    q = _affine_image(p, Fraction(lower), Fraction(1)) if lower is not None else _affine_image(p, Fraction(upper), Fraction(-1))
+    return _variations(q) > 0
 
 
 def has_root_in_unit(p) -> bool:

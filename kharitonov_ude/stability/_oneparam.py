@@ -366,6 +366,11 @@ def stable_pieces(
             else:
                 factors.append(f)
                 factor_pairs.append({i})
+    # Factors without a root in the range cannot give a candidate point: leave
+    # them out before the (quadratic) coprime basis.
+    inside = [j for j, f in enumerate(factors) if rr.may_have_roots_in(f, lower, upper)]
+    factors = [factors[j] for j in inside]
+    factor_pairs = [factor_pairs[j] for j in inside]
     basis, owners = coprime_basis(factors)
     positive_only = lower is not None and lower >= 0
     roots = []
