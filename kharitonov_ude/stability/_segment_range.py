@@ -201,8 +201,12 @@ class SegmentFamily:
 
     def stable_at_root(self, root: rr.RealRoot) -> bool:
         """Whether the segment at the algebraic ``k0`` (isolated by ``root``) is Hurwitz,
-        given that it is Hurwitz on both sides of ``k0``.  ``False`` is conservative
-        at an end's degree drop and at a root of ``Delta(k0, .)`` of multiplicity > 2."""
+        given that it is Hurwitz on both sides of ``k0``.
+
+        ``False`` is conservative (one point left out) only at an end's degree
+        drop, and where ``gcd(D, dD/dl)`` at ``k0`` has degree >= 2 or the leading
+        coefficient of ``D`` in ``l`` vanishes and Descartes' rule does not decide
+        in ``DESCARTES_DEPTH`` bisections of ``(0, 1)``."""
         if any(rr.sign_at_root(f, root) == 0 for f in self.end_factors):
             return False  # an end has a root at 0 or on the axis, or drops a degree
         if self.delta is None:
