@@ -357,6 +357,17 @@ def test_degree_drop_point_is_decided_exactly():
     assert r.intervals == ((0.0, 6.0),) and r.closed == ((True, False),)
 
 
+def test_segment_that_raises_the_degree():
+    # 1 + 2 s + 3 s^2 + l k s^3: the end l = 0 has degree 2, every other member degree 3 (k != 0).
+    # Hurwitz for all l iff k = 0 or (k > 0 and 2 * 3 > k l for l <= 1): k in [0, 6) (hand-derived).
+    r = segment_parameter_range([([[1], [2], [3], [0]], [[0], [0], [0], [0, 1]])], lower=-5, upper=10)
+    assert r.intervals == ((0.0, 6.0),) and r.closed == ((True, False),)
+    # 1 + (2 + l k) s + 3 s^2 + l s^3: needs 3 (2 + l k) > l for l in (0, 1]: k > 1/3 - 2/l, binding
+    # at l = 1: k > -5/3.
+    r = segment_parameter_range([([[1], [2], [3], [0]], [[0], [0, 1], [0], [1]])], lower=-5, upper=10)
+    assert r.intervals == ((pytest.approx(-5 / 3, rel=1e-15), 10.0),)
+
+
 def test_square_in_l_is_made_square_free():
     # p = (1 + l) (1 + k s + s^2 + s^3): Delta_2 = (1 + l)^2 (k - 1) is a square in l, whose
     # resultant with its l-derivative vanishes identically; the square-free part is used.
