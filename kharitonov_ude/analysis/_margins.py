@@ -357,7 +357,26 @@ def _box_scaling(family: PolynomialFamily, exact: bool = False) -> BoxScaling:
                 limiting = tuple(names[i] for i in sorted(piece.hi.sources))
                 return BoxScaling(float(piece.hi), limiting, piece.hi.sympy() if exact else None)
         raise ArithmeticError("the centre is stable but no piece contains rho = 0")  # pragma: no cover
-    # Segments: bisection on rho (nested boxes: the stable rho form [0, rho*)), exact tests.
+    if not discrete:
+        # Segments: each end is affine in rho, so each segment is A(rho) + l B(rho) with coefficients
+        # affine in rho: the exact stability set of segment families in rho.
+        from ..stability._segment_range import segment_parameter_range
+
+        names, segments = [], []
+        for name, D, N0, end in scaled:
+            D1, N1 = end if end is not None else (D, N0)
+            segments.append(([[d, n] for d, n in zip(D, N0)],
+                             [[d1 - d, n1 - n] for d, n, d1, n1 in zip(D, N0, D1, N1)]))
+            names.append(name)
+        r = segment_parameter_range(segments, exact=exact)
+        for k, (lo, hi) in enumerate(r.intervals):
+            if (lo is None or lo < 0 or (lo == 0 and r.closed[k][0])) and (hi is None or hi > 0):
+                if hi is None:
+                    return BoxScaling(None, (), None)
+                limiting = tuple(names[i] for i in sorted(r.sources[k][1]))
+                return BoxScaling(hi, limiting, r.exact_intervals[k][1] if exact else None)
+        raise ArithmeticError("the centre is stable but no piece contains rho = 0")  # pragma: no cover
+    # Discrete time: bisection on rho (nested boxes: the stable rho form [0, rho*)), exact Schur tests.
     lo, hi = Fraction(0), Fraction(1)
     while _scaled_stable(scaled, hi, discrete):
         lo, hi = hi, hi * 2

@@ -174,13 +174,17 @@ def admissible_T(design: UDEDesign, exact: bool = False) -> AdmissibleT:
     zero = Fraction(0)
     common = to_range(stable_pieces(pairs, zero, None), exact, zero, None)
     per_vertex = {name: to_range(stable_pieces([p], zero, None), False, zero, None) for name, p in zip(names, pairs)}
+    return _admissible(design, common, per_vertex, names, exact)
+
+
+def _admissible(design: UDEDesign, common, per_vertex: dict, names: list, exact: bool) -> AdmissibleT:
     T_max, T_max_exact, limiting = 0.0, None, ()
     if common.intervals and common.intervals[0][0] == 0.0:
         T_max = common.intervals[0][1]
         if exact:
             T_max_exact = common.exact_intervals[0][1]
         if T_max is not None:
-            limiting = tuple(names[i] for i in sorted(common._sources[0][1]))
+            limiting = tuple(names[i] for i in sorted(common.sources[0][1]))
     elif exact:
         import sympy as sp
 
@@ -190,7 +194,21 @@ def admissible_T(design: UDEDesign, exact: bool = False) -> AdmissibleT:
 
 
 def _admissible_T_segments(design: UDEDesign, elements, exact: bool) -> AdmissibleT:
-    raise SpecError("controller.filter_den", "the admissible T of a test set with segments needs the segment engine")
+    """The T set when the test set has segments: the exact stability set of segment families in T."""
+    from ..stability._segment_range import segment_parameter_range
+
+    names, segments = [], []
+    for name, start, end in elements:
+        end = start if end is None else end
+        width = max(len(r) for r in list(start) + list(end))
+        A = [list(r) + [Fraction(0)] * (width - len(r)) for r in start]
+        B = [[y - x for x, y in zip(ra, list(rb) + [Fraction(0)] * (width - len(rb)))] for ra, rb in zip(A, end)]
+        names.append(name)
+        segments.append((A, B))
+    zero = Fraction(0)
+    common = segment_parameter_range(segments, lower=zero, exact=exact)
+    per_vertex = {name: segment_parameter_range([seg], lower=zero) for name, seg in zip(names, segments)}
+    return _admissible(design, common, per_vertex, names, exact)
 
 
 assert set(VERTEX_NAMES) == {"P11", "P12", "P21", "P22"}
