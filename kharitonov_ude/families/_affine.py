@@ -89,7 +89,8 @@ class AffinePolynomial:
                             f"d 2^(d-1) edges, above the limit d = {MAX_POLYTOPE_PARAMETERS}")
         object.__setattr__(self, "constant", c)
         object.__setattr__(self, "parameters", params)
-        self.family()  # degree invariance
+        object.__setattr__(self, "_family", None)
+        object.__setattr__(self, "_family", self._build_family())  # degree invariance: refuse now
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -120,6 +121,9 @@ class AffinePolynomial:
         >>> fam.method, len(fam.tests)
         ('edges', 4)
         """
+        return self._family if self._family is not None else self._build_family()
+
+    def _build_family(self) -> PolynomialFamily:
         A = tuple(Fraction(x) for x in self.constant)
         names = self.names
         lower = tuple(r[0] for r, _ in self.parameters.values())

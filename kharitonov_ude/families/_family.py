@@ -26,6 +26,7 @@ decides it.  Coefficients are lowest power first and exact (``Fraction``).
 from __future__ import annotations
 
 import itertools
+import math
 from dataclasses import dataclass, field
 from fractions import Fraction
 
@@ -352,17 +353,39 @@ class PolynomialFamily:
         >>> [float(c) for c in fam.polynomial([1.5, 2.0])]
         [1.5, 2.0]
         """
-        q = [Fraction(x) for x in q]
+        q = [x if isinstance(x, Fraction) else Fraction(x) for x in q]
         r = Fraction(1) if self.gain_index is None else self.gain_nominal / q[self.gain_index]
-        inner = [Fraction(0)] * len(self.A)
-        for j, d in enumerate(self.C):
-            if j == self.gain_index or not q[j]:
+        # sum_j q_j C_j in integers over one common denominator (Fraction arithmetic per term is slow)
+        den_c, ints = self._integer_directions()
+        den_q = 1
+        for j, x in enumerate(q):
+            if j != self.gain_index and x:
+                den_q = den_q * x.denominator // math.gcd(den_q, x.denominator)
+        acc = [0] * len(self.A)
+        for j, (x, d) in enumerate(zip(q, ints)):
+            if j == self.gain_index or not x or d is None:
                 continue
+            w = x.numerator * (den_q // x.denominator)
             for i, c in enumerate(d):
-                inner[i] += q[j] * c
+                if c:
+                    acc[i] += w * c
+        scale = den_c * den_q
+        inner = [Fraction(v, scale) if v else Fraction(0) for v in acc]
         if r == 1:
             return tuple(a + x for a, x in zip(self.A, inner))
         return tuple(a + (r - 1) * b + r * x for a, b, x in zip(self.A, self.B, inner))
+
+    def _integer_directions(self):
+        cached = self.__dict__.get("_ints")
+        if cached is None:
+            den = 1
+            for d in self.C:
+                for c in d:
+                    den = den * c.denominator // math.gcd(den, c.denominator)
+            ints = [None if not any(d) else [int(c * den) for c in d] for d in self.C]
+            cached = (den, ints)
+            object.__setattr__(self, "_ints", cached)
+        return cached
 
     def gain_ratio(self, q) -> float:
         """``r = b0 / b`` at the member (1 without an uncertain gain)."""

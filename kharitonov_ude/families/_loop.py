@@ -104,7 +104,8 @@ class IntervalPlantLoop:
         for name, value in (("controller_num", nc), ("controller_den", dc), ("num_lower", nl), ("num_upper", nu),
                             ("den_lower", dl), ("den_upper", du)):
             object.__setattr__(self, name, value)
-        self.family()  # degree invariance, overflow: refuse now, not in a later analysis
+        object.__setattr__(self, "_family", None)
+        object.__setattr__(self, "_family", self._build_family())  # degree invariance: refuse now
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -136,6 +137,9 @@ class IntervalPlantLoop:
         >>> fam.method, len(fam.tests)
         ('segments', 48)
         """
+        return self._family if self._family is not None else self._build_family()
+
+    def _build_family(self) -> PolynomialFamily:
         nc = tuple(Fraction(c) for c in self.controller_num)
         dc = tuple(Fraction(c) for c in self.controller_den)
         kn, kd = len(self.num_lower), len(self.den_lower)
@@ -162,8 +166,15 @@ class IntervalPlantLoop:
         vn = vertices(self.num_lower, self.num_upper)
         vd = vertices(self.den_lower, self.den_upper)
 
+        memo = {}
+
+        def poly(q):
+            if q not in memo:
+                memo[q] = fam.polynomial(q)
+            return memo[q]
+
         def element(name, a, b=None):
-            return TestElement(name, fam.polynomial(a), None if b is None else fam.polynomial(b), a, b)
+            return TestElement(name, poly(a), None if b is None else poly(b), a, b)
 
         tests = [element(f"Np:{a} Dp:{b}", vn[a] + vd[b]) for a, b in itertools.product(vn, vd)]
         num_special = is_special_multiplier(nc)

@@ -454,8 +454,15 @@ class UDEDesign:
         def member(f, b=None):
             return tuple(f) + ((b,) if uncertain else ())
 
+        memo = {}
+
+        def poly(q):
+            if q not in memo:
+                memo[q] = fam.polynomial(q)
+            return memo[q]
+
         def element(name, ma, mb=None):
-            return TestElement(name, fam.polynomial(ma), None if mb is None else fam.polynomial(mb), ma, mb)
+            return TestElement(name, poly(ma), None if mb is None else poly(mb), ma, mb)
 
         if not uncertain:
             if special:
