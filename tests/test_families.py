@@ -219,7 +219,8 @@ def test_pid_around_an_uncertain_gain_passes_all_vertices_but_is_unstable():
     # a 1% denominator box all 16 vertex plants are stable, K = 0.8 is not.
     loop = IntervalPlantLoop([4.5, 4.87, 2.23], [0, 1], [0.2], [2.0], [1.09, 1.88, 3.38, 1], [1.11, 1.92, 3.42, 1])
     v = check(loop)
-    assert all(x.hurwitz for x in v.vertices) and len(v.vertices) == 16
+    # Np = K has two Kharitonov polynomials (K1 = K3 = lo, K2 = K4 = hi): 8 distinct vertex plants of 16
+    assert all(x.hurwitz for x in v.vertices) and len(v.vertices) == 8
     assert not v.robustly_stable and v.method == "segments"
     assert 0.3 < v.counterexample_member["num"][0] < 1.43
     assert _unstable(v.counterexample_coefficients)
@@ -231,7 +232,7 @@ def test_pi_controller_needs_vertices_only():
     # (kp s + ki)/s: Nc = kp s + ki and Dc = s are special (Hollot & Yang 1990): 16 vertices decide.
     loop = IntervalPlantLoop([2, 1], [0, 1], [1], [2], [1, 2, 1], [1.5, 3, 1])
     fam = loop.family()
-    assert fam.method == "vertices" and len(fam.tests) == 16
+    assert fam.method == "vertices" and len(fam.tests) == 8  # Np = [1, 2] has 2 distinct Kharitonov polynomials
     assert check(loop).robustly_stable
 
 

@@ -160,13 +160,15 @@ def _header(spec) -> list[str]:
             extra += f", b in [{_fmt(d.plant.b_interval[0])}, {_fmt(d.plant.b_interval[1])}], b0 = {_fmt(d.b_nominal)}"
         return [f"{spec.name}: UDE design, plant order n = {d.n}, T = {_fmt(d.T)}, k = {list(d.k)}{extra}"]
     if kind == "interval":
-        return [f"{spec.name}: interval polynomial of degree {spec.family.degree}"]
+        time = " (discrete time: Schur stability, roots in |z| < 1)" if spec.family.domain == "discrete" else ""
+        return [f"{spec.name}: interval polynomial of degree {spec.family.degree}{time}"]
     if kind == "interval_plant":
         loop = spec.loop
         return [f"{spec.name}: fixed controller around an interval plant, closed loop Nc Np + Dc Dp of degree "
                 f"{loop.family().degree}"]
+    time = " (discrete time: Schur stability, roots in |z| < 1)" if spec.polytope.domain == "discrete" else ""
     return [f"{spec.name}: affine polytope of degree {spec.polytope.family().degree} in "
-            f"{len(spec.polytope.names)} parameters ({', '.join(spec.polytope.names)})"]
+            f"{len(spec.polytope.names)} parameters ({', '.join(spec.polytope.names)}){time}"]
 
 
 def _table(spec, verdict, mc) -> str:

@@ -49,12 +49,14 @@ def t_range_report(spec, exact: bool):
         out["T_max_exact"] = None if result.T_max_exact is None else str(result.T_max_exact)
     ignored = "" if design.T is None else f"; the spec's T = {design.T:g} is ignored"
     lines = [f"{spec.name}: admissible filter time constants T > 0 (k = {list(design.k)}{ignored})"]
-    lines.append(f"  {'vertex':<8}Hurwitz for T in")
+    width = max([8] + [len(name) + 2 for name in result.per_vertex])
+    label = "vertex" if all(name in ("P11", "P12", "P21", "P22") for name in result.per_vertex) else "test"
+    lines.append(f"  {label:<{width}}Hurwitz for T in")
     for name, r in result.per_vertex.items():
-        lines.append(f"  {name:<8}{_intervals(r.intervals)}")
-    lines.append(f"  {'all':<8}{_intervals(result.intervals)}")
+        lines.append(f"  {name:<{width}}{_intervals(r.intervals)}")
+    lines.append(f"  {'all':<{width}}{_intervals(result.intervals)}")
     if exact:
-        lines.append(f"  {'exact':<8}{_exact_intervals(result.exact_intervals)}")
+        lines.append(f"  {'exact':<{width}}{_exact_intervals(result.exact_intervals)}")
     if result.T_max is None:
         lines.append("T_max: none (every small T works and the interval from 0 is unbounded)")
     elif result.T_max == 0.0:

@@ -35,8 +35,9 @@ class IntervalPolynomial:
     domain : str
         ``"continuous"`` (default: Hurwitz stability, Kharitonov's four
         polynomials decide) or ``"discrete"`` (Schur stability, every root in
-        ``|z| < 1``: Kharitonov's vertices are not enough above degree 3, even
-        all corners fail at degree 5, so every edge of the box is tested).
+        ``|z| < 1``: Kharitonov's four polynomials are not enough from degree
+        3 on, even all corners fail at degree 5, so every edge of the box is
+        tested).
 
     Raises
     ------
@@ -170,6 +171,7 @@ class IntervalPolynomial:
         )
         if self.domain == "discrete":
             fam = fam.with_edge_tests(
-                "unit disc: Kharitonov's vertices are not enough for Schur stability (degree >= 4; even all "
-                "corners fail at degree 5), so by the edge theorem every edge of the coefficient box is tested")
+                "unit disc: Kharitonov's four polynomials do not decide Schur stability (they fail from degree 3 "
+                "on, even all corners from degree 5), so by the edge theorem every edge of the coefficient box "
+                "is tested")
         return fam

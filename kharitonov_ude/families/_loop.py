@@ -195,10 +195,19 @@ class IntervalPlantLoop:
             method = "segments"
             reason = (f"generalized Kharitonov theorem: {which} {verb} the special form s^t (a s + b) U(s) R(s), so "
                       "the extremal segments along which the plant polynomial it multiplies moves are tested "
-                      "(with the 16 vertices)")
+                      "(with the vertices)")
         from dataclasses import replace
 
-        return replace(fam, method=method, reason=reason, tests=tuple(tests))
+        # a plant polynomial with fewer than four coefficients has coinciding Kharitonov polynomials:
+        # keep each point and each segment once, drop segments that are points
+        unique, seen = [], set()
+        for t in tests:
+            key = (t.start,) if t.end is None else frozenset((t.start, t.end))
+            if (t.end is not None and t.start == t.end) or key in seen:
+                continue
+            seen.add(key)
+            unique.append(t)
+        return replace(fam, method=method, reason=reason, tests=tuple(unique))
 
     def to_control(self, num, den):  # pragma: no cover - thin convenience
         """The open loop ``C G`` for one plant as a python-control ``TransferFunction``."""
