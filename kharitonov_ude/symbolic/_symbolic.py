@@ -35,6 +35,11 @@ def _symbols(prefix: str, n: int):
 def symbolic_pc(design: UDEDesign | None = None, n: int | None = None, keep=("T", "k", "f"), f=None) -> sp.Poly:
     """``Pc(s) = (Pm + Pk) + T s (Pm + Pk + P - Pa)`` as a polynomial in ``s``.
 
+    For a design with another filter ``Gf = Nf(T s)/Df(T s)`` or a known gain
+    ``b != b0`` it is ``Df (Pm + Pk) + (Df - Nf)((r - 1) Pa + r (P - Pa))``,
+    ``r = b0/b`` (a design whose gain is uncertain is refused: ``Pc`` then
+    depends on ``b`` as well).
+
     Parameters
     ----------
     design : UDEDesign, optional
@@ -82,14 +87,28 @@ def symbolic_pc(design: UDEDesign | None = None, n: int | None = None, keep=("T"
         raise SpecError("f", f"expected {n} numbers (the plant order n), got {len(f)}")
     else:
         f = [exact(v) for v in f]
-    return _pc_from(am, k, f, t)
+    return _pc_from(am, k, f, t, *_loop_data(design))
 
 
-def _pc_from(am, k, f, t) -> sp.Poly:
+def _loop_data(design):
+    """``(filter_num, filter_den, a, r)`` of a design (the paper's filter and r = 1 without one)."""
+    if design is None:
+        return (1,), (1, 1), None, 1
+    if design.plant.b_uncertain:
+        raise SpecError("plant.b", "the symbolic layer takes a known gain b; with b uncertain Pc depends on b too")
+    r = design.gain_ratio()
+    return (tuple(exact(c) for c in design.filter_num), tuple(exact(c) for c in design.filter_den),
+            [exact(v) for v in design.plant.a], sp.Rational(r.numerator, r.denominator))
+
+
+def _pc_from(am, k, f, t, num=(1,), den=(1, 1), a=None, r=1) -> sp.Poly:
     n = len(am)
     dk = s**n + sum((am[i] + k[i]) * s**i for i in range(n))
     pf = sum(f[i] * s**i for i in range(n))
-    return sp.Poly(sp.expand(dk + t * s * (dk + pf)), s)
+    Df = sum(c * (t * s) ** i for i, c in enumerate(den))
+    Nf = sum(c * (t * s) ** i for i, c in enumerate(num))
+    extra = 0 if r == 1 else (r - 1) * (s**n + sum(a[i] * s**i for i in range(n)))
+    return sp.Poly(sp.expand(Df * dk + (Df - Nf) * (extra + r * pf)), s)
 
 
 def symbolic_vertex_polynomials(design: UDEDesign, keep=("T",)) -> dict[str, sp.Poly]:
@@ -106,10 +125,14 @@ def symbolic_vertex_polynomials(design: UDEDesign, keep=("T",)) -> dict[str, sp.
     """
     keep = set(keep)
     n = design.n
+    data = _loop_data(design)
+    if not design.multiplier_is_special():
+        raise SpecError("controller.filter_den", "this filter needs the segment test (Df - Nf is not special): "
+                        "the four vertex polynomials do not decide the family")
     am = [exact(v) for v in design.reference.am]
     k = _symbols("k", n) if "k" in keep else [exact(v) for v in design.k]
     t = T if "T" in keep or design.T is None else exact(design.T)
-    return {name: _pc_from(am, k, [exact(v) for v in f], t) for name, f in design.vertex_f().items()}
+    return {name: _pc_from(am, k, [exact(v) for v in f], t, *data) for name, f in design.vertex_f().items()}
 
 
 def hurwitz_conditions(poly, simplify: bool = True) -> list:
