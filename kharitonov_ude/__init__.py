@@ -9,7 +9,7 @@ Only the names in ``__all__`` are public.  The numeric core imports numpy
 only; sympy, cvxpy and matplotlib are imported by the functions that need them.
 """
 
-from ._errors import KharitonovError, KharitonovWarning, OutputError, SpecError
+from ._errors import KharitonovError, KharitonovWarning, OutputError, SpecError, SpecTypeError
 from .families._interval import IntervalPolynomial
 from ._io import atomic_write_bytes, atomic_write_text
 from .analysis._margins import Margins, box_scaling, decay_rate, decays_faster_than, margins, segment_is_stable
@@ -96,6 +96,7 @@ __all__ = [
     "KharitonovError",
     "KharitonovWarning",
     "SpecError",
+    "SpecTypeError",
     "OutputError",
     "IntervalPolynomial",
     "IntervalPlant",

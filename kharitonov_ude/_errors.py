@@ -6,7 +6,7 @@ and from the built-in exception it refines, so callers may catch either.
 
 from __future__ import annotations
 
-__all__ = ["KharitonovError", "SpecError", "OutputError", "KharitonovWarning"]
+__all__ = ["KharitonovError", "SpecError", "SpecTypeError", "OutputError", "KharitonovWarning"]
 
 
 class KharitonovError(Exception):
@@ -28,6 +28,17 @@ class SpecError(KharitonovError, ValueError):
         self.field = field
         self.problem = problem
         super().__init__(f"{field}: {problem}" if field else problem)
+
+
+class SpecTypeError(SpecError, TypeError):
+    """The wrong kind of object for an argument (a :class:`Spec` where a
+    :class:`UDEDesign` is expected, a file name where a design is expected, ...).
+
+    A :class:`TypeError`, and also a :class:`SpecError` so that code catching
+    the package's input errors sees it too.  The message names the argument,
+    what was expected and, where it is clear, what was probably meant
+    (``"design: expected a UDEDesign, got a Spec; did you mean spec.design?"``).
+    """
 
 
 class OutputError(KharitonovError, OSError):

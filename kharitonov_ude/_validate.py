@@ -1,12 +1,22 @@
-"""One validator for numeric input, with the exact error text users see."""
+"""One validator for all input, with the exact error text users see.
+
+Values (numbers, coefficient lists, counts) that are wrong raise
+:class:`SpecError` naming the field; an object of the wrong kind where a model
+object is expected (a :class:`Spec` or a file name where a :class:`UDEDesign`
+is expected) raises :class:`SpecTypeError`, with what was probably meant.
+Messages never name a command-line flag: the CLI adds its own.
+"""
 
 from __future__ import annotations
 
 import math
+import os
 from collections.abc import Mapping, Set
-from numbers import Real
+from numbers import Integral, Real
 
-from ._errors import SpecError
+import numpy as np
+
+from ._errors import SpecError, SpecTypeError
 
 #: Largest plant order n (Pc has degree n + 1) and interval-polynomial degree accepted.
 #: The exact fallback of the Routh test works on rationals whose size grows with the
@@ -70,6 +80,8 @@ def quote(text: str) -> str:
 
 def describe(value) -> str:
     """A short one-line description of a value that was not what was expected."""
+    if value is None:
+        return "None"
     if isinstance(value, bool):
         return f"the boolean {str(value).lower()}"
     if isinstance(value, str):
@@ -94,3 +106,147 @@ def _count(n: int, noun: str) -> str:
 
 def _shorten(text: str) -> str:
     return text if len(text) <= _QUOTE_LIMIT else text[: _QUOTE_LIMIT - 3] + "..."
+
+
+# ----------------------------------------------------------------------------
+# counts, coefficient lists and arrays
+# ----------------------------------------------------------------------------
+
+
+def whole_number(field: str, value, minimum: int = 0) -> int:
+    """A whole number ``>= minimum`` (an int or numpy integer; bool and 2.0 are refused)."""
+    if isinstance(value, bool) or not isinstance(value, Integral):
+        raise SpecError(field, f"expected a whole number >= {minimum}, got {describe(value)}")
+    if value < minimum:
+        raise SpecError(field, f"expected a whole number >= {minimum}, got {int(value)}")
+    return int(value)
+
+
+def _sequence(field: str, values, what: str):
+    if isinstance(values, (str, bytes, Mapping, Set)) or not hasattr(values, "__len__"):
+        raise SpecError(field, f"expected {what}, got {describe(values)}")
+    try:
+        return list(values)
+    except TypeError:  # a 0-d numpy array has __len__ but no length
+        raise SpecError(field, f"expected {what}, got {describe(values)}") from None
+
+
+def _symbolic(value) -> bool:
+    return hasattr(value, "free_symbols") and not isinstance(value, Real)
+
+
+def coefficients(field: str, values, exact: bool = False, symbolic: bool = False) -> list:
+    """A non-empty list of finite real coefficients (lowest power first).
+
+    The values are returned as given (a ``Fraction`` stays exact); a bool, a
+    string, a nested list or a non-finite number is refused.  With ``exact``
+    integers and fractions of any size are accepted (else every value must
+    fit a float); with ``symbolic`` a sympy expression is accepted too.
+    """
+    items = _sequence(field, values, "a list of coefficients (lowest power first)")
+    if not items:
+        raise SpecError(field, "expected at least one coefficient, got an empty list")
+    for i, v in enumerate(items):
+        if isinstance(v, np.ndarray) and v.ndim == 0:
+            v = items[i] = v[()]
+        if symbolic and _symbolic(v):
+            continue
+        if exact and isinstance(v, Real) and not isinstance(v, bool) and not isinstance(v, (float, np.floating)):
+            continue  # int, Fraction, numpy integer: exact, any size
+        real_number(f"{field}[{i}]", v)
+    return items
+
+
+def real_matrix(field: str, values, columns: int | None = None, hint: str = "", finite: bool = True) -> np.ndarray:
+    """A 2-D float array of finite numbers, ``(N, columns)`` when ``columns`` is given
+    (with ``finite=False`` nan and inf pass)."""
+    if isinstance(values, (str, bytes, Mapping, Set)) or not hasattr(values, "__len__"):
+        raise SpecError(field, f"expected a 2-D array of numbers, got {describe(values)}")
+    raw = np.asarray(values, dtype=object) if not isinstance(values, np.ndarray) else values
+    if raw.dtype.kind in "USb" or (raw.dtype == object and any(isinstance(v, (str, bytes, bool)) for v in raw.flat)):
+        raise SpecError(field, "expected an array of numbers, got strings or booleans")
+    try:
+        array = np.asarray(values, dtype=float)
+    except (TypeError, ValueError):
+        raise SpecError(field, "expected a 2-D array of numbers (rows of equal length)") from None
+    if array.ndim != 2 or (columns is not None and array.shape[1] != columns):
+        want = "(N, m+1)" if columns is None else f"(N, {columns})"
+        hint = f" ({hint})" if hint else ""
+        raise SpecError(field, f"expected an array of shape {want}{hint}, got shape {array.shape}")
+    bad = np.argwhere(~np.isfinite(array)) if finite else ()
+    if len(bad):
+        i, j = (int(x) for x in bad[0])
+        raise SpecError(f"{field}[{i}, {j}]", f"expected a finite number, got {float(array[i, j])!r}")
+    return array
+
+
+# ----------------------------------------------------------------------------
+# model objects
+# ----------------------------------------------------------------------------
+
+
+def _an(name: str) -> str:
+    return f"an {name}" if name[0] in "AEIO" else f"a {name}"  # "a UDEDesign"
+
+
+def _kind(value) -> str:
+    if value is None or isinstance(value, (bool, str, bytes, Real, list, tuple, Mapping)):
+        return "None" if value is None else describe(value)
+    return _an(type(value).__name__)
+
+
+def _hint(value, wanted: str) -> str:
+    """What was probably meant when ``value`` was passed where a ``wanted`` is expected."""
+    from .families._interval import IntervalPolynomial
+    from .families._model import UDEDesign
+    from .spec._spec import Spec, example_names
+
+    checker = {"design": "check_design", "family": "check_interval_polynomial"}
+    if isinstance(value, Spec):
+        held = "design" if value.design is not None else "family"
+        if wanted in (held, "design or family"):
+            return f"; did you mean spec.{held}?"
+        return f"; this spec holds {'a UDE design' if held == 'design' else 'an interval polynomial'} (spec.{held}): use {checker[held]}"
+    if isinstance(value, (str, os.PathLike)):
+        name = os.fspath(value)
+        attribute = "" if wanted == "design or family" else f".{wanted}"
+        if isinstance(name, str) and name in example_names():
+            return f"; did you mean example({name!r})?"
+        return f"; did you mean load_spec({_shorten(repr(name))}){attribute}?"
+    if wanted == "design" and isinstance(value, IntervalPolynomial):
+        return "; an interval polynomial is checked with check_interval_polynomial"
+    if wanted == "family" and isinstance(value, (list, tuple)):
+        return "; build one with IntervalPolynomial(lower, upper)"
+    if wanted == "family" and isinstance(value, UDEDesign):
+        return "; a UDE design is checked with check_design (design.q_family() is its interval polynomial Q)"
+    return ""
+
+
+def ude_design(field: str, value):
+    """``value`` if it is a :class:`UDEDesign`, else :class:`SpecTypeError` saying what was meant."""
+    from .families._model import UDEDesign
+
+    if isinstance(value, UDEDesign):
+        return value
+    raise SpecTypeError(field, f"expected a UDEDesign, got {_kind(value)}{_hint(value, 'design')}")
+
+
+def interval_polynomial(field: str, value):
+    """``value`` if it is an :class:`IntervalPolynomial`, else :class:`SpecTypeError`."""
+    from .families._interval import IntervalPolynomial
+
+    if isinstance(value, IntervalPolynomial):
+        return value
+    raise SpecTypeError(field, f"expected an IntervalPolynomial, got {_kind(value)}{_hint(value, 'family')}")
+
+
+def design_or_family(field: str, value):
+    """``value`` if it is a :class:`UDEDesign` or an :class:`IntervalPolynomial`."""
+    from .families._interval import IntervalPolynomial
+    from .families._model import UDEDesign
+
+    if isinstance(value, (UDEDesign, IntervalPolynomial)):
+        return value
+    raise SpecTypeError(
+        field, f"expected a UDEDesign or an IntervalPolynomial, got {_kind(value)}{_hint(value, 'design or family')}"
+    )

@@ -260,7 +260,7 @@ def test_spec_parsing_does_not_import_sympy():
     [
         (True, "the boolean true"),
         ("1.0", "the string '1.0'"),
-        (None, "NoneType None"),
+        (None, "got None"),
         (1 + 0j, "complex"),
         (float("nan"), "finite"),
         (np.float64("inf"), "finite"),

@@ -397,9 +397,11 @@ def decays_faster_than(design: UDEDesign, alpha) -> bool:
     >>> decays_faster_than(d, 0.49), decays_faster_than(d, 0.5)
     (True, False)
     """
+    from .._validate import real_number, ude_design
+
+    design = ude_design("design", design)
     if design.T is None:
         raise SpecError("controller.T", "missing required key (the margins need the filter time constant)")
-    from .._validate import real_number
 
     alpha = Fraction(real_number("alpha", alpha)) if not isinstance(alpha, Fraction) else alpha
     return _family_test(_box(design), alpha)[0]
@@ -422,6 +424,9 @@ def decay_rate(design: UDEDesign) -> float:
     >>> round(decay_rate(example("first-order").with_T(0.5)), 6)
     0.5
     """
+    from .._validate import ude_design
+
+    design = ude_design("design", design)
     return _decay(design).value
 
 
@@ -485,6 +490,9 @@ def box_scaling(design: UDEDesign) -> float | None:
     >>> round(box_scaling(example("first-order").with_T(0.5)), 12)
     2.333333333333
     """
+    from .._validate import ude_design
+
+    design = ude_design("design", design)
     return _box_scaling(design).value
 
 
@@ -556,8 +564,11 @@ def margins(design: UDEDesign, exact: bool = False) -> Margins:
     -------
     Margins
     """
-    if not isinstance(design, UDEDesign):
-        raise SpecError("design", f"expected a UDEDesign, got {type(design).__name__}")
+    from .._validate import ude_design
+
+    design = ude_design("design", design)
+    if not isinstance(exact, bool):
+        raise SpecError("exact", f"expected True or False, got {exact!r}")
     dr = _decay(design)
     bs = _box_scaling(design, exact)
     return Margins(dr.value, bs.value, dr.kind, dr.limits, bs.limiting, bs.exact, design.T, tuple(design.k))

@@ -7,8 +7,6 @@ samples that are drawn in a picture.
 
 from __future__ import annotations
 
-import numbers
-
 from dataclasses import dataclass
 
 import numpy as np
@@ -17,6 +15,7 @@ from .._errors import SpecError
 from ..families._interval import IntervalPolynomial
 from ..families._model import UDEDesign, _pmul
 from ..stability._routh import is_hurwitz_columns
+from .._validate import design_or_family, real_matrix, whole_number
 
 __all__ = ["MonteCarloResult", "monte_carlo", "sample_members", "sample_roots", "companion_roots"]
 
@@ -124,8 +123,26 @@ def _block_size(samples: int, index: int) -> int:
     return min(BLOCK, samples - index * BLOCK)
 
 
+def _checked(target, count, seed, count_name: str):
+    """The arguments every sampling function takes, checked (before any work)."""
+    target = design_or_family("target", target)
+    count = whole_number(count_name, count)
+    seed = whole_number("seed", seed)
+    if isinstance(target, UDEDesign):
+        target._require_T(None)
+    return target, count, seed
+
+
 def sample_members(target, count: int, seed: int = 0) -> np.ndarray:
-    """The first ``count`` random parameter vectors that :func:`monte_carlo` draws."""
+    """The first ``count`` random parameter vectors that :func:`monte_carlo` draws.
+
+    Examples
+    --------
+    >>> from kharitonov_ude import example
+    >>> sample_members(example("servo"), 3).shape
+    (3, 2)
+    """
+    target, count, seed = _checked(target, count, seed, "count")
     lo, hi = _box(target)
     blocks = [_block(lo, hi, seed, i, _block_size(count, i)) for i in range(_block_count(count))]
     return np.concatenate(blocks) if blocks else np.empty((0, lo.size))
@@ -201,13 +218,14 @@ def monte_carlo(
     """
     from .._parallel import map_chunks
 
-    if isinstance(samples, bool) or not isinstance(samples, numbers.Integral) or samples < 0:
-        raise SpecError("samples", f"expected a whole number >= 0, got {samples!r}")
-    if blocks_per_task is not None and blocks_per_task < 1:
-        raise SpecError("blocks_per_task", f"expected a whole number >= 1, got {blocks_per_task!r}")
+    target, samples, seed = _checked(target, samples, seed, "samples")  # before any work is sent out
+    if blocks_per_task is not None:
+        blocks_per_task = whole_number("blocks_per_task", blocks_per_task, minimum=1)
+    if not isinstance(include_corners, (bool, np.bool_)):
+        raise SpecError("include_corners", f"expected True or False, got {include_corners!r}")
+    if progress is not None and not callable(progress):
+        raise SpecError("progress", f"expected a callable or None, got {type(progress).__name__}")
     lo, hi = _box(target)
-    if isinstance(target, UDEDesign):
-        target._require_T(None)  # before any work is sent out
     tested = unstable = corners = 0
     first = None
     if include_corners and lo.size <= MAX_CORNER_DIMENSION:
@@ -229,8 +247,24 @@ def monte_carlo(
 
 
 def companion_roots(coeffs: np.ndarray) -> np.ndarray:
-    """Roots of many polynomials at once: (N, m+1) lowest power first -> (N, m) complex."""
-    c = np.atleast_2d(np.asarray(coeffs, dtype=float))
+    """Roots of many polynomials at once: (N, m+1) lowest power first -> (N, m) complex.
+
+    Examples
+    --------
+    >>> sorted(companion_roots([[2, 3, 1]]).real.round(12)[0].tolist())
+    [-2.0, -1.0]
+    """
+    coeffs = np.asarray(coeffs, dtype=float) if isinstance(coeffs, np.ndarray) else coeffs
+    if isinstance(coeffs, np.ndarray) and coeffs.ndim == 1:
+        coeffs = coeffs[None, :]
+    elif isinstance(coeffs, (list, tuple)) and coeffs and not hasattr(coeffs[0], "__len__"):
+        coeffs = [coeffs]
+    c = real_matrix("coefficients", coeffs)
+    if c.shape[1] < 2:
+        raise SpecError("coefficients", f"expected polynomials of degree >= 1 (m+1 >= 2 columns), got shape {c.shape}")
+    zero_lead = np.flatnonzero(c[:, -1] == 0)
+    if zero_lead.size:
+        raise SpecError(f"coefficients[{zero_lead[0]}, {c.shape[1] - 1}]", "the leading coefficient is 0")
     m = c.shape[1] - 1
     comp = np.zeros((c.shape[0], m, m))
     comp[:, 1:, :-1] = np.eye(m - 1)
@@ -239,5 +273,13 @@ def companion_roots(coeffs: np.ndarray) -> np.ndarray:
 
 
 def sample_roots(target, count: int, seed: int = 0) -> np.ndarray:
-    """Roots of ``count`` sampled members (for root-cloud pictures): shape (count, degree)."""
+    """Roots of ``count`` sampled members (for root-cloud pictures): shape (count, degree).
+
+    Examples
+    --------
+    >>> from kharitonov_ude import example
+    >>> sample_roots(example("servo"), 4).shape
+    (4, 3)
+    """
+    target, count, seed = _checked(target, count, seed, "count")
     return companion_roots(_to_poly(target, sample_members(target, count, seed)))

@@ -9,7 +9,8 @@ import numpy as np
 
 from ..families._interval import IntervalPolynomial
 from ..families._model import VERTEX_NAMES, UDEDesign
-from ..stability._routh import is_hurwitz_batch, max_real_parts
+from ..stability._routh import is_hurwitz_batch, max_real_parts_agreeing
+from .._validate import interval_polynomial, ude_design
 
 __all__ = ["VertexVerdict", "RobustVerdict", "check_design", "check_interval_polynomial"]
 
@@ -27,7 +28,10 @@ class VertexVerdict:
     hurwitz : bool
         Exact verdict.
     max_real_part : float
-        Largest real part of its roots (numpy, for information).
+        Largest real part of its roots (numpy, for information), made to agree
+        with the exact verdict: negative only when Hurwitz, exactly ``0.0`` when
+        the exact root counts put roots on the imaginary axis and none to the
+        right of it, positive when a root lies in the right half-plane.
     f : tuple of float or None
         The plant parameters of this vertex (UDE designs only).
     """
@@ -124,10 +128,11 @@ def check_design(design: UDEDesign, T: float | None = None) -> RobustVerdict:
     >>> check_design(example("servo")).robustly_stable
     True
     """
+    design = ude_design("design", design)
     polys = design.vertex_polynomials(T)
     fs = design.vertex_f()
     hurwitz = _verdicts(polys)
-    real_parts = max_real_parts(list(polys.values()))
+    real_parts = max_real_parts_agreeing(list(polys.values()), hurwitz)
     vertices = tuple(
         VertexVerdict(name, coeffs, bool(h), float(r), fs[name])
         for (name, coeffs), h, r in zip(polys.items(), hurwitz, real_parts)
@@ -150,9 +155,10 @@ def check_interval_polynomial(family: IntervalPolynomial) -> RobustVerdict:
     >>> check_interval_polynomial(fam).robustly_stable
     True
     """
+    family = interval_polynomial("family", family)
     polys = family.kharitonov()
     hurwitz = _verdicts(polys)
-    real_parts = max_real_parts(list(polys.values()))
+    real_parts = max_real_parts_agreeing(list(polys.values()), hurwitz)
     vertices = tuple(
         VertexVerdict(name, coeffs, bool(h), float(r))
         for (name, coeffs), h, r in zip(polys.items(), hurwitz, real_parts)

@@ -601,8 +601,9 @@ def admissible_T(design: UDEDesign, exact: bool = False) -> AdmissibleT:
     >>> r.T_max, r.T_max_exact
     (1.0, 1)
     """
-    if not isinstance(design, UDEDesign):
-        raise SpecError("design", f"expected a UDEDesign, got {type(design).__name__}")
+    from .._validate import ude_design
+
+    design = ude_design("design", design)
     fams = vertex_families(design)
     names = list(fams)
     pairs = [_make_pair(D, N, name) for name, (D, N) in fams.items()]

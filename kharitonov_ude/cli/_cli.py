@@ -9,8 +9,10 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 import warnings
+from pathlib import Path
 
 import numpy as np
 
@@ -94,9 +96,18 @@ def _load(args):
     if args.example and args.spec:
         raise _UsageError("give a SPEC file or --example NAME, not both")
     if args.example:
-        return example_spec(args.example)
+        try:
+            return example_spec(args.example)
+        except SpecError as exc:  # the library names its argument; here it is the flag
+            raise SpecError("--example", exc.problem) from None
     if not args.spec:
         raise _UsageError("missing SPEC file (or --example NAME, --list-examples)")
+    if not os.path.lexists(args.spec):
+        from ..spec._spec import example_names, quote_path
+
+        stem = args.spec[:-5] if args.spec.endswith(".toml") else args.spec
+        if stem in example_names():
+            raise SpecError(quote_path(Path(args.spec)), f"no such file; did you mean --example {stem}?")
     return load_spec(args.spec)
 
 

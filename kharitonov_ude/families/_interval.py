@@ -8,7 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._errors import SpecError
-from .._validate import MAX_ORDER, real_vector
+from .._validate import MAX_ORDER, real_number, real_vector
 
 __all__ = ["IntervalPolynomial", "KHARITONOV_PATTERN"]
 
@@ -100,8 +100,15 @@ class IntervalPolynomial:
         return parts
 
     def contains(self, coeffs, atol: float = 0.0) -> bool:
-        """True when ``coeffs`` (lowest power first) is a member of the family."""
-        c = np.asarray(coeffs, dtype=float)
+        """True when ``coeffs`` (lowest power first) is a member of the family.
+
+        Examples
+        --------
+        >>> IntervalPolynomial((1, 2, 1), (2, 3, 1)).contains((1.5, 2, 1))
+        True
+        """
+        c = np.asarray(real_vector("coeffs", coeffs), dtype=float)
+        atol = real_number("atol", atol)
         if c.shape != (self.degree + 1,):
             return False
         return bool(np.all(c >= np.asarray(self.lower) - atol) and np.all(c <= np.asarray(self.upper) + atol))

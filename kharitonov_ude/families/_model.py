@@ -20,9 +20,12 @@ import numpy as np
 from .._errors import KharitonovWarning, SpecError
 from ._interval import IntervalPolynomial
 from ..stability._routh import is_hurwitz
-from .._validate import MAX_ORDER, describe, finite_coefficients, real_number, real_vector
+from .._validate import MAX_ORDER, describe, finite_coefficients, real_matrix, real_number, real_vector
 
 __all__ = ["IntervalPlant", "ReferenceModel", "UDEDesign", "TransferFunction", "VERTEX_NAMES"]
+
+#: How long a plant-parameter vector ``f`` is, for error messages.
+_F_HINT = "one value per uncertain coefficient, n = len(plant.a)"
 
 #: The paper's vertex names and the Kharitonov polynomial each one is.
 VERTEX_NAMES = {"P11": "K1", "P12": "K3", "P21": "K4", "P22": "K2"}
@@ -211,6 +214,7 @@ class UDEDesign:
 
     def pc(self, f, T: float | None = None) -> tuple[float, ...]:
         """``Pc(s) = (1 + T s)(Pm + Pk) + T s (P - Pa)`` for one ``f`` (degree n + 1)."""
+        f = real_vector("f", f, self.n, _F_HINT)
         T = self._require_T(T)
         d = self.pm_plus_pk
         base = _pmul((1.0, T), d)
@@ -219,6 +223,7 @@ class UDEDesign:
 
     def pc_batch(self, f: np.ndarray, T: float | None = None) -> np.ndarray:
         """``Pc`` for many ``f`` at once: ``f`` of shape (N, n) -> (N, n + 2)."""
+        f = real_matrix("f", f, self.n, _F_HINT)
         T = self._require_T(T)
         base = np.asarray(_pmul((1.0, T), self.pm_plus_pk))
         out = np.broadcast_to(base, (f.shape[0], base.size)).copy()
@@ -246,6 +251,7 @@ class UDEDesign:
     # -- transfer functions ---------------------------------------------------
     def closed_loop(self, f, T: float | None = None) -> TransferFunction:
         """``Y/C`` of eq. (18) for one ``f``: ``bm (Pm + Pk)(T s + 1) / (Pm Pc)``."""
+        f = real_vector("f", f, self.n, _F_HINT)
         T = self._require_T(T)
         num = _pmul((self.reference.bm * 1.0,), _pmul(self.pm_plus_pk, (1.0, T)))
         den = _pmul(self.reference.pm, self.pc(f, T))

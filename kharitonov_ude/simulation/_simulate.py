@@ -44,10 +44,10 @@ from typing import Callable
 
 import numpy as np
 
-from .._errors import SpecError
+from .._errors import SpecError, SpecTypeError
 from ..families._model import TransferFunction, UDEDesign
 from ..stability._routh import is_hurwitz
-from .._validate import real_number, real_vector
+from .._validate import real_number, real_vector, ude_design
 
 __all__ = [
     "LowPassFilter",
@@ -268,6 +268,7 @@ def canonical_matrices(design: UDEDesign) -> dict[str, np.ndarray]:
     ``Am`` (last row ``-am``), ``Bm = (0, .., 0, bm)^T`` and ``K`` (last row
     ``-k``), so that the general law (11) becomes (15).
     """
+    design = ude_design("design", design)
     n = design.n
     A = np.zeros((n, n))
     A[:-1, 1:] = np.eye(n - 1)
@@ -326,6 +327,7 @@ class UDEController:
     @classmethod
     def canonical(cls, design: UDEDesign, T: float | None = None, filter: LowPassFilter | None = None) -> "UDEController":
         """The SISO law (15) for a :class:`UDEDesign` (its ``a``, ``b``, ``am``, ``bm``, ``k``, ``T``)."""
+        design = ude_design("design", design)
         if filter is None:
             filter = LowPassFilter.first_order(design._require_T(T))
         return cls(filter=filter, **canonical_matrices(design))
@@ -650,7 +652,10 @@ def simulate(
     SimulationResult
     """
     if not isinstance(controller, (UDEController, TDCController)):
-        raise SpecError("controller", f"expected a UDEController or TDCController, got {type(controller).__name__}")
+        hint = "; did you mean UDEController.canonical(design)?" if isinstance(controller, UDEDesign) else ""
+        raise SpecTypeError(
+            "controller", f"expected a UDEController or TDCController, got {type(controller).__name__}{hint}"
+        )
     if not callable(plant):
         raise SpecError("plant", f"expected a callable f(t, x, u), got {type(plant).__name__}")
     t_final = real_number("t_final", t_final)

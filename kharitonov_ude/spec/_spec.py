@@ -11,7 +11,9 @@ from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
 
-from .._errors import SpecError
+import os
+
+from .._errors import SpecError, SpecTypeError
 from ..families._interval import IntervalPolynomial
 from ..families._model import IntervalPlant, ReferenceModel, UDEDesign
 from .._validate import describe, quote, real_number
@@ -106,7 +108,25 @@ def parse_spec(text: str, name: str = "spec") -> Spec:
     SpecError
         Malformed TOML (with its line), an unknown table or key, a missing
         key, a wrong type or a value out of range; the message names the field.
+    SpecTypeError
+        ``text`` is not a str (a path: use :func:`load_spec`).
+
+    Examples
+    --------
+    >>> spec = parse_spec("[interval_polynomial]\\nlower = [1, 2, 1]\\nupper = [2, 3, 1]")
+    >>> spec.kind, spec.family.degree
+    ('interval', 2)
     """
+    if isinstance(text, os.PathLike):
+        raise SpecTypeError("text", f"expected the TOML text (a str), got {type(text).__name__}; "
+                            "did you mean load_spec(path)?")
+    if isinstance(text, (bytes, bytearray)):
+        raise SpecTypeError("text", "expected the TOML text (a str), got bytes; decode it first, "
+                            "e.g. text.decode('utf-8')")
+    if not isinstance(text, str):
+        raise SpecTypeError("text", f"expected the TOML text (a str), got {type(text).__name__}")
+    if not isinstance(name, str):
+        raise SpecTypeError("name", f"expected a str (used in messages), got {type(name).__name__}")
     if text.startswith("\ufeff"):  # a byte-order mark written by some editors
         text = text[1:]
     try:
@@ -119,13 +139,36 @@ def parse_spec(text: str, name: str = "spec") -> Spec:
 
 
 def load_spec(path) -> Spec:
-    """Read and validate a TOML spec file."""
+    """Read and validate a TOML spec file.
+
+    Raises
+    ------
+    SpecError
+        The file cannot be read, or its content is not a valid spec (the
+        message names the field).
+    SpecTypeError
+        ``path`` is not a str or os.PathLike.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> folder = pathlib.Path(tempfile.mkdtemp())
+    >>> _ = (folder / "family.toml").write_text("[interval_polynomial]\\nlower = [1, 2, 1]\\nupper = [2, 3, 1]\\n")
+    >>> load_spec(folder / "family.toml").name
+    'family.toml'
+    """
+    if not isinstance(path, (str, os.PathLike)):
+        raise SpecTypeError("path", f"expected a file name (str or os.PathLike), got {type(path).__name__}")
     path = Path(path)
     shown = quote_path(path)
     try:
         raw = path.read_bytes()
     except FileNotFoundError:
-        raise SpecError(shown, "no such file") from None
+        stem = path.name[:-5] if path.name.endswith(".toml") else path.name
+        hint = f"; a built-in example of that name is example({stem!r})" if stem in example_names() else ""
+        if "\n" in str(path) and "=" in str(path):
+            shown, hint = "path", " (given the text of a spec?); did you mean parse_spec(text)?"
+        raise SpecError(shown, f"no such file{hint}") from None
     except IsADirectoryError:
         raise SpecError(shown, "is a directory, expected a TOML spec file") from None
     except OSError as exc:
@@ -150,8 +193,12 @@ def example_names() -> tuple[str, ...]:
 
 
 def example_text(name: str) -> str:
+    """The TOML text of a built-in example (SpecError ``name`` when there is none)."""
+    if not isinstance(name, str):
+        raise SpecTypeError("name", f"expected an example name (a str), got {type(name).__name__}; "
+                            f"the examples are {', '.join(example_names())}")
     if name not in example_names():
-        raise SpecError("--example", f"unknown example {name!r}; expected one of {', '.join(example_names())}")
+        raise SpecError("name", f"unknown example {name!r}; expected one of {', '.join(example_names())}")
     return (resources.files("kharitonov_ude") / "_examples" / f"{name}.toml").read_text("utf-8")
 
 

@@ -19,6 +19,8 @@ import numpy as np
 
 from ..exact import _exactpoly as xp
 from .._errors import SpecError
+from .._validate import coefficients as _checked_coefficients
+from .._validate import real_matrix
 
 __all__ = [
     "RouthResult",
@@ -29,6 +31,8 @@ __all__ = [
     "hurwitz_float_verdicts",
     "hurwitz_matrix",
     "max_real_part",
+    "max_real_parts_agreeing",
+    "is_hurwitz_rows",
 ]
 
 #: Relative size below which a float Routh first-column entry is "in doubt".
@@ -41,10 +45,7 @@ FLOAT_CONFIDENCE = 1e-9
 
 
 def _exact_coefficients(coeffs) -> list[Fraction]:
-    try:
-        p = xp.trim([xp.to_fraction(c) for c in coeffs])
-    except TypeError as exc:
-        raise SpecError("coefficients", str(exc)) from None
+    p = xp.trim([xp.to_fraction(c) for c in _checked_coefficients("coefficients", coeffs, exact=True)])
     if not p:
         raise SpecError("coefficients", "the zero polynomial has no roots to count")
     return p
@@ -179,7 +180,13 @@ def routh_array(coeffs) -> RouthResult:
     >>> r.rhp, r.events[0].startswith("row s^2")
     (2, True)
     """
-    p = _exact_coefficients(coeffs)
+    values = _checked_coefficients("coefficients", coeffs, exact=True)
+    if len(values) > 1 and values[-1] == 0:
+        raise SpecError(
+            f"coefficients[{len(values) - 1}]",
+            "the leading coefficient is 0; drop it (coefficients are lowest power first)",
+        )
+    p = _exact_coefficients(values)
     lhp, imaginary, rhp = root_counts_exact(p)
     m = xp.degree(p)
     d = p[::-1]
@@ -859,10 +866,32 @@ def is_hurwitz_batch(coeffs, exact_fallback: bool = True) -> np.ndarray:
     Returns
     -------
     ndarray of bool, shape (N,)
+
+    Raises
+    ------
+    SpecError
+        Not a 1-D or 2-D array of numbers.  (A row holding nan or inf is
+        reported as not Hurwitz, so that one overflowed member does not stop
+        a batch; :func:`is_hurwitz` refuses it.)
+
+    Examples
+    --------
+    >>> is_hurwitz_batch([[2, 3, 1], [2, -3, 1]])
+    array([ True, False])
     """
-    c = np.atleast_2d(np.asarray(coeffs, dtype=float))
-    if c.ndim != 2 or c.shape[1] == 0:
+    if isinstance(coeffs, (list, tuple)) and coeffs and not isinstance(coeffs[0], (list, tuple, np.ndarray)):
+        coeffs = [coeffs]  # one polynomial
+    elif isinstance(coeffs, np.ndarray) and coeffs.ndim == 1:
+        coeffs = coeffs[None, :]
+    c = real_matrix("coefficients", coeffs, finite=False)
+    if c.shape[1] == 0:
         raise SpecError("coefficients", f"expected an (N, m+1) array of coefficients, got shape {c.shape}")
+    return is_hurwitz_rows(c, exact_fallback)
+
+
+def is_hurwitz_rows(c: np.ndarray, exact_fallback: bool = True) -> np.ndarray:
+    """:func:`is_hurwitz_batch` without input checks, for a float array ``(N, m+1)``
+    built by the package (a row with a non-finite value is reported as not Hurwitz)."""
     verdict, confident = hurwitz_float_verdicts(c)
     if exact_fallback and not confident.all():
         _exact_fallback(verdict, confident, lambda i: c[i])
@@ -882,14 +911,25 @@ def is_hurwitz(coeffs) -> bool:
     """Exact Hurwitz verdict of one polynomial (coefficients lowest power first).
 
     Exact rationals (``Fraction``, ``int``) are decided exactly; floats are
-    tried in floating point first and decided exactly when in doubt.
+    tried in floating point first and decided exactly when in doubt.  A zero
+    leading coefficient counts as a lost degree: not Hurwitz.
+
+    Examples
+    --------
+    >>> is_hurwitz([2, 3, 1]), is_hurwitz([1, 0, 1])
+    (True, False)
     """
-    values = list(coeffs)
-    if not values:
-        raise SpecError("coefficients", "expected at least one coefficient, got an empty list")
-    if any(isinstance(v, Fraction) for v in values):
+    values = _checked_coefficients("coefficients", coeffs, exact=True)
+    if any(isinstance(v, Fraction) for v in values) or not all(_fits_float(v) for v in values):
         return hurwitz_exact(values)
     return bool(is_hurwitz_batch(np.asarray(values, dtype=float)[None, :])[0])
+
+
+def _fits_float(v) -> bool:
+    try:
+        return math.isfinite(float(v))
+    except OverflowError:
+        return False
 
 
 def hurwitz_matrix(coeffs) -> np.ndarray:
@@ -898,8 +938,13 @@ def hurwitz_matrix(coeffs) -> np.ndarray:
     ``H[i, j] = c_(m - 2 (j+1) + (i+1))`` (zero outside ``0..m``), the usual
     layout whose leading principal minors are the Hurwitz determinants.
     Works on floats, Fractions or sympy expressions (object arrays).
+
+    Examples
+    --------
+    >>> hurwitz_matrix([1, 2, 3, 4]).tolist()
+    [[3.0, 1.0, 0.0], [4.0, 2.0, 0.0], [0.0, 3.0, 1.0]]
     """
-    values = list(coeffs)
+    values = _checked_coefficients("coefficients", coeffs, exact=True, symbolic=True)
     m = len(values) - 1
     dtype = float if all(isinstance(v, (int, float, np.floating, np.integer)) for v in values) else object
     H = np.zeros((m, m), dtype=dtype)
@@ -915,7 +960,13 @@ def max_real_part(coeffs) -> float:
     """Largest real part among the roots (numpy companion eigenvalues).
 
     For reporting and plotting only: verdicts never depend on it.
+
+    Examples
+    --------
+    >>> round(max_real_part([2, 3, 1]), 12)
+    -1.0
     """
+    coeffs = [float(v) for v in _checked_coefficients("coefficients", coeffs)]
     c = np.trim_zeros(np.asarray(coeffs, dtype=float), "b")
     if len(c) <= 1:
         return float("-inf")
@@ -970,3 +1021,38 @@ def max_real_parts(rows) -> np.ndarray:
     for i in np.flatnonzero(~plain):
         out[i] = max_real_part(c[i])
     return out
+
+
+def max_real_parts_agreeing(rows, hurwitz) -> np.ndarray:
+    """:func:`max_real_parts`, made to agree with the exact verdicts ``hurwitz``.
+
+    numpy places a root on the imaginary axis at ``+-1e-16`` or so, which
+    reads as unstable (or stable) when it is neither.  Here the sign always
+    tells the exact verdict: negative for a Hurwitz row, exactly ``0.0`` when
+    the exact root counts put roots on the imaginary axis and none in the open
+    right half-plane, positive when a root lies in the right half-plane.  A
+    float value of the wrong sign (a root closer to the axis than float
+    accuracy) is replaced by the smallest float of the right sign, ``-+5e-324``.
+
+    Examples
+    --------
+    ``s^3 + s^2 + s + 1`` has the roots ``-1`` and ``+-j``:
+
+    >>> max_real_parts_agreeing([[1, 1, 1, 1]], [False]).tolist()
+    [0.0]
+    """
+    values = max_real_parts(rows)
+    c = np.atleast_2d(np.asarray(rows, dtype=float))
+    for i, ok in enumerate(np.asarray(hurwitz, dtype=bool)):
+        if ok:
+            if not values[i] < 0:
+                values[i] = -math.ulp(0.0)
+        elif not np.all(np.isfinite(c[i])) or c[i, -1] == 0:
+            continue  # not a polynomial of full degree: leave numpy's value
+        else:
+            _, _, rhp = root_counts_exact(c[i].tolist())
+            if rhp == 0:
+                values[i] = 0.0
+            elif not values[i] > 0:
+                values[i] = math.ulp(0.0)
+    return values

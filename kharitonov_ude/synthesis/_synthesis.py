@@ -45,8 +45,8 @@ import numpy as np
 
 from .._errors import SpecError
 from ..families._model import UDEDesign
-from ..stability._routh import is_hurwitz, is_hurwitz_batch, max_real_part, root_counts_exact
-from .._validate import real_number, real_vector
+from ..stability._routh import is_hurwitz, is_hurwitz_batch, is_hurwitz_rows, max_real_part, root_counts_exact
+from .._validate import real_number, real_vector, ude_design
 
 __all__ = ["SynthesisResult", "synthesize"]
 
@@ -379,7 +379,7 @@ def _t_intervals(pairs) -> tuple[tuple[float, float | None], ...]:
     if cands:
         tests.append(cands[-1] * 2)
     rows = np.array([D + t * N for t in tests for D, N in pairs])
-    ok = is_hurwitz_batch(rows).reshape(len(tests), len(pairs)).all(axis=1)
+    ok = is_hurwitz_rows(rows).reshape(len(tests), len(pairs)).all(axis=1)
     edges = [0.0] + cands + [None]
     out = []
     for i, good in enumerate(ok):
@@ -716,8 +716,7 @@ def _bisect(ok, good: float, bad: float, rel: float = 1e-9) -> float:
 
 
 def _validate(design, k_bound, alpha):
-    if not isinstance(design, UDEDesign):
-        raise SpecError("design", f"expected a UDEDesign, got {type(design).__name__}")
+    design = ude_design("design", design)
     n = design.n
     if k_bound is None:
         kb = (10.0 * max(1.0, max(abs(a) for a in design.reference.am)),) * n
