@@ -47,8 +47,9 @@ from .simulation._simulate import (
     simulate,
     total_variation,
 )
-from .spec._spec import Spec, example, example_names, load_spec, parse_spec
+from .spec._spec import Spec, example, example_names, load_spec, parse_spec, spec_text, write_spec
 from .synthesis._synthesis import SynthesisResult, synthesize
+from .synthesis._export import ControllerSystems, DiscreteFilter, controller_systems, discretize_filter
 from .analysis._trange import AdmissibleT, ParameterRange, admissible_T, common_parameter_range, parameter_range
 
 __version__ = "0.1.0"
@@ -124,6 +125,8 @@ __all__ = [
     "example_names",
     "load_spec",
     "parse_spec",
+    "spec_text",
+    "write_spec",
     "ParameterRange",
     "parameter_range",
     "common_parameter_range",
@@ -157,6 +160,10 @@ __all__ = [
     "plot_signal",
     "SynthesisResult",
     "synthesize",
+    "ControllerSystems",
+    "controller_systems",
+    "DiscreteFilter",
+    "discretize_filter",
     *_SYMBOLIC,
     *_SYMBOLIC_TRANGE,
     *_PLOTTING,

@@ -7,7 +7,7 @@ Every file the package writes for a user (plots, reports, JSON) goes through
   temporary file in the same directory, is flushed to disk, and only then
   renamed over the target (``os.replace`` is atomic within one file system);
 * an existing file is never overwritten unless asked (``force=True``, the
-  CLI's ``--force``).
+  CLI's ``--force``).  Messages name ``force=True``; the CLI says ``--force``.
 
 A writer that produces bytes in memory (``fig.savefig(io.BytesIO())``, a
 rendered report) hands them over in one call::
@@ -77,7 +77,7 @@ def atomic_write_bytes(path, data: bytes, force: bool = False) -> Path:
     if not directory.is_dir():
         raise SpecError(shown, f"cannot write: directory {_shown(directory)} does not exist")
     if path.exists() and not force:
-        raise SpecError(shown, "file exists; not overwritten without --force (force=True)")
+        raise SpecError(shown, "file exists; not overwritten without force=True")
     try:
         fd, tmp_name = tempfile.mkstemp(dir=directory, prefix=f".{path.name}.", suffix=".tmp")
     except OSError as exc:
@@ -133,10 +133,10 @@ def _link_without_overwrite(tmp: Path, path: Path, shown: str) -> None:
     try:
         os.link(tmp, path)
     except FileExistsError:
-        raise SpecError(shown, "file exists; not overwritten without --force (force=True)") from None
+        raise SpecError(shown, "file exists; not overwritten without force=True") from None
     except OSError:
         if path.exists():
-            raise SpecError(shown, "file exists; not overwritten without --force (force=True)") from None
+            raise SpecError(shown, "file exists; not overwritten without force=True") from None
         os.replace(tmp, path)
 
 

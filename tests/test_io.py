@@ -39,7 +39,7 @@ def test_refuses_to_overwrite_without_force(tmp_path):
     with pytest.raises(SpecError) as info:
         atomic_write_bytes(target, b"new")
     assert info.value.field == str(target)
-    assert str(info.value) == f"{target}: file exists; not overwritten without --force (force=True)"
+    assert str(info.value) == f"{target}: file exists; not overwritten without force=True"
     assert target.read_bytes() == b"old"
     assert _leftovers(tmp_path) == []
 

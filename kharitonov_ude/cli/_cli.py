@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import sys
 import warnings
@@ -20,7 +21,9 @@ from .._errors import KharitonovError, KharitonovWarning, SpecError
 
 EXIT_STABLE, EXIT_UNSTABLE, EXIT_BAD_INPUT = 0, 1, 2
 PROG = "kharitonov-check"
-#: Sampled members in the root cloud of ``--plot`` when ``--samples`` is not given.
+#: Sampled members in the root cloud of ``--plot`` unless ``--plot-samples N`` is given
+#: (independent of the Monte Carlo's ``--samples``: a million verdicts are quick, a
+#: million roots in a picture are neither quick nor readable).
 PLOT_SAMPLES = 1000
 
 
@@ -40,26 +43,31 @@ def build_parser() -> argparse.ArgumentParser:
         epilog="Exit status: 0 robustly stable, 1 not robustly stable, 2 bad input or usage.",
     )
     parser.add_argument("spec", nargs="?", help="TOML spec file (see README: 'Spec format')")
+    parser.add_argument("--version", action="store_true", help="print the version and exit")
     parser.add_argument("--example", metavar="NAME", help="check a built-in example instead of a file")
     parser.add_argument("--list-examples", action="store_true", help="list the built-in examples and exit")
     parser.add_argument("--json", action="store_true", help="print one JSON object on stdout")
     parser.add_argument("--samples", type=_nonnegative_int, default=0, metavar="N",
-                        help="also test N random members of the box (Monte Carlo)")
+                        help="also test N random members of the box (Monte Carlo); 1e6 is read as 1000000")
     parser.add_argument("--seed", type=_nonnegative_int, default=0, metavar="S",
                         help="seed of the Monte-Carlo draws, >= 0 (default 0)")
     parser.add_argument("--dask", metavar="ADDRESS",
                         help="run the Monte Carlo on dask: 'local' (a LocalCluster of 2 workers) or a scheduler "
                              "address such as tcp://host:8786; same answer as without (needs dask[distributed])")
     parser.add_argument("--plot", metavar="FILE.png",
-                        help="also write the check's figure (value sets and root cloud; "
-                             f"{PLOT_SAMPLES} sampled members unless --samples N)")
-    parser.add_argument("--force", action="store_true", help="let --plot overwrite an existing file")
+                        help="also write the check's figure (value sets and a root cloud of --plot-samples members)")
+    parser.add_argument("--plot-samples", type=_nonnegative_int, metavar="N",
+                        help=f"with --plot: members drawn in the root cloud (default {PLOT_SAMPLES}; "
+                             "independent of --samples)")
+    parser.add_argument("--force", action="store_true", help="let --plot or --write-spec overwrite an existing file")
     parser.add_argument("--synthesize", action="store_true",
                         help="choose the gains k and the largest admissible T (k and T in the spec are ignored)")
     parser.add_argument("--k-bound", type=_finite_float, metavar="KB",
                         help="with --synthesize: bound |k_i| <= KB (default 10 max(1, max|am_i|))")
     parser.add_argument("--alpha", type=_finite_float, metavar="A",
                         help="with --synthesize: also require every root at real part < -A")
+    parser.add_argument("--write-spec", metavar="FILE.toml",
+                        help="with --synthesize: write the designed controller (k, T_design) as a spec file")
     parser.add_argument("--t-range", action="store_true",
                         help="the exact set of filter time constants T > 0 that keep the design robustly stable "
                              "(the spec's T is ignored and may be absent)")
@@ -81,10 +89,17 @@ def _finite_float(text: str) -> float:
 
 
 def _nonnegative_int(text: str) -> int:
+    """A count: ``1000``, or an integer-valued float such as ``1e6`` (``1.5`` is refused)."""
     try:
         value = int(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+        try:
+            number = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+        if not math.isfinite(number) or not number.is_integer():
+            raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+        value = int(number)
     if value < 0:
         raise argparse.ArgumentTypeError(f"expected a number >= 0, got {value}")
     return value
@@ -144,6 +159,13 @@ def _fmt(x: float) -> str:
     return f"{x:.6g}"
 
 
+def _fmt_re(x: float) -> str:
+    # max_real_part agrees with the exact verdict; +-5e-324 means "this side of 0, closer than float accuracy"
+    if abs(x) == math.ulp(0.0):
+        return "-0 (tiny)" if x < 0 else "+0 (tiny)"
+    return f"{x:.6g}"
+
+
 def _table(spec, verdict, mc) -> str:
     lines = []
     if spec.kind == "ude":
@@ -156,7 +178,7 @@ def _table(spec, verdict, mc) -> str:
     lines.append(f"  {'vertex':<7}{'Hurwitz':<9}{'max Re(root)':>14}   coefficients")
     for v in verdict.vertices:
         coeffs = "[" + ", ".join(_fmt(c) for c in v.coefficients) + "]"
-        lines.append(f"  {v.name:<7}{'yes' if v.hurwitz else 'NO':<9}{v.max_real_part:>14.6g}   {coeffs}")
+        lines.append(f"  {v.name:<7}{'yes' if v.hurwitz else 'NO':<9}{_fmt_re(v.max_real_part):>14}   {coeffs}")
     if verdict.robustly_stable:
         lines.append("verdict: ROBUSTLY STABLE (all four vertex polynomials are Hurwitz)")
     else:
@@ -187,36 +209,86 @@ def _run_check(spec, args) -> int:
     for message in verdict.warnings:
         print(f"{PROG}: warning: {message}", file=sys.stderr)
     mc = _monte_carlo(target, args) if args.samples else None
+    # The figure first: if it cannot be written, stdout stays empty (exit 2, nothing half-done).
+    plot_samples = _write_plot(target, args) if args.plot else None
     if args.json:
         out = verdict.to_dict()
         if mc is not None:
             out["monte_carlo"] = mc.to_dict()
+        if args.plot:
+            out["plot"] = {"file": args.plot, "samples": plot_samples}
         print(json.dumps(out, indent=2))
     else:
         print(_table(spec, verdict, mc))
-    if args.plot:
-        _write_plot(target, args)
+        if args.plot:
+            print(f"figure written to {args.plot} (value sets and a root cloud of {plot_samples} sampled members)")
     return EXIT_STABLE if verdict.robustly_stable else EXIT_UNSTABLE
+
+
+def _cli_spelling(exc: SpecError, flag: str) -> SpecError:
+    """A library error about an output path, in the CLI's words (its flag, ``--force``)."""
+    return SpecError(flag, exc.problem.replace("force=True", "--force"))
 
 
 def _check_plot_target(args) -> None:
     """Refuse a bad --plot file (one that exists, without --force) before any work is done."""
-    if args.force and not args.plot:
-        raise _UsageError("--force only applies together with --plot FILE")
+    if args.force and not (args.plot or args.write_spec):
+        raise _UsageError("--force only applies together with --plot FILE or --write-spec FILE")
+    if args.plot_samples is not None and not args.plot:
+        raise _UsageError("--plot-samples only applies together with --plot FILE")
     if args.plot:
         from ..plotting._plotting import check_plot_path  # matplotlib only when a picture is asked for
 
-        check_plot_path(args.plot, args.force)
+        try:
+            check_plot_path(args.plot, args.force)
+        except SpecError as exc:
+            raise _cli_spelling(exc, "--plot") from None
 
 
-def _write_plot(target, args) -> None:
+def _write_plot(target, args) -> int:
+    """Write the figure of ``--plot``; return the number of members drawn."""
     from ..plotting._plotting import check_figure, save_figure  # matplotlib only when a picture is asked for
 
-    fig = check_figure(target, args.samples or PLOT_SAMPLES, args.seed)
+    samples = PLOT_SAMPLES if args.plot_samples is None else args.plot_samples
+    fig = check_figure(target, samples, args.seed)
     try:
         save_figure(fig, args.plot, force=args.force)
+    except SpecError as exc:
+        raise _cli_spelling(exc, "--plot") from None
     except OSError as exc:
         raise SpecError("--plot", f"cannot write {args.plot}: {exc.strerror or exc}") from None
+    return samples
+
+
+def _check_spec_target(args) -> None:
+    """Refuse a bad --write-spec file before the synthesis runs (it may take a while)."""
+    path = args.write_spec
+    folder = os.path.dirname(os.path.abspath(path))
+    if os.path.isdir(path):
+        raise SpecError("--write-spec", f"{path} is a directory, expected a file name")
+    if os.path.lexists(path) and not args.force:
+        raise SpecError("--write-spec", f"{path} already exists; pass --force to overwrite it")
+    if not os.path.isdir(folder):
+        raise SpecError("--write-spec", f"folder {folder} does not exist")
+
+
+def _write_spec(spec, result, args) -> None:
+    from .. import __version__
+    from .._errors import OutputError
+    from ..spec._spec import write_spec
+
+    ends = ("every larger T is admissible too" if result.T is None
+            else f"the admissible interval of T holding it ends at {result.T!r}")
+    comment = (
+        f"Designed by {PROG} {__version__} --synthesize from {spec.name} (status {result.status}).\n"
+        f"k and T = T_design are certified robustly stable; {ends}."
+    )
+    try:
+        write_spec(args.write_spec, result.design, comment=comment, force=args.force)
+    except OutputError as exc:
+        raise SpecError("--write-spec", f"cannot write {args.write_spec}: {exc.problem}") from None
+    except SpecError as exc:
+        raise _cli_spelling(exc, "--write-spec") from None
 
 
 def _run_synthesis(spec, args) -> int:
@@ -224,6 +296,8 @@ def _run_synthesis(spec, args) -> int:
 
     if spec.kind != "ude":
         raise SpecError("--synthesize", "needs a UDE design ([plant] and [reference]), not an [interval_polynomial]")
+    if args.write_spec:
+        _check_spec_target(args)
     try:
         # The exact checks inside warn about a non-Hurwitz Pm (or Pm + Pk) as they go;
         # print each message once, as one line, like the plain check does.
@@ -240,13 +314,23 @@ def _run_synthesis(spec, args) -> int:
         if flag is None:
             raise
         raise SpecError(flag, exc.problem) from None
+    written = bool(args.write_spec and result.robustly_stable)
+    if written:
+        _write_spec(spec, result, args)
     if args.json:
-        print(json.dumps(result.to_dict(), indent=2))
+        out = result.to_dict()
+        if written:
+            out["spec_file"] = args.write_spec
+        print(json.dumps(out, indent=2))
         if not result.robustly_stable:
             print(f"{PROG}: {result.status}: {result.message}", file=sys.stderr)
     else:
         print(f"{spec.name}: gain synthesis, plant order n = {spec.design.n}")
         print(result.report(symbolic=False))
+        if written:
+            print(f"spec written to {args.write_spec} (k and T = T_design = {result.T_design:.6g})")
+    if args.write_spec and not result.robustly_stable:
+        print(f"{PROG}: no design found, so {args.write_spec} was not written", file=sys.stderr)
     return EXIT_STABLE if result.robustly_stable else EXIT_UNSTABLE
 
 
@@ -255,6 +339,11 @@ def main(argv=None) -> int:
     parser = build_parser()
     try:
         args = parser.parse_args(argv)
+        if args.version:
+            from .. import __version__
+
+            print(f"{PROG} {__version__}")
+            return EXIT_STABLE
         if args.list_examples:
             from ..spec._spec import example_names, example_text
 
@@ -266,19 +355,23 @@ def main(argv=None) -> int:
             raise _UsageError("--dask runs the Monte Carlo: give --samples N as well")
         if not args.synthesize and (args.k_bound is not None or args.alpha is not None):
             raise _UsageError("--k-bound and --alpha need --synthesize")
+        if args.write_spec and not args.synthesize:
+            raise _UsageError("--write-spec writes the result of --synthesize: give --synthesize as well")
         spec = _load(args)
         if args.synthesize:
             if args.samples:
                 raise _UsageError("--samples does not combine with --synthesize")
-            if args.plot or args.force:
+            if args.plot or args.plot_samples is not None:
                 raise _UsageError("--plot does not combine with --synthesize")
+            if args.force and not args.write_spec:
+                raise _UsageError("--force only applies together with --plot FILE or --write-spec FILE")
             if args.t_range or args.margins or args.exact:
                 raise _UsageError("--synthesize does not combine with --t-range, --margins or --exact")
             return _run_synthesis(spec, args)
         if args.t_range or args.margins:
             if args.samples:
                 raise _UsageError("--samples applies to the robustness check, not to --t-range or --margins")
-            if args.plot or args.force:
+            if args.plot or args.force or args.plot_samples is not None:
                 raise _UsageError("--plot applies to the robustness check, not to --t-range or --margins")
             from ._cli_margins import run
 

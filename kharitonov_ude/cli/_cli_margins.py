@@ -25,10 +25,54 @@ def _intervals(intervals, closed=None) -> str:
     return " U ".join(parts)
 
 
+#: Exact values whose text is longer than this are shown as ~15 digits and a polynomial.
+READABLE_LENGTH = 40
+
+
+def readable_exact(value) -> str:
+    """An exact algebraic number as a person reads it.
+
+    Short forms as they are (``1``, ``-17/2 + sqrt(33)/2``); a long one (floats
+    are exact binary fractions, so radicals and ``CRootOf`` objects often carry
+    50-digit integers) as 15 significant digits and the monic minimal
+    polynomial with rounded coefficients, e.g.
+    ``10.2791279016354 (root of x^2 - 28.3 x + 185, coefficients rounded)``.
+    The exact value stays in the JSON output.
+    """
+    import sympy as sp
+
+    if value is None:
+        return "oo"
+    text = str(value)
+    if len(text) <= READABLE_LENGTH:
+        return text
+    approx = sp.N(value, 15)
+    x = sp.Symbol("x")
+    if isinstance(value, sp.Rational):
+        return f"{approx} (a rational with a {len(str(value.q))}-digit denominator)"
+    try:
+        poly = value.poly if isinstance(value, sp.CRootOf) else sp.minimal_polynomial(value, x, polys=True)
+        poly = sp.Poly(poly.as_expr().subs(poly.gens[0], x), x)
+    except (NotImplementedError, ValueError, TypeError, AttributeError):  # pragma: no cover - sympy cannot say
+        return f"{approx} (algebraic)"
+    lead = poly.LC()
+    terms = []
+    for (power,), c in poly.terms():
+        c = float(c / lead)
+        mono = "" if power == 0 else ("x" if power == 1 else f"x^{power}")
+        size = f"{abs(c):.6g}"
+        body = mono if (size == "1" and mono) else (f"{size} {mono}".strip())
+        sign = "-" if c < 0 else "+"
+        terms.append((sign, body))
+    first_sign, first = terms[0]
+    shown = ("-" if first_sign == "-" else "") + first + "".join(f" {sg} {b}" for sg, b in terms[1:])
+    return f"{approx} (root of {shown}, coefficients rounded)"
+
+
 def _exact_intervals(intervals) -> str:
     if not intervals:
         return "(empty)"
-    return " U ".join(f"({a}, {'oo' if b is None else b})" for a, b in intervals)
+    return " U ".join(f"({readable_exact(a)}, {readable_exact(b)})" for a, b in intervals)
 
 
 def _require_design(spec, option: str):
@@ -60,7 +104,7 @@ def t_range_report(spec, exact: bool):
     elif result.T_max == 0.0:
         lines.append("T_max = 0: no small T works (Pm + Pk is not Hurwitz, or a vertex fails as T -> 0)")
     else:
-        exact_text = f" = {result.T_max_exact}" if exact and str(result.T_max_exact) != _fmt(result.T_max) else ""
+        exact_text = f" = {readable_exact(result.T_max_exact)}" if exact and str(result.T_max_exact) != _fmt(result.T_max) else ""
         lines.append(f"T_max = {_fmt(result.T_max)}{exact_text} (set by {', '.join(result.limiting)})")
     if len(result.intervals) > 1:
         lines.append(f"note: the admissible set has {len(result.intervals)} separate intervals")
@@ -90,7 +134,7 @@ def margins_report(spec, exact: bool):
     elif result.box_scaling == 0.0:
         lines.append("  box scaling  0: the centre of the box is not stable")
     else:
-        exact_text = f" = {result.box_scaling_exact}" if exact else ""
+        exact_text = f" = {readable_exact(result.box_scaling_exact)}" if exact else ""
         lines.append(
             f"  box scaling  {result.box_scaling:.10g}{exact_text}: the box scaled about its centre by "
             f"rho < {result.box_scaling:.6g} stays robustly stable; set by {', '.join(result.box_limiting)}"

@@ -1119,16 +1119,16 @@ def check_plot_path(path, force: bool = False) -> str:
     path = os.fspath(path)
     folder = os.path.dirname(os.path.abspath(path))
     if os.path.isdir(path):
-        raise SpecError("--plot", f"{path} is a directory, expected an image file name")
+        raise SpecError("path", f"{path} is a directory, expected an image file name")
     if os.path.lexists(path) and not force:
-        raise SpecError("--plot", f"{path} already exists; pass --force to overwrite it")
+        raise SpecError("path", f"{path} already exists; pass force=True to overwrite it")
     if not os.path.isdir(folder):
-        raise SpecError("--plot", f"folder {folder} does not exist")
+        raise SpecError("path", f"folder {folder} does not exist")
     ext = os.path.splitext(path)[1].lower().lstrip(".")
     supported = FigureCanvasBase.get_supported_filetypes()
     if ext not in supported:
         raise SpecError(
-            "--plot", f"unknown image type {ext or '(none)'!r} of {path}; expected one of {', '.join(sorted(supported))}"
+            "path", f"unknown image type {ext or '(none)'!r} of {path}; expected one of {', '.join(sorted(supported))}"
         )
     return ext
 

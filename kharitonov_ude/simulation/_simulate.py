@@ -58,6 +58,7 @@ __all__ = [
     "check_structural_constraint",
     "canonical_matrices",
     "linear_plant",
+    "law_state_space",
     "simulate",
     "total_variation",
 ]
@@ -613,6 +614,51 @@ def _linear_law(controller) -> dict:
     Hs, Hu, Hc = _probe(rest_rate, (size, r, p))
     Ws, Wd = _probe(lambda s, hist: estimate(s[:n], s[n : 2 * n], s[2 * n :], hist), (size, nh))
     return dict(Gs=Gs, Gc=Gc, Gd=Gd, Hs=Hs, Hu=Hu, Hc=Hc, Ws=Ws, Wd=Wd, z0=z0)
+
+
+def law_state_space(controller: UDEController) -> dict[str, np.ndarray]:
+    """The UDE law as one proper LTI system from ``(c, x)`` to ``u``: what a controller implements.
+
+    States ``w = (xm, eta)`` (reference model, shifted filter states, see the
+    module docstring), inputs ``(c, x)`` (command first, then the measured
+    state), output ``u``:
+
+        w' = A w + B (c, x),   u = C w + D (c, x).
+
+    Obtained from the law's matrices by substituting ``u`` into the filter's
+    rate (``u`` enters ``eta'``).  ``w0(x0)`` is the initial state that makes the
+    estimate start at 0 with ``xm(0) = x0`` (as :func:`simulate` does).
+
+    Returns
+    -------
+    dict
+        ``A, B, C, D`` and ``w0`` (a function of ``x0``).
+
+    Examples
+    --------
+    >>> from kharitonov_ude import UDEController, example
+    >>> m = law_state_space(UDEController.canonical(example("first-order")))
+    >>> m["A"].shape, m["B"].shape, m["D"].shape
+    ((2, 2), (2, 2), (1, 2))
+    """
+    if not isinstance(controller, UDEController):
+        raise SpecTypeError("controller", f"expected a UDEController, got {type(controller).__name__}"
+                            + ("; did you mean UDEController.canonical(design)?" if isinstance(controller, UDEDesign) else ""))
+    law = _linear_law(controller)
+    n = controller.A.shape[0]
+    Gs, Gc, Hs, Hu, Hc = (law[key] for key in ("Gs", "Gc", "Hs", "Hu", "Hc"))
+    Gx, Gw = Gs[:, :n], Gs[:, n:]
+    Hx, Hw = Hs[:, :n], Hs[:, n:]
+    A = Hw + Hu @ Gw
+    B = np.hstack([Hc + Hu @ Gc, Hx + Hu @ Gx])
+    C = Gw
+    D = np.hstack([Gc, Gx])
+
+    def w0(x0):
+        x0 = np.asarray(x0, dtype=float).reshape(n)
+        return np.concatenate([x0, law["z0"](x0)])
+
+    return {"A": A, "B": B, "C": C, "D": D, "w0": w0}
 
 
 def simulate(

@@ -18,7 +18,7 @@ from ..families._interval import IntervalPolynomial
 from ..families._model import IntervalPlant, ReferenceModel, UDEDesign
 from .._validate import describe, quote, real_number
 
-__all__ = ["Spec", "parse_spec", "load_spec", "example", "example_names", "example_spec"]
+__all__ = ["Spec", "parse_spec", "load_spec", "example", "example_names", "example_spec", "spec_text", "write_spec"]
 
 _UDE_TABLES = {
     "plant": {"a": True, "f_lower": True, "f_upper": True, "b": False},
@@ -217,3 +217,98 @@ def example(name: str):
     """
     spec = example_spec(name)
     return spec.design if spec.design is not None else spec.family
+
+
+def _toml_list(values) -> str:
+    return "[" + ", ".join(repr(float(v)) for v in values) + "]"  # repr: the shortest text that reads back exactly
+
+
+def spec_text(target, comment: str | None = None) -> str:
+    """The TOML text of a spec holding ``target``, which :func:`parse_spec` reads back exactly.
+
+    Parameters
+    ----------
+    target : UDEDesign or IntervalPolynomial
+    comment : str, optional
+        Put at the top, each line as a ``#`` comment.
+
+    Examples
+    --------
+    >>> d = example("first-order")
+    >>> parse_spec(spec_text(d)).design == d
+    True
+    >>> print(spec_text(d))
+    [plant]
+    a = [0.0]
+    f_lower = [-2.0]
+    f_upper = [-0.5]
+    b = 1.0
+    <BLANKLINE>
+    [reference]
+    am = [1.0]
+    bm = 1.0
+    <BLANKLINE>
+    [controller]
+    k = [0.0]
+    T = 0.01
+    <BLANKLINE>
+    """
+    from .._validate import design_or_family
+
+    target = design_or_family("target", target)
+    if comment is not None and not isinstance(comment, str):
+        raise SpecTypeError("comment", f"expected a str or None, got {type(comment).__name__}")
+    lines = [f"# {line}".rstrip() for line in comment.splitlines()] + [""] if comment else []
+    if isinstance(target, IntervalPolynomial):
+        lines += ["[interval_polynomial]", f"lower = {_toml_list(target.lower)}", f"upper = {_toml_list(target.upper)}"]
+        return "\n".join(lines) + "\n"
+    plant, reference = target.plant, target.reference
+    lines += [
+        "[plant]",
+        f"a = {_toml_list(plant.a)}",
+        f"f_lower = {_toml_list(plant.f_lower)}",
+        f"f_upper = {_toml_list(plant.f_upper)}",
+        f"b = {plant.b!r}",
+        "",
+        "[reference]",
+        f"am = {_toml_list(reference.am)}",
+        f"bm = {reference.bm!r}",
+        "",
+        "[controller]",
+        f"k = {_toml_list(target.k)}",
+    ]
+    if target.T is not None:
+        lines.append(f"T = {target.T!r}")
+    return "\n".join(lines) + "\n"
+
+
+def write_spec(path, target, *, comment: str | None = None, force: bool = False) -> Path:
+    """Write :func:`spec_text` of ``target`` to ``path`` atomically; :func:`load_spec` reads it back.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+    target : UDEDesign or IntervalPolynomial
+    comment : str, optional
+        Written at the top as ``#`` comments.
+    force : bool
+        Overwrite an existing file (otherwise it is left untouched and
+        :class:`SpecError` is raised).
+
+    Returns
+    -------
+    pathlib.Path
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "servo-designed.toml"
+    >>> d = example("servo").with_k((3.0, 1.5))
+    >>> load_spec(write_spec(path, d, comment="k chosen by hand")).design == d
+    True
+    """
+    from .._io import atomic_write_text
+
+    if not isinstance(path, (str, os.PathLike)):
+        raise SpecTypeError("path", f"expected a file name (str or os.PathLike), got {type(path).__name__}")
+    return atomic_write_text(path, spec_text(target, comment), force=force)
