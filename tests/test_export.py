@@ -12,6 +12,7 @@ import cmath
 import json
 import math
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -283,3 +284,34 @@ def test_cli_write_spec_usage(argv, words, tmp_path, capsys):
     assert main([a.replace("{tmp}", str(tmp_path)) for a in argv]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and words in err
+
+
+# ----------------------------------------------------------------------------
+# docs/export.md: its examples run and print what the page says
+# ----------------------------------------------------------------------------
+
+DOCS = Path(__file__).resolve().parent.parent / "docs" / "export.md"
+
+
+def test_docs_page_python_examples():
+    import doctest
+    import re
+
+    text = DOCS.read_text("utf-8")
+    blocks = re.findall(r"^```python\n(.*?)^```", text, re.S | re.M)
+    assert len(blocks) >= 3
+    parser = doctest.DocTestParser()
+    test = parser.get_doctest("\n".join(blocks), {}, "docs/export.md", str(DOCS), 0)
+    runner = doctest.DocTestRunner(optionflags=doctest.NORMALIZE_WHITESPACE)
+    runner.run(test)
+    assert runner.failures == 0 and runner.tries >= 10
+
+
+def test_docs_page_cli_example(tmp_path, monkeypatch, capsys):
+    text = DOCS.read_text("utf-8")
+    monkeypatch.chdir(tmp_path)
+    assert main(["--example", "first-order", "--synthesize", "--write-spec", "first-order-designed.toml"]) == 0
+    line = capsys.readouterr().out.splitlines()[-1]
+    assert f"prints the synthesis report, then `{line}`" in text
+    assert main(["first-order-designed.toml"]) == 0
+    assert main(["first-order-designed.toml", "--margins"]) == 0
