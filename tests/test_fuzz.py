@@ -158,6 +158,7 @@ def mutate_bytes(raw: bytes, ops) -> bytes:
     return bytes(data)
 
 
+@pytest.mark.slow  # 1000 CLI runs
 @FUZZ
 @given(name=st.sampled_from(sorted(EXAMPLES)), ops=st.lists(_byte_op, min_size=1, max_size=6), flags=_flags())
 def test_fuzz_random_bytes(folder, name, ops, flags):
@@ -224,6 +225,7 @@ def mutate_tokens(text: str, ops) -> str:
     return "".join(tokens)
 
 
+@pytest.mark.slow  # 1000 CLI runs
 @FUZZ
 @given(name=st.sampled_from(sorted(EXAMPLES)), ops=st.lists(_token_op, min_size=1, max_size=5), flags=_flags())
 def test_fuzz_toml_tokens(folder, name, ops, flags):
@@ -358,6 +360,7 @@ def mutate_tables(data: dict, ops) -> dict:
     return data
 
 
+@pytest.mark.slow  # 1000 CLI runs
 @FUZZ
 @given(name=st.sampled_from(sorted(EXAMPLES)), ops=st.lists(_table_op, min_size=1, max_size=4), flags=_flags())
 def test_fuzz_tables(folder, name, ops, flags):

@@ -36,6 +36,7 @@ def test_notebook_is_committed_with_pictures_and_uses_the_public_api(path):
         assert not re.search(r"kharitonov_ude\._|from \._|import _\w", cell.source), cell.source
 
 
+@pytest.mark.slow  # seconds per notebook: run in CI (.ci/run), not by default
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
 def test_notebook_runs_top_to_bottom(path, monkeypatch):
     # the kernel is a subprocess: it inherits the environment, so it imports this checkout's package

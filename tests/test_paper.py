@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import os
 import subprocess
 import sys
 import tomllib
@@ -166,6 +165,7 @@ def quick_cli(monkeypatch, results):
     monkeypatch.setattr(ku.simulation._paper, "run_paper_scenarios", lambda: results)
 
 
+@pytest.mark.slow  # draws and writes every figure of the paper
 def test_cli_writes_figures_and_metrics(tmp_path, capsys, quick_cli, metrics):
     out = tmp_path / "new" / "out"
     assert _paper_cli.main([str(out), "--dpi", "40"]) == 0
@@ -232,20 +232,4 @@ def test_notebook_is_committed_with_outputs_and_uses_the_public_api():
     assert images >= 7
 
 
-def test_notebook_executes(tmp_path):
-    nbformat = pytest.importorskip("nbformat")
-    nbclient = pytest.importorskip("nbclient")
-    nb = nbformat.read(NOTEBOOK, as_version=4)
-    env = {"PYTHONPATH": str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", "")}
-    old = {k: os.environ.get(k) for k in env}
-    os.environ.update(env)
-    try:
-        nbclient.NotebookClient(nb, timeout=120, kernel_name="python3").execute(cwd=str(NOTEBOOK.parent))
-    finally:
-        for k, v in old.items():
-            if v is None:
-                os.environ.pop(k, None)
-            else:
-                os.environ[k] = v
-    errors = [out for cell in nb.cells if cell.cell_type == "code" for out in cell.outputs if out.output_type == "error"]
-    assert not errors
+# The notebook is executed once, by tests/test_notebooks.py (with the others).

@@ -83,6 +83,7 @@ def assert_exact_supremum(result):
 # ----------------------------------------------------------------------------
 
 
+@pytest.mark.slow  # a brute-force grid of exact T ranges
 def test_softened_servo_n2_within_5_percent_of_brute_force():
     result = synthesize(SOFT, k_bound=20.0)
     assert result.status == "converged"
@@ -95,6 +96,7 @@ def test_softened_servo_n2_within_5_percent_of_brute_force():
     assert result.T == pytest.approx((35 + math.sqrt(2215)) / 165, rel=1e-12)
 
 
+@pytest.mark.slow  # a brute-force grid of exact T ranges
 def test_n2_interior_gain_within_5_percent_of_brute_force():
     # A bs/J box reaching -60: at the optimum k1 lies inside its bounds.
     design = UDEDesign(IntervalPlant([0.0, 0.0], [-100.0, -60.0], [425.0, 25.0], 2500.0), ReferenceModel([25.0, 10.0]))
@@ -104,6 +106,7 @@ def test_n2_interior_gain_within_5_percent_of_brute_force():
     assert result.T >= 0.95 * brute_force(design, 30.0, 21)
 
 
+@pytest.mark.slow  # a brute-force grid of exact T ranges
 def test_n3_within_10_percent_of_brute_force():
     design = UDEDesign(
         IntervalPlant([0.0] * 3, [-16.15, -5.5, -8.74], [2.27, 18.38, 13.08]), ReferenceModel([4.09, 8.56, 5.32])
