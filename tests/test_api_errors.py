@@ -104,6 +104,20 @@ CASES = [
     ("hurwitz_matrix a string", lambda: ku.hurwitz_matrix("12"), "coefficients", "the string"),
     ("companion_roots nan", lambda: ku.companion_roots([[1, NAN, 1]]), "coefficients[0, 1]", "finite"),
     ("companion_roots a constant", lambda: ku.companion_roots([[1.0]]), "coefficients", "degree >= 1"),
+    # the symbolic layer and the picture data
+    ("symbolic_pc a spec", lambda: ku.symbolic_pc(servo_spec()), "design", "spec.design"),
+    ("vertex_conditions a name", lambda: ku.vertex_conditions("servo"), "design", "example('servo')"),
+    ("hurwitz_conditions a string", lambda: ku.hurwitz_conditions("123"), "poly", "the string"),
+    ("stability_region_data a spec",
+     lambda: ku.stability_region_data(servo_spec(), "k1", "k2", [0, 1], [0, 1]), "design", "spec.design"),
+    ("root_cloud_data a spec", lambda: ku.root_cloud_data(servo_spec(), 5), "target", "spec.design"),
+    # matrices and flags
+    ("linear_plant a string", lambda: ku.linear_plant("a", 1), "A", "matrix of numbers"),
+    ("linear_plant B of the wrong height", lambda: ku.linear_plant([[1, 2], [3, 4]], [[1], [2], [3]]), "B",
+     "shape (2, any)"),
+    ("check_structural_constraint a string", lambda: ku.check_structural_constraint("a", 1, 1, 1), "A", "matrix"),
+    ("common_parameter_range a string", lambda: ku.common_parameter_range("ab"), "families", "(D, N) pairs"),
+    ("admissible_T exact='yes'", lambda: ku.admissible_T(servo(), exact="yes"), "exact", "True or False"),
     # specs and examples
     ("example unknown", lambda: ku.example("x"), "name", "unknown example 'x'"),
     ("example a number", lambda: ku.example(3), "name", "example name"),

@@ -415,7 +415,10 @@ def _to_range(pieces: list[_Piece], exact: bool, lower, upper) -> ParameterRange
     )
 
 
-def _bounds(lower, upper, positive):
+def _bounds(lower, upper, positive, exact=False):
+    for name, flag in (("exact", exact), ("positive", positive)):
+        if not isinstance(flag, bool):
+            raise SpecError(name, f"expected True or False, got {flag!r}")
     lo = None if lower is None else _fraction("lower", lower)
     hi = None if upper is None else _fraction("upper", upper)
     if positive:
@@ -468,7 +471,7 @@ def parameter_range(D, N, exact: bool = False, *, lower=None, upper=None, positi
     >>> r.exact_intervals[0][0]
     -17/2 + sqrt(33)/2
     """
-    lo, hi = _bounds(lower, upper, positive)
+    lo, hi = _bounds(lower, upper, positive, exact)
     pair = _make_pair(D, N)
     return _to_range(_stable_pieces([pair], lo, hi), exact, lo, hi)
 
@@ -487,7 +490,13 @@ def common_parameter_range(families, exact: bool = False, *, lower=None, upper=N
     exact, lower, upper, positive
         As in :func:`parameter_range`.
     """
-    lo, hi = _bounds(lower, upper, positive)
+    lo, hi = _bounds(lower, upper, positive, exact)
+    if isinstance(families, (str, bytes)) or not hasattr(families, "__iter__"):
+        raise SpecError("families", f"expected a list of (D, N) pairs, got {type(families).__name__}")
+    families = list(families)
+    for i, pair in enumerate(families):
+        if isinstance(pair, (str, bytes)) or not hasattr(pair, "__len__") or len(pair) != 2:
+            raise SpecError(f"families[{i}]", "expected a pair (D, N) of coefficient lists")
     pairs = [_make_pair(D, N, f"families[{i}]") for i, (D, N) in enumerate(families)]
     if not pairs:
         raise SpecError("families", "expected at least one (D, N) pair, got none")
@@ -604,6 +613,8 @@ def admissible_T(design: UDEDesign, exact: bool = False) -> AdmissibleT:
     from .._validate import ude_design
 
     design = ude_design("design", design)
+    if not isinstance(exact, bool):
+        raise SpecError("exact", f"expected True or False, got {exact!r}")
     fams = vertex_families(design)
     names = list(fams)
     pairs = [_make_pair(D, N, name) for name, (D, N) in fams.items()]

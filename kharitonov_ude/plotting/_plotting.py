@@ -25,7 +25,7 @@ from ..families._interval import IntervalPolynomial
 from ..families._model import UDEDesign
 from ..analysis._montecarlo import companion_roots, sample_members
 from ..stability._routh import is_hurwitz_batch
-from .._validate import real_number, real_vector
+from .._validate import design_or_family, real_number, real_vector, ude_design
 
 __all__ = [
     "StabilityRegion",
@@ -265,8 +265,7 @@ def stability_region_data(
     -------
     StabilityRegion
     """
-    if not isinstance(design, UDEDesign):
-        raise SpecError("design", f"expected a UDEDesign, got {type(design).__name__}")
+    design = ude_design("design", design)
     n = design.n
     x = _parameter("x", x, n)
     y = _parameter("y", y, n)
@@ -476,8 +475,7 @@ def tmax_map_data(
     TmaxMap
     """
 
-    if not isinstance(design, UDEDesign):
-        raise SpecError("design", f"expected a UDEDesign, got {type(design).__name__}")
+    design = ude_design("design", design)
     n = design.n
     x = _parameter("x", x, n)
     y = _parameter("y", y, n)
@@ -652,9 +650,7 @@ class ValueSets:
 
 
 def _target(target):
-    if isinstance(target, (UDEDesign, IntervalPolynomial)):
-        return target
-    raise SpecError("target", f"expected a UDEDesign or IntervalPolynomial, got {type(target).__name__}")
+    return design_or_family("target", target)
 
 
 def _polyval_jw(coeffs, omega: np.ndarray) -> np.ndarray:

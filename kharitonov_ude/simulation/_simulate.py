@@ -111,11 +111,21 @@ def _shape_text(shape) -> str:
     return "(" + ", ".join("any" if s is None else str(s) for s in shape) + ")"
 
 
+def _square(name: str, value) -> np.ndarray:
+    m = _matrix(name, value, (None, None))
+    if m.shape[1] != m.shape[0]:
+        raise SpecError(name, f"expected a square matrix, got shape {m.shape}")
+    return m
+
+
+def _columns(name: str, value, n: int) -> np.ndarray:
+    """An (n, r) matrix; a flat list of n numbers is one column."""
+    return _matrix(name, value, (n, 1) if np.ndim(value) == 1 else (n, None))
+
+
 def _law_matrices(A, B, Am, Bm, K):
-    A = _matrix("A", A, (None, None))
+    A = _square("A", A)
     n = A.shape[0]
-    if A.shape[1] != n:
-        raise SpecError("A", f"expected a square matrix, got shape {A.shape}")
     B = _matrix("B", B, (n, None))
     r = B.shape[1]
     if r > n or np.linalg.matrix_rank(B) < r:
@@ -153,12 +163,10 @@ def check_structural_constraint(A, B, Am, Bm, K=None, tol: float = 1e-9) -> None
         Naming the violated rows (1-based in the message, as ``x_1 .. x_n`` in
         the paper; 0-based in ``.rows``).
     """
-    A, B, Am, Bm = (np.asarray(m, dtype=float) for m in (A, B, Am, Bm))
-    K = np.zeros_like(A) if K is None else np.asarray(K, dtype=float)
-    if Bm.ndim == 1:
-        Bm = Bm.reshape(-1, 1)
-    if B.ndim == 1:
-        B = B.reshape(-1, 1)
+    A = _square("A", A)
+    n = A.shape[0]
+    B, Am, Bm = _columns("B", B, n), _matrix("Am", Am, (n, n)), _columns("Bm", Bm, n)
+    K = np.zeros_like(A) if K is None else _matrix("K", K, (n, n))
     P = np.eye(A.shape[0]) - B @ np.linalg.pinv(B)
     parts = {"Am - A": Am - A, "Bm": Bm, "K": K}
     scale = max(1.0, *(float(np.max(np.abs(m), initial=0.0)) for m in parts.values()))
@@ -286,9 +294,16 @@ def canonical_matrices(design: UDEDesign) -> dict[str, np.ndarray]:
 
 
 def linear_plant(A, B) -> Callable:
-    """The callable ``f(t, x, u) = A x + B u`` (e.g. ``A + F`` for a member of an interval plant)."""
-    A = np.array(A, dtype=float)
-    B = np.array(B, dtype=float).reshape(A.shape[0], -1)
+    """The callable ``f(t, x, u) = A x + B u`` (e.g. ``A + F`` for a member of an interval plant).
+
+    Examples
+    --------
+    >>> f = linear_plant([[0.0, 1.0], [-2.0, -3.0]], [0.0, 1.0])
+    >>> f(0.0, [1.0, 0.0], [1.0]).tolist()
+    [0.0, -1.0]
+    """
+    A = _square("A", A)
+    B = _columns("B", B, A.shape[0])
     return lambda t, x, u: A @ x + B @ u
 
 

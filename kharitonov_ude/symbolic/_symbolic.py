@@ -13,6 +13,7 @@ import sympy as sp
 from .._errors import SpecError
 from ..families._model import UDEDesign
 from ..stability._routh import hurwitz_matrix
+from .._validate import coefficients, ude_design
 
 __all__ = ["symbolic_pc", "symbolic_vertex_polynomials", "hurwitz_conditions", "exact"]
 
@@ -68,6 +69,7 @@ def symbolic_pc(design: UDEDesign | None = None, n: int | None = None, keep=("T"
         am = _symbols("am", n)
         keep = {"T", "k", "f"}
     else:
+        design = ude_design("design", design)
         n = design.n
         am = [exact(v) for v in design.reference.am]
     t = T if "T" in keep or design is None or design.T is None else exact(design.T)
@@ -76,10 +78,10 @@ def symbolic_pc(design: UDEDesign | None = None, n: int | None = None, keep=("T"
         f = _symbols("f", n)
     elif f is None:
         raise SpecError("f", "give the plant parameters f when 'f' is not kept symbolic")
-    elif len(f) != n:
-        raise SpecError("f", f"expected {n} numbers (the plant order n), got {len(f)}")
     else:
-        f = [exact(v) for v in f]
+        f = [exact(v) for v in coefficients("f", f, exact=True, symbolic=True)]
+        if len(f) != n:
+            raise SpecError("f", f"expected {n} numbers (the plant order n), got {len(f)}")
     return _pc_from(am, k, f, t)
 
 
@@ -92,6 +94,7 @@ def _pc_from(am, k, f, t) -> sp.Poly:
 
 def symbolic_vertex_polynomials(design: UDEDesign, keep=("T",)) -> dict[str, sp.Poly]:
     """The four vertex polynomials with ``T`` and/or ``k`` symbolic (``f`` at the vertex values)."""
+    design = ude_design("design", design)
     keep = set(keep)
     n = design.n
     am = [exact(v) for v in design.reference.am]
@@ -122,7 +125,7 @@ def hurwitz_conditions(poly, simplify: bool = True) -> list:
     if isinstance(poly, sp.Poly):
         coeffs = list(reversed(poly.all_coeffs()))
     else:
-        coeffs = [exact(c) if not isinstance(c, sp.Basic) else c for c in poly]
+        coeffs = [exact(c) for c in coefficients("poly", poly, exact=True, symbolic=True)]
     m = len(coeffs) - 1
     H = sp.Matrix(hurwitz_matrix(coeffs))
     exprs = [coeffs[m]]

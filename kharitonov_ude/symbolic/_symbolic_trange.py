@@ -44,6 +44,9 @@ def vertex_conditions(design: UDEDesign, keep=("T",)) -> dict[str, list]:
     >>> vertex_conditions(example("first-order"))["P11"]
     [1 - T > 0]
     """
+    from .._validate import ude_design
+
+    design = ude_design("design", design)
     keep = tuple(keep)
     unknown = set(keep) - {"T", "k"}
     if unknown:
@@ -113,7 +116,9 @@ def solve_T_conditions(design: UDEDesign) -> SymbolicTRange:
     >>> solve_T_conditions(example("first-order")).solution
     Interval.open(0, 1)
     """
-    conditions = vertex_conditions(design, keep=("T",))
+    from .._validate import ude_design
+
+    conditions = vertex_conditions(ude_design("design", design), keep=("T",))
     positive = sp.Interval.open(0, sp.oo)
     per_vertex = {}
     for name, conds in conditions.items():
