@@ -205,7 +205,8 @@ class ControllerSystems:
     law : control.StateSpace
         The law as one proper system, inputs ``c, x[0], ..., x[n-1]``, output
         ``u``, states ``xm[0..n-1]`` (the reference model) and ``eta`` (the
-        filter, shifted so that no derivative of ``x`` is needed).
+        filter, shifted so that no derivative of ``x`` is needed): the realisation
+        :func:`simulate` integrates, with ``u`` substituted into the filter's rate.
         ``control.c2d(law, Ts, "tustin")`` gives a sampled controller.
     initial_state : callable
         ``initial_state(x0)``: the law's state at ``t = 0`` for the plant state
