@@ -515,12 +515,12 @@ T = 0.05
 
 def test_cli_plot_writes_png_and_keeps_the_verdict_exit_code(tmp_path, capsys):
     out = tmp_path / "servo.png"
-    assert main(["--example", "servo", "--plot", str(out), "--samples", "200"]) == 0
+    assert main(["--example", "servo", "--plot", str(out), "--samples", "200", "--plot-samples", "200"]) == 0
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     spec = tmp_path / "soft.toml"
     spec.write_text(FAILING_SPEC)
     out2 = tmp_path / "soft.png"
-    assert main([str(spec), "--plot", str(out2), "--samples", "200"]) == 1
+    assert main([str(spec), "--plot", str(out2), "--samples", "200", "--plot-samples", "200"]) == 1
     assert out2.stat().st_size > 10_000
     assert sorted(p.name for p in tmp_path.iterdir()) == ["servo.png", "soft.png", "soft.toml"]  # no temp files
 
@@ -528,7 +528,7 @@ def test_cli_plot_writes_png_and_keeps_the_verdict_exit_code(tmp_path, capsys):
 def test_cli_plot_adds_no_warning_lines(tmp_path, capsys):
     spec = tmp_path / "bad_pk.toml"
     spec.write_text(FAILING_SPEC.replace("k = [0.0, 0.0]", "k = [-30.0, 0.0]"))  # Pm + Pk not Hurwitz
-    assert main([str(spec), "--plot", str(tmp_path / "x.png"), "--samples", "50"]) == 1
+    assert main([str(spec), "--plot", str(tmp_path / "x.png"), "--samples", "50", "--plot-samples", "50"]) == 1
     err = capsys.readouterr().err.splitlines()
     assert len(err) == 1 and err[0].startswith("kharitonov-check: warning: controller.k")
 
@@ -541,7 +541,7 @@ def test_cli_plot_refuses_to_overwrite_without_force(tmp_path, capsys):
     assert captured.out == ""  # refused before any work
     assert captured.err.count("\n") == 1 and "already exists" in captured.err and "--force" in captured.err
     assert out.read_bytes() == b"keep me"
-    assert main(["--example", "servo", "--plot", str(out), "--force", "--samples", "50"]) == 0
+    assert main(["--example", "servo", "--plot", str(out), "--force", "--samples", "50", "--plot-samples", "50"]) == 0
     assert out.read_bytes()[:4] == b"\x89PNG"
 
 

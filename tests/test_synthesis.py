@@ -292,6 +292,7 @@ def test_float_guide_agrees_with_exact_admissible_T(design):
         assert (b is None) == (d is None) and (b is None or math.isclose(b, d, rel_tol=1e-6))
 
 
+@pytest.mark.slow  # a synthesis per example
 @settings(max_examples=12)
 @given(designs, st.floats(0.5, 5))
 def test_returned_designs_always_pass_the_exact_test(design, kb):

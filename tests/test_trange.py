@@ -110,6 +110,7 @@ def test_bounded_gain_interval():
         assert abs(float(exact_end) - value) < 1e-14
 
 
+@pytest.mark.slow  # dense sampling of 3001 T values against the exact set
 def test_disconnected_T_set_with_radical_ends():
     # Constructed (found by a search over small integer designs): Pm = s^2 + 2 s + 7, k = 0,
     # f1 in [-6, -5], f2 in [-1, 0].  Vertex P11 (K = s^2 + s + 1) gives
@@ -125,6 +126,7 @@ def test_disconnected_T_set_with_radical_ends():
     _agrees_with_dense_sampling(d, r, np.geomspace(1e-3, 1e3, 3001))
 
 
+@pytest.mark.slow  # 4001 sampled T values and sympy's solution against the exact set
 def test_bounded_disconnected_T_set_order_three():
     # Two bounded intervals (found by a random search): stable for small T, unstable, stable
     # again, unstable for large T.
