@@ -14,7 +14,7 @@ call its ``to_control()`` for a python-control object).  The numeric core import
 only; sympy, cvxpy and matplotlib are imported by the functions that need them.
 """
 
-from ._errors import KharitonovError, KharitonovWarning, OutputError, SpecError
+from ._errors import KharitonovError, KharitonovWarning, OutputError, SpecError, SpecTypeError
 from .families._affine import AffinePolynomial
 from .families._family import PolynomialFamily, TestElement, is_special_multiplier
 from .families._interval import IntervalPolynomial
@@ -58,8 +58,9 @@ from .simulation._simulate import (
     simulate,
     total_variation,
 )
-from .spec._spec import Spec, example, example_names, load_spec, parse_spec
+from .spec._spec import Spec, example, example_names, load_spec, parse_spec, spec_text, write_spec
 from .synthesis._synthesis import SynthesisResult, synthesize
+from .synthesis._export import ControllerSystems, DiscreteFilter, controller_systems, discretize_filter
 from .analysis._trange import AdmissibleT, admissible_T
 from .stability._oneparam import ParameterRange, common_parameter_range, parameter_range
 from .stability._segment_range import SegmentFamily, segment_family, segment_parameter_range
@@ -107,6 +108,7 @@ __all__ = [
     "KharitonovError",
     "KharitonovWarning",
     "SpecError",
+    "SpecTypeError",
     "OutputError",
     "IntervalPolynomial",
     "IntervalPlantLoop",
@@ -146,6 +148,8 @@ __all__ = [
     "example_names",
     "load_spec",
     "parse_spec",
+    "spec_text",
+    "write_spec",
     "ParameterRange",
     "parameter_range",
     "common_parameter_range",
@@ -182,6 +186,10 @@ __all__ = [
     "plot_signal",
     "SynthesisResult",
     "synthesize",
+    "ControllerSystems",
+    "controller_systems",
+    "DiscreteFilter",
+    "discretize_filter",
     *_SYMBOLIC,
     *_SYMBOLIC_TRANGE,
     *_PLOTTING,

@@ -21,7 +21,6 @@ from kharitonov_ude import (
     AffinePolynomial,
     IntervalPlant,
     IntervalPlantLoop,
-    IntervalPolynomial,
     ReferenceModel,
     SpecError,
     UDEDesign,

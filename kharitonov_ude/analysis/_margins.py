@@ -38,7 +38,7 @@ import numpy as np
 
 from ..exact import _realroots as rr
 from .._errors import SpecError
-from .._validate import real_number
+from .._validate import design_or_family, real_number
 from ..families._family import PolynomialFamily
 from ..families._model import UDEDesign
 from ._montecarlo import family_of
@@ -222,6 +222,7 @@ def _decay(family: PolynomialFamily) -> DecayRate:
 
 
 def _margin_family(target) -> PolynomialFamily:
+    target = design_or_family("design", target)
     if isinstance(target, UDEDesign) and target.T is None:
         raise SpecError("controller.T", "missing required key (the margins need the filter time constant)")
     return family_of(target)
@@ -516,6 +517,8 @@ def margins(target, exact: bool = False) -> Margins:
     >>> round(m.box_scaling, 6), m.box_limiting
     (10.279128, ('P11',))
     """
+    if not isinstance(exact, bool):
+        raise SpecError("exact", f"expected True or False, got {exact!r}")
     family = _margin_family(target)
     T = target.T if isinstance(target, UDEDesign) else None
     k = tuple(target.k) if isinstance(target, UDEDesign) else ()

@@ -15,8 +15,10 @@ from ..families._family import PolynomialFamily
 from ..families._interval import IntervalPolynomial
 from ..families._model import UDEDesign
 from ..stability._oneparam import affine_family, stable_pieces
-from ..stability._routh import hurwitz_exact, hurwitz_float_verdicts, max_real_parts
+from ..stability._routh import hurwitz_exact, hurwitz_float_verdicts, max_real_parts_agreeing
 from ..stability._segments import bialas_float, segment_is_stable_exact
+from .._validate import interval_polynomial, ude_design
+from ._montecarlo import family_of
 
 __all__ = [
     "VertexVerdict",
@@ -45,7 +47,10 @@ class VertexVerdict:
     hurwitz : bool
         Exact verdict.
     max_real_part : float
-        Largest real part of its roots (numpy, for information).
+        Largest real part of its roots (numpy, for information), made to agree
+        with the exact verdict: negative only when Hurwitz, exactly ``0.0`` when
+        the exact root counts put roots on the imaginary axis and none to the
+        right of it, positive when a root lies in the right half-plane.
     f : tuple of float or None
         The plant parameters of this vertex (UDE designs only).
 
@@ -308,7 +313,7 @@ def check_family(family: PolynomialFamily) -> RobustVerdict:
     seg_ok = np.zeros(len(segs), dtype=bool)
     seg_ok[pending] = segment_verdicts([(segs[i].start, segs[i].end) for i in pending])
     floats = [tuple(_floats(t.start).tolist()) for t in points]
-    real_parts = max_real_parts(floats) if floats else []
+    real_parts = max_real_parts_agreeing(floats, point_ok) if floats else []
     vertices = tuple(
         VertexVerdict(t.name, c, bool(h), float(r), tuple(t.start_member) if family.kind == "ude" else None)
         for t, c, h, r in zip(points, floats, point_ok, real_parts)
@@ -401,9 +406,7 @@ def check_design(design: UDEDesign, T: float | None = None) -> RobustVerdict:
     >>> check_design(example("servo")).robustly_stable
     True
     """
-    if not isinstance(design, UDEDesign):
-        raise SpecError("design", f"expected a UDEDesign, got {describe(design)}"
-                        + ("; did you mean spec.design?" if hasattr(design, "design") else ""))
+    design = ude_design("design", design)
     verdict = check_family(design.family(T))
     return replace(verdict, warnings=design.warn())
 
@@ -422,8 +425,7 @@ def check_interval_polynomial(family: IntervalPolynomial) -> RobustVerdict:
     >>> check_interval_polynomial(fam).robustly_stable
     True
     """
-    if not isinstance(family, IntervalPolynomial):
-        raise SpecError("family", f"expected an IntervalPolynomial, got {describe(family)}")
+    family = interval_polynomial("family", family)
     verdict = check_family(family.family())
     return replace(verdict, counterexample_coefficients=None, counterexample_member=None)
 
@@ -446,5 +448,4 @@ def check(target) -> RobustVerdict:
         return check_family(target)
     if hasattr(target, "family") and callable(target.family) and not hasattr(target, "design"):
         return check_family(target.family())
-    raise SpecError("design", f"expected a UDEDesign, IntervalPolynomial, IntervalPlantLoop or AffinePolynomial, got "
-                    f"{describe(target)}" + ("; did you mean spec.design?" if hasattr(target, "design") else ""))
+    return check_family(family_of(target))

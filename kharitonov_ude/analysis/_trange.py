@@ -26,6 +26,7 @@ from dataclasses import dataclass
 from fractions import Fraction
 
 from .._errors import SpecError
+from .._validate import ude_design
 from ..families._model import VERTEX_NAMES, UDEDesign
 from ..stability._oneparam import polynomial_family, stable_pieces, to_range
 
@@ -164,8 +165,9 @@ def admissible_T(design: UDEDesign, exact: bool = False) -> AdmissibleT:
     >>> r.T_max, r.T_max_exact
     (1.0, 1)
     """
-    if not isinstance(design, UDEDesign):
-        raise SpecError("design", f"expected a UDEDesign, got {type(design).__name__}")
+    design = ude_design("design", design)
+    if not isinstance(exact, bool):
+        raise SpecError("exact", f"expected True or False, got {exact!r}")
     elements = element_polynomials_in_T(design)
     if any(end is not None for _, _, end in elements):
         return _admissible_T_segments(design, elements, exact)

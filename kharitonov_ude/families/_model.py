@@ -27,7 +27,7 @@ import numpy as np
 from fractions import Fraction
 
 from .._errors import KharitonovWarning, SpecError
-from .._validate import MAX_ORDER, describe, finite_coefficients, real_number, real_vector
+from .._validate import MAX_ORDER, describe, finite_coefficients, real_matrix, real_number, real_vector
 from ..stability._routh import is_hurwitz
 from ._family import (
     KHARITONOV_SEGMENTS,
@@ -39,6 +39,9 @@ from ._family import (
 from ._interval import KHARITONOV_PATTERN, IntervalPolynomial
 
 __all__ = ["IntervalPlant", "ReferenceModel", "UDEDesign", "TransferFunction", "VERTEX_NAMES"]
+
+#: How long a plant-parameter vector ``f`` is, for error messages.
+_F_HINT = "one value per uncertain coefficient, n = len(plant.a)"
 
 #: The paper's vertex names and the Kharitonov polynomial each one is.
 VERTEX_NAMES = {"P11": "K1", "P12": "K3", "P21": "K4", "P22": "K2"}
@@ -511,8 +514,8 @@ class UDEDesign:
         >>> example("first-order").pc([0.5])
         (1.0, 1.015, 0.01)
         """
+        f = real_vector("f", f, self.n, _F_HINT)
         T = self._require_T(T)
-        f = real_vector("f", f, self.n, "the plant order n")
         A, B, C = self.pc_parts(T)
         r = self.gain_ratio(b)
         out = [a + (r - 1) * bb for a, bb in zip(A, B)]
@@ -525,10 +528,8 @@ class UDEDesign:
 
     def pc_batch(self, f: np.ndarray, T: float | None = None) -> np.ndarray:
         """``Pc`` for many ``f`` at once (the plant's gain, or ``b0``): ``f`` of shape (N, n) -> (N, m + 1)."""
+        f = real_matrix("f", f, self.n, _F_HINT)
         T = self._require_T(T)
-        f = np.asarray(f, dtype=float)
-        if f.ndim != 2 or f.shape[1] != self.n:
-            raise SpecError("f", f"expected an array of shape (N, {self.n}), got shape {f.shape}")
         fam = self.with_gain_fixed().family(T)
         return fam.polynomials(f)
 
@@ -558,6 +559,7 @@ class UDEDesign:
     # -- transfer functions ---------------------------------------------------
     def closed_loop(self, f, T: float | None = None, b=None) -> TransferFunction:
         """``Y/C`` of eq. (18) for one ``f``: ``bm (Pm + Pk) Df / (Pm Pc)`` (``Df = T s + 1`` by default)."""
+        f = real_vector("f", f, self.n, _F_HINT)
         T = self._require_T(T)
         den = _pmul(self.reference.pm, self.pc(f, T, b))
         Df = tuple(float(c) for c in self.filter_polynomials(T)[1])

@@ -44,10 +44,10 @@ from typing import Callable
 
 import numpy as np
 
-from .._errors import SpecError
+from .._errors import SpecError, SpecTypeError
 from ..families._model import TransferFunction, UDEDesign
 from ..stability._routh import is_hurwitz
-from .._validate import real_number, real_vector
+from .._validate import real_number, real_vector, ude_design
 
 __all__ = [
     "LowPassFilter",
@@ -58,6 +58,7 @@ __all__ = [
     "check_structural_constraint",
     "canonical_matrices",
     "linear_plant",
+    "law_state_space",
     "simulate",
     "total_variation",
 ]
@@ -123,11 +124,21 @@ def _shape_text(shape) -> str:
     return "(" + ", ".join("any" if s is None else str(s) for s in shape) + ")"
 
 
+def _square(name: str, value) -> np.ndarray:
+    m = _matrix(name, value, (None, None))
+    if m.shape[1] != m.shape[0]:
+        raise SpecError(name, f"expected a square matrix, got shape {m.shape}")
+    return m
+
+
+def _columns(name: str, value, n: int) -> np.ndarray:
+    """An (n, r) matrix; a flat list of n numbers is one column."""
+    return _matrix(name, value, (n, 1) if np.ndim(value) == 1 else (n, None))
+
+
 def _law_matrices(A, B, Am, Bm, K):
-    A = _matrix("A", A, (None, None))
+    A = _square("A", A)
     n = A.shape[0]
-    if A.shape[1] != n:
-        raise SpecError("A", f"expected a square matrix, got shape {A.shape}")
     B = _matrix("B", B, (n, None))
     r = B.shape[1]
     if r > n or np.linalg.matrix_rank(B) < r:
@@ -175,12 +186,10 @@ def check_structural_constraint(A, B, Am, Bm, K=None, tol: float = 1e-9) -> None
     ...
     kharitonov_ude.simulation._simulate.StructuralConstraintError: Am: structural constraint (7) violated in row(s) 1 (x_1): ...
     """
-    A, B, Am, Bm = (np.asarray(m, dtype=float) for m in (A, B, Am, Bm))
-    K = np.zeros_like(A) if K is None else np.asarray(K, dtype=float)
-    if Bm.ndim == 1:
-        Bm = Bm.reshape(-1, 1)
-    if B.ndim == 1:
-        B = B.reshape(-1, 1)
+    A = _square("A", A)
+    n = A.shape[0]
+    B, Am, Bm = _columns("B", B, n), _matrix("Am", Am, (n, n)), _columns("Bm", Bm, n)
+    K = np.zeros_like(A) if K is None else _matrix("K", K, (n, n))
     P = np.eye(A.shape[0]) - B @ np.linalg.pinv(B)
     parts = {"Am - A": Am - A, "Bm": Bm, "K": K}
     scale = max(1.0, *(float(np.max(np.abs(m), initial=0.0)) for m in parts.values()))
@@ -300,7 +309,8 @@ def _as_filter(filter) -> LowPassFilter:
 def canonical_matrices(design: UDEDesign) -> dict[str, np.ndarray]:
     """The canonical-form matrices (13)-(14) of a SISO design.
 
-    Returns ``A`` (companion, last row ``-a``), ``B = (0, .., 0, b)^T``,
+    Returns ``A`` (companion, last row ``-a``), ``B = (0, .., 0, b0)^T`` (``b0`` the
+    controller's gain, ``b`` when it is known),
     ``Am`` (last row ``-am``), ``Bm = (0, .., 0, bm)^T`` and ``K`` (last row
     ``-k``), so that the general law (11) becomes (15).
 
@@ -313,6 +323,7 @@ def canonical_matrices(design: UDEDesign) -> dict[str, np.ndarray]:
     >>> m["Am"].tolist(), m["Bm"].tolist()
     ([[0.0, 1.0], [-25.0, -10.0]], [[0.0], [25.0]])
     """
+    design = ude_design("design", design)
     n = design.n
     A = np.zeros((n, n))
     A[:-1, 1:] = np.eye(n - 1)
@@ -322,7 +333,7 @@ def canonical_matrices(design: UDEDesign) -> dict[str, np.ndarray]:
     Am[-1, :] = -np.asarray(design.reference.am)
     K[-1, :] = -np.asarray(design.k)
     B = np.zeros((n, 1))
-    B[-1, 0] = design.plant.b
+    B[-1, 0] = design.b_nominal  # the controller's model of the input gain (b itself when it is known)
     Bm = np.zeros((n, 1))
     Bm[-1, 0] = design.reference.bm
     return {"A": A, "B": B, "Am": Am, "Bm": Bm, "K": K}
@@ -338,8 +349,8 @@ def linear_plant(A, B) -> Callable:
     >>> plant(0.0, [1.0, 0.0], [0.5]).tolist()
     [0.0, -1.5]
     """
-    A = np.array(A, dtype=float)
-    B = np.array(B, dtype=float).reshape(A.shape[0], -1)
+    A = _square("A", A)
+    B = _columns("B", B, A.shape[0])
     return lambda t, x, u: A @ x + B @ u
 
 
@@ -395,8 +406,14 @@ class UDEController:
     @classmethod
     def canonical(cls, design: UDEDesign, T: float | None = None, filter: LowPassFilter | None = None) -> "UDEController":
         """The SISO law (15) for a :class:`UDEDesign` (its ``a``, ``b``, ``am``, ``bm``, ``k``, ``T``)."""
+        design = ude_design("design", design)
         if filter is None:
-            filter = LowPassFilter.first_order(design._require_T(T))
+            T = design._require_T(T)
+            if design.default_filter:
+                filter = LowPassFilter.first_order(T)
+            else:  # the design's own filter Nf(T s) / Df(T s)
+                num, den = (tuple(float(c) for c in p) for p in design.filter_polynomials(T))
+                filter = LowPassFilter(num, den)
         return cls(filter=filter, **canonical_matrices(design))
 
     @property
@@ -718,6 +735,51 @@ def _linear_law(controller) -> dict:
     return dict(Gs=Gs, Gc=Gc, Gd=Gd, Hs=Hs, Hu=Hu, Hc=Hc, Ws=Ws, Wd=Wd, z0=z0)
 
 
+def law_state_space(controller: UDEController) -> dict[str, np.ndarray]:
+    """The UDE law as one proper LTI system from ``(c, x)`` to ``u``: what a controller implements.
+
+    States ``w = (xm, eta)`` (reference model, shifted filter states, see the
+    module docstring), inputs ``(c, x)`` (command first, then the measured
+    state), output ``u``:
+
+        w' = A w + B (c, x),   u = C w + D (c, x).
+
+    Obtained from the law's matrices by substituting ``u`` into the filter's
+    rate (``u`` enters ``eta'``).  ``w0(x0)`` is the initial state that makes the
+    estimate start at 0 with ``xm(0) = x0`` (as :func:`simulate` does).
+
+    Returns
+    -------
+    dict
+        ``A, B, C, D`` and ``w0`` (a function of ``x0``).
+
+    Examples
+    --------
+    >>> from kharitonov_ude import UDEController, example
+    >>> m = law_state_space(UDEController.canonical(example("first-order")))
+    >>> m["A"].shape, m["B"].shape, m["D"].shape
+    ((2, 2), (2, 2), (1, 2))
+    """
+    if not isinstance(controller, UDEController):
+        raise SpecTypeError("controller", f"expected a UDEController, got {type(controller).__name__}"
+                            + ("; did you mean UDEController.canonical(design)?" if isinstance(controller, UDEDesign) else ""))
+    law = _linear_law(controller)
+    n = controller.A.shape[0]
+    Gs, Gc, Hs, Hu, Hc = (law[key] for key in ("Gs", "Gc", "Hs", "Hu", "Hc"))
+    Gx, Gw = Gs[:, :n], Gs[:, n:]
+    Hx, Hw = Hs[:, :n], Hs[:, n:]
+    A = Hw + Hu @ Gw
+    B = np.hstack([Hc + Hu @ Gc, Hx + Hu @ Gx])
+    C = Gw
+    D = np.hstack([Gc, Gx])
+
+    def w0(x0):
+        x0 = np.asarray(x0, dtype=float).reshape(n)
+        return np.concatenate([x0, law["z0"](x0)])
+
+    return {"A": A, "B": B, "C": C, "D": D, "w0": w0}
+
+
 def simulate(
     plant: Callable,
     controller: UDEController | TDCController,
@@ -768,7 +830,10 @@ def simulate(
     (0.0005, 0.5, 0.085)
     """
     if not isinstance(controller, (UDEController, TDCController)):
-        raise SpecError("controller", f"expected a UDEController or TDCController, got {type(controller).__name__}")
+        hint = "; did you mean UDEController.canonical(design)?" if isinstance(controller, UDEDesign) else ""
+        raise SpecTypeError(
+            "controller", f"expected a UDEController or TDCController, got {type(controller).__name__}{hint}"
+        )
     if not callable(plant):
         raise SpecError("plant", f"expected a callable f(t, x, u), got {type(plant).__name__}")
     t_final = real_number("t_final", t_final)

@@ -11,14 +11,16 @@ from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
 
-from .._errors import SpecError
+import os
+
+from .._errors import SpecError, SpecTypeError
 from ..families._affine import AffinePolynomial
 from ..families._interval import IntervalPolynomial
 from ..families._loop import IntervalPlantLoop
 from ..families._model import IntervalPlant, ReferenceModel, UDEDesign
 from .._validate import describe, quote, real_number
 
-__all__ = ["Spec", "parse_spec", "load_spec", "example", "example_names", "example_spec"]
+__all__ = ["Spec", "parse_spec", "load_spec", "example", "example_names", "example_spec", "spec_text", "write_spec"]
 
 _UDE_TABLES = {
     "plant": {"a": True, "f_lower": True, "f_upper": True, "b": False},
@@ -196,6 +198,8 @@ def parse_spec(text: str, name: str = "spec") -> Spec:
     SpecError
         Malformed TOML (with its line), an unknown table or key, a missing
         key, a wrong type or a value out of range; the message names the field.
+    SpecTypeError
+        ``text`` is not a str (a path: use :func:`load_spec`).
 
     Examples
     --------
@@ -218,6 +222,16 @@ def parse_spec(text: str, name: str = "spec") -> Spec:
     ...
     kharitonov_ude._errors.SpecError: controller.T: expected a number, got the string '10 ms'
     """
+    if isinstance(text, os.PathLike):
+        raise SpecTypeError("text", f"expected the TOML text (a str), got {type(text).__name__}; "
+                            "did you mean load_spec(path)?")
+    if isinstance(text, (bytes, bytearray)):
+        raise SpecTypeError("text", "expected the TOML text (a str), got bytes; decode it first, "
+                            "e.g. text.decode('utf-8')")
+    if not isinstance(text, str):
+        raise SpecTypeError("text", f"expected the TOML text (a str), got {type(text).__name__}")
+    if not isinstance(name, str):
+        raise SpecTypeError("name", f"expected a str (used in messages), got {type(name).__name__}")
     if text.startswith("\ufeff"):  # a byte-order mark written by some editors
         text = text[1:]
     try:
@@ -231,6 +245,14 @@ def parse_spec(text: str, name: str = "spec") -> Spec:
 
 def load_spec(path) -> Spec:
     """Read and validate a TOML spec file.
+
+    Raises
+    ------
+    SpecError
+        The file cannot be read, or its content is not a valid spec (the
+        message names the field).
+    SpecTypeError
+        ``path`` is not a str or os.PathLike.
 
     Examples
     --------
@@ -247,12 +269,18 @@ def load_spec(path) -> Spec:
     ...
     kharitonov_ude._errors.SpecError: no/such/file.toml: no such file
     """
+    if not isinstance(path, (str, os.PathLike)):
+        raise SpecTypeError("path", f"expected a file name (str or os.PathLike), got {type(path).__name__}")
     path = Path(path)
     shown = quote_path(path)
     try:
         raw = path.read_bytes()
     except FileNotFoundError:
-        raise SpecError(shown, "no such file") from None
+        stem = path.name[:-5] if path.name.endswith(".toml") else path.name
+        hint = f"; a built-in example of that name is example({stem!r})" if stem in example_names() else ""
+        if "\n" in str(path) and "=" in str(path):
+            shown, hint = "path", " (given the text of a spec?); did you mean parse_spec(text)?"
+        raise SpecError(shown, f"no such file{hint}") from None
     except IsADirectoryError:
         raise SpecError(shown, "is a directory, expected a TOML spec file") from None
     except OSError as exc:
@@ -284,8 +312,12 @@ def example_names() -> tuple[str, ...]:
 
 
 def example_text(name: str) -> str:
+    """The TOML text of a built-in example (SpecError ``name`` when there is none)."""
+    if not isinstance(name, str):
+        raise SpecTypeError("name", f"expected an example name (a str), got {type(name).__name__}; "
+                            f"the examples are {', '.join(example_names())}")
     if name not in example_names():
-        raise SpecError("--example", f"unknown example {name!r}; expected one of {', '.join(example_names())}")
+        raise SpecError("name", f"unknown example {name!r}; expected one of {', '.join(example_names())}")
     return (resources.files("kharitonov_ude") / "_examples" / f"{name}.toml").read_text("utf-8")
 
 
@@ -306,3 +338,122 @@ def example(name: str):
     IntervalPolynomial(lower=(9.5, 14.0, 6.0, 1.0), upper=(10.5, 18.0, 8.0, 1.0))
     """
     return example_spec(name).target
+
+
+def _toml_list(values) -> str:
+    return "[" + ", ".join(repr(float(v)) for v in values) + "]"  # repr: the shortest text that reads back exactly
+
+
+def spec_text(target, comment: str | None = None) -> str:
+    """The TOML text of a spec holding ``target``, which :func:`parse_spec` reads back exactly.
+
+    Parameters
+    ----------
+    target : UDEDesign, IntervalPolynomial, IntervalPlantLoop or AffinePolynomial
+    comment : str, optional
+        Put at the top, each line as a ``#`` comment.
+
+    Examples
+    --------
+    >>> d = example("first-order")
+    >>> parse_spec(spec_text(d)).design == d
+    True
+    >>> print(spec_text(d))
+    [plant]
+    a = [0.0]
+    f_lower = [-2.0]
+    f_upper = [-0.5]
+    b = 1.0
+    <BLANKLINE>
+    [reference]
+    am = [1.0]
+    bm = 1.0
+    <BLANKLINE>
+    [controller]
+    k = [0.0]
+    T = 0.01
+    <BLANKLINE>
+    """
+    from .._validate import design_or_family
+
+    target = design_or_family("target", target)
+    if comment is not None and not isinstance(comment, str):
+        raise SpecTypeError("comment", f"expected a str or None, got {type(comment).__name__}")
+    lines = [f"# {line}".rstrip() for line in comment.splitlines()] + [""] if comment else []
+    if isinstance(target, IntervalPolynomial):
+        lines += ["[interval_polynomial]", f"lower = {_toml_list(target.lower)}", f"upper = {_toml_list(target.upper)}"]
+        if target.domain != "continuous":
+            lines.append(f'domain = "{target.domain}"')
+        return "\n".join(lines) + "\n"
+    if isinstance(target, IntervalPlantLoop):
+        lines += ["[fixed_controller]", f"num = {_toml_list(target.controller_num)}",
+                  f"den = {_toml_list(target.controller_den)}", "", "[interval_plant]",
+                  f"num_lower = {_toml_list(target.num_lower)}", f"num_upper = {_toml_list(target.num_upper)}",
+                  f"den_lower = {_toml_list(target.den_lower)}", f"den_upper = {_toml_list(target.den_upper)}"]
+        return "\n".join(lines) + "\n"
+    if isinstance(target, AffinePolynomial):
+        lines += ["[affine_polynomial]", f"constant = {_toml_list(target.constant)}"]
+        if target.domain != "continuous":
+            lines.append(f'domain = "{target.domain}"')
+        for name, ((lo, hi), coeffs) in target.parameters.items():
+            key = name if name.replace("_", "").replace("-", "").isalnum() else '"' + name.replace('"', '\\"') + '"'
+            lines += ["", f"[affine_polynomial.parameters.{key}]", f"range = {_toml_list((lo, hi))}",
+                      f"coefficients = {_toml_list(coeffs)}"]
+        return "\n".join(lines) + "\n"
+    if not isinstance(target, UDEDesign):
+        raise SpecTypeError("target", f"expected a model, got {type(target).__name__}")
+    plant, reference = target.plant, target.reference
+    b = _toml_list(plant.b) if isinstance(plant.b, tuple) else repr(plant.b)
+    lines += [
+        "[plant]",
+        f"a = {_toml_list(plant.a)}",
+        f"f_lower = {_toml_list(plant.f_lower)}",
+        f"f_upper = {_toml_list(plant.f_upper)}",
+        f"b = {b}",
+        "",
+        "[reference]",
+        f"am = {_toml_list(reference.am)}",
+        f"bm = {reference.bm!r}",
+        "",
+        "[controller]",
+        f"k = {_toml_list(target.k)}",
+    ]
+    if target.T is not None:
+        lines.append(f"T = {target.T!r}")
+    if not target.default_filter:
+        lines += [f"filter_num = {_toml_list(target.filter_num)}", f"filter_den = {_toml_list(target.filter_den)}"]
+    if plant.b_uncertain or target.b_nominal != plant.b_interval[0]:
+        lines.append(f"b_nominal = {target.b_nominal!r}")
+    return "\n".join(lines) + "\n"
+
+
+def write_spec(path, target, *, comment: str | None = None, force: bool = False) -> Path:
+    """Write :func:`spec_text` of ``target`` to ``path`` atomically; :func:`load_spec` reads it back.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+    target : UDEDesign or IntervalPolynomial
+    comment : str, optional
+        Written at the top as ``#`` comments.
+    force : bool
+        Overwrite an existing file (otherwise it is left untouched and
+        :class:`SpecError` is raised).
+
+    Returns
+    -------
+    pathlib.Path
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "servo-designed.toml"
+    >>> d = example("servo").with_k((3.0, 1.5))
+    >>> load_spec(write_spec(path, d, comment="k chosen by hand")).design == d
+    True
+    """
+    from .._io import atomic_write_text
+
+    if not isinstance(path, (str, os.PathLike)):
+        raise SpecTypeError("path", f"expected a file name (str or os.PathLike), got {type(path).__name__}")
+    return atomic_write_text(path, spec_text(target, comment), force=force)

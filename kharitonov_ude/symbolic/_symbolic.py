@@ -13,6 +13,7 @@ import sympy as sp
 from .._errors import SpecError
 from ..families._model import UDEDesign
 from ..stability._routh import hurwitz_matrix
+from .._validate import coefficients, ude_design
 
 __all__ = ["symbolic_pc", "symbolic_vertex_polynomials", "hurwitz_conditions", "exact"]
 
@@ -75,6 +76,7 @@ def symbolic_pc(design: UDEDesign | None = None, n: int | None = None, keep=("T"
         am = _symbols("am", n)
         keep = {"T", "k", "f"}
     else:
+        design = ude_design("design", design)
         n = design.n
         am = [exact(v) for v in design.reference.am]
     t = T if "T" in keep or design is None or design.T is None else exact(design.T)
@@ -83,10 +85,10 @@ def symbolic_pc(design: UDEDesign | None = None, n: int | None = None, keep=("T"
         f = _symbols("f", n)
     elif f is None:
         raise SpecError("f", "give the plant parameters f when 'f' is not kept symbolic")
-    elif len(f) != n:
-        raise SpecError("f", f"expected {n} numbers (the plant order n), got {len(f)}")
     else:
-        f = [exact(v) for v in f]
+        f = [exact(v) for v in coefficients("f", f, exact=True, symbolic=True)]
+        if len(f) != n:
+            raise SpecError("f", f"expected {n} numbers (the plant order n), got {len(f)}")
     return _pc_from(am, k, f, t, *_loop_data(design))
 
 
@@ -123,6 +125,7 @@ def symbolic_vertex_polynomials(design: UDEDesign, keep=("T",)) -> dict[str, sp.
     >>> ku.symbolic_vertex_polynomials(ku.example("servo"))["P21"].as_expr()
     T*s**3 + s**2*(10*T + 1) + s*(450*T + 10) + 25
     """
+    design = ude_design("design", design)
     keep = set(keep)
     n = design.n
     data = _loop_data(design)
@@ -169,7 +172,7 @@ def hurwitz_conditions(poly, simplify: bool = True) -> list:
     if isinstance(poly, sp.Poly):
         coeffs = list(reversed(poly.all_coeffs()))
     else:
-        coeffs = [exact(c) if not isinstance(c, sp.Basic) else c for c in poly]
+        coeffs = [exact(c) for c in coefficients("poly", poly, exact=True, symbolic=True)]
     m = len(coeffs) - 1
     H = sp.Matrix(hurwitz_matrix(coeffs))
     exprs = [coeffs[m]]

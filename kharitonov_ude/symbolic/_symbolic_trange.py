@@ -46,6 +46,9 @@ def vertex_conditions(design: UDEDesign, keep=("T",)) -> dict[str, list]:
     >>> ku.vertex_conditions(ku.example("first-order"), keep=("T", "k"))["P11"]
     [T*k1 - T + 1 > 0, k1 + 1 > 0]
     """
+    from .._validate import ude_design
+
+    design = ude_design("design", design)
     keep = tuple(keep)
     unknown = set(keep) - {"T", "k"}
     if unknown:
@@ -136,7 +139,9 @@ def solve_T_conditions(design: UDEDesign) -> SymbolicTRange:
     >>> ku.solve_T_conditions(ku.example("first-order")).solution
     Interval.open(0, 1)
     """
-    conditions = vertex_conditions(design, keep=("T",))
+    from .._validate import ude_design
+
+    conditions = vertex_conditions(ude_design("design", design), keep=("T",))
     positive = sp.Interval.open(0, sp.oo)
     per_vertex = {}
     for name, conds in conditions.items():
