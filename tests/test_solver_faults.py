@@ -1,7 +1,7 @@
 """Solver faults in the gain synthesis: a status with the solver's message, never an
 exception, and never a design that the exact test has not passed.
 
-``tests/test_synthesis.py`` replaces the package's own ``_SOSProgram.solve``; here the
+``tests/test_synthesis.py`` replaces the package's own ``SOSProgram.solve``; here the
 fault is injected one level lower, in ``cvxpy.Problem.solve`` (what Clarabel answers
 through cvxpy): exceptions, every failure status cvxpy knows, inaccurate solutions,
 NaN values and a "lying" solver whose optimal gains are destabilising.
@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from kharitonov_ude import IntervalPlant, ReferenceModel, UDEDesign, check_design, synthesize
-from kharitonov_ude.synthesis import _synthesis as syn
+from kharitonov_ude.synthesis._result import STATUSES
 from kharitonov_ude.cli._cli import main
 from kharitonov_ude.stability._routh import root_counts_exact
 
@@ -38,7 +38,7 @@ def exactly_verified(result) -> bool:
 
 
 def assert_honest(result, allowed_without_design):
-    assert result.status in syn.STATUSES
+    assert result.status in STATUSES
     if result.robustly_stable:
         assert result.design is not None and result.k == result.design.k
         assert exactly_verified(result)

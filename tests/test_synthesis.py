@@ -25,7 +25,7 @@ from kharitonov_ude import (
     example,
     synthesize,
 )
-from kharitonov_ude.synthesis import _synthesis as syn
+from kharitonov_ude.synthesis import _result, _sos, _tsets
 from kharitonov_ude.cli._cli import main
 
 # The paper's servo (section 4.2: J = 4e-4, b = 1/J, Pm = s^2 + 10 s + 25) with a
@@ -187,7 +187,7 @@ def test_failed_solves_are_statuses_with_the_message(monkeypatch, status):
     def fail(self, maps, lo, hi):
         return status, None, None, None, 0.0, f"Clarabel: injected {status}"
 
-    monkeypatch.setattr(syn._SOSProgram, "solve", fail)
+    monkeypatch.setattr(_sos.SOSProgram, "solve", fail)
     result = synthesize(SOFT, k_bound=20.0, alpha=10.0)
     assert result.status == ("solver_error" if status == "solver_error" else "inaccurate")
     assert f"injected {status}" in result.message and not result.robustly_stable
@@ -198,11 +198,11 @@ def test_failed_solves_are_statuses_with_the_message(monkeypatch, status):
 
 
 def test_the_program_really_calls_clarabel():
-    prog = syn._SOSProgram(3, 2, 1)
+    prog = _sos.SOSProgram(3, 2, 1)
     d = np.array([25.0, 10.0 + 25 * 0.1, 1.0 + 1.0, 0.1])  # (1 + 0.1 s)(s^2 + 10 s + 25)
     A = np.array([[1.0, 0.0], [0.1, 1.0], [0.0, 0.1], [0.0, 0.0]])
     b = d - A @ np.zeros(2)
-    status, k, eps, eig, seconds, message = prog.solve([syn._normalised_map(A, b, d, None)], [-1, -1], [1, 1])
+    status, k, eps, eig, seconds, message = prog.solve([_sos.normalised_map(A, b, d, None)], [-1, -1], [1, 1])
     assert status == "optimal" and eps > 0 and eig > 0 and message == "Clarabel: optimal"
 
 
@@ -258,9 +258,9 @@ def test_pairing_and_shift_matrices(p, d, alpha):
     p, d = np.array(p[: m + 1]), np.array(d[: m + 1])
     w = np.linspace(-2, 2, 7)
     pv = np.polynomial.polynomial.polyval
-    r = syn._pairing_matrix(d) @ p
+    r = _sos.pairing_matrix(d) @ p
     assert np.allclose(pv(w**2, r), np.real(pv(1j * w, p) * pv(-1j * w, d)), atol=1e-8 * (1 + np.abs(r).sum() * 100))
-    shifted = syn._shift_matrix(m, alpha) @ p
+    shifted = _sos.shift_matrix(m, alpha) @ p
     assert np.allclose(pv(w, shifted), pv(w - alpha, p), atol=1e-9 * (1 + np.abs(shifted).sum() * 100))
 
 
@@ -281,7 +281,7 @@ designs = st.builds(
 @settings(max_examples=40)
 @given(designs)
 def test_float_guide_agrees_with_exact_admissible_T(design):
-    guide = syn._vertex_t_intervals(design)
+    guide = _tsets.vertex_t_intervals(design)
     exact = admissible_T(design).intervals
     assert len(guide) == len(exact)
     for (a, b), (c, d) in zip(guide, exact):
@@ -293,7 +293,7 @@ def test_float_guide_agrees_with_exact_admissible_T(design):
 @given(designs, st.floats(0.5, 5))
 def test_returned_designs_always_pass_the_exact_test(design, kb):
     result = synthesize(design, k_bound=kb)
-    assert result.status in syn.STATUSES
+    assert result.status in _result.STATUSES
     if result.robustly_stable:
         assert_exact_supremum(result)
     else:

@@ -1,0 +1,143 @@
+"""Fast float guides for the search: admissible ``T`` sets and edge tests.
+
+These only propose; every answer the synthesis returns comes from the exact
+layer (:func:`kharitonov_ude.check_design`, :func:`kharitonov_ude.admissible_T`).
+Coefficients lowest power first.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..families._model import UDEDesign
+from ..stability._routh import is_hurwitz_batch
+
+__all__ = [
+    "crossing_T",
+    "t_intervals",
+    "vertex_t_intervals",
+    "interval_containing",
+    "box_edges",
+    "hurwitz_matrices",
+    "edges_ok_float",
+    "bisect",
+]
+
+
+def crossing_T(D: np.ndarray, N: np.ndarray) -> list[float]:
+    """``T > 0`` at which ``D + T N`` has a root ``jw``, ``w >= 0`` (floats)."""
+    m = max(len(D), len(N))
+    jp = 1j ** np.arange(m)
+    Dw = np.zeros(m, complex)
+    Nw = np.zeros(m, complex)
+    Dw[: len(D)] = D * jp[: len(D)]
+    Nw[: len(N)] = N * jp[: len(N)]
+    P = np.polynomial.polynomial
+    out = []
+    if N[0] != 0 and -D[0] / N[0] > 0:  # a real root through 0 (shifted polynomials)
+        out.append(float(-D[0] / N[0]))
+    g = np.trim_zeros(P.polysub(P.polymul(Dw.imag, Nw.real), P.polymul(Dw.real, Nw.imag)), "b")
+    if len(g) < 2:
+        return out
+    for w in np.roots(g[::-1]):
+        if abs(w.imag) > 1e-7 * max(1.0, abs(w)) or w.real <= 0:
+            continue
+        z = 1j * w.real
+        nz = P.polyval(z, N)
+        if nz == 0:
+            continue
+        t = -P.polyval(z, D) / nz
+        if t.real > 0 and abs(t.imag) <= 1e-6 * abs(t):
+            out.append(float(t.real))
+    return out
+
+
+def t_intervals(pairs) -> tuple[tuple[float, float | None], ...]:
+    """Open intervals of ``T > 0`` on which every ``D_j + T N_j`` is Hurwitz.
+
+    The leading coefficient is ``T``, so stability changes only where a root
+    crosses the imaginary axis; testing one ``T`` between consecutive
+    crossings decides each piece.
+    """
+    cands = sorted({t for D, N in pairs for t in crossing_T(D, N)})
+    tests = [cands[0] / 2] if cands else [1.0]
+    tests += [math.sqrt(a * b) for a, b in zip(cands, cands[1:])]
+    if cands:
+        tests.append(cands[-1] * 2)
+    rows = np.array([D + t * N for t in tests for D, N in pairs])
+    ok = is_hurwitz_batch(rows).reshape(len(tests), len(pairs)).all(axis=1)
+    edges = [0.0] + cands + [None]
+    out = []
+    for i, good in enumerate(ok):
+        if not good:
+            continue
+        lo, hi = edges[i], edges[i + 1]
+        if out and out[-1][1] == lo:
+            out[-1] = (out[-1][0], hi)
+        else:
+            out.append((lo, hi))
+    return tuple(out)
+
+
+def vertex_t_intervals(design: UDEDesign):
+    """The admissible ``T`` set of a design (the four vertices), floats: a
+    fast guide; :func:`kharitonov_ude.admissible_T` is the exact answer."""
+    D = np.concatenate([np.array(design.pm_plus_pk), [0.0]])
+    return t_intervals([(D, np.concatenate([[0.0], D[:-1] + np.concatenate([f, [0.0]])]))
+                         for f in design.vertex_f().values()])
+
+
+def interval_containing(intervals, T: float):
+    for lo, hi in intervals:
+        if lo < T and (hi is None or T < hi):
+            return lo, hi
+    return None
+
+
+def box_edges(n: int) -> np.ndarray:
+    """Index pairs of the corners (``plant.corners()`` order) joined by an edge of the box."""
+    out = []
+    for c in range(2**n):
+        for i in range(n):
+            bit = 1 << (n - 1 - i)
+            if not c & bit:
+                out.append((c, c | bit))
+    return np.array(out)
+
+
+def hurwitz_matrices(P: np.ndarray) -> np.ndarray:
+    N, w = P.shape
+    m = w - 1
+    H = np.zeros((N, m, m))
+    for i in range(m):
+        for j in range(m):
+            k = m - 2 * (j + 1) + (i + 1)
+            if 0 <= k <= m:
+                H[:, i, j] = P[:, k]
+    return H
+
+
+def edges_ok_float(P: np.ndarray, edges: np.ndarray) -> bool:
+    """Float Bialas test of the segments between Hurwitz corners ``P[e0], P[e1]``:
+    a segment is stable iff ``H(p0)^-1 H(p1)`` has no real eigenvalue ``<= 0``."""
+    H0 = hurwitz_matrices(P[edges[:, 0]])
+    H1 = hurwitz_matrices(P[edges[:, 1]])
+    with np.errstate(all="ignore"):
+        lam = np.linalg.eigvals(np.linalg.solve(H0, H1))
+    real = np.abs(lam.imag) <= 1e-9 * np.maximum(1.0, np.abs(lam))
+    return not np.any(real & (lam.real <= 0))
+
+
+
+def bisect(ok, good: float, bad: float, rel: float = 1e-9) -> float:
+    """Boundary between ``ok(good)`` and not ``ok(bad)``, returned on the good side."""
+    while abs(bad - good) > rel * abs(bad):
+        mid = 0.5 * (good + bad)
+        if ok(mid):
+            good = mid
+        else:
+            bad = mid
+    return good
+
