@@ -19,6 +19,8 @@ from kharitonov_ude.cli._cli import main
 from kharitonov_ude.stability._routh import root_counts_exact
 
 REAL_SOLVE = cp.Problem.solve
+#: The JSON keys --synthesize has always had (new ones are added beside them).
+OLD_KEYS = ("k", "T", "robustly_stable", "status")
 
 # UNSTABLE_PM's reference model is not Hurwitz on purpose: its KharitonovWarning is expected here.
 pytestmark = pytest.mark.filterwarnings("ignore::kharitonov_ude.KharitonovWarning")
@@ -46,7 +48,10 @@ def assert_honest(result, allowed_without_design):
     else:
         assert result.status in allowed_without_design
         assert result.k is None and result.T is None and result.design is None and result.T_design is None
-        assert result.to_dict() == {"k": None, "T": None, "robustly_stable": False, "status": result.status}
+        data = result.to_dict()
+        assert {key: data[key] for key in OLD_KEYS} == {"k": None, "T": None, "robustly_stable": False,
+                                                         "status": result.status}
+        assert data["decay_rate"] is None and data["damping_ratio"] is None
 
 
 def _variables(problem):

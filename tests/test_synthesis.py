@@ -28,6 +28,10 @@ from kharitonov_ude import (
 from kharitonov_ude.synthesis import _result, _sos, _tsets
 from kharitonov_ude.cli._cli import main
 
+# The default decay rate is half the reference model's: most designs here are slower than the
+# reference model, which synthesize reports as a KharitonovWarning (tests/test_synthesis_performance.py).
+pytestmark = pytest.mark.filterwarnings("ignore:the family decays at rate:kharitonov_ude.KharitonovWarning")
+
 # The paper's servo (section 4.2: J = 4e-4, b = 1/J, Pm = s^2 + 10 s + 25) with a
 # softened spring box: ks/J in [-100, 425] (a spring that can also push, down to
 # ks = -0.04 Nm/rad) and bs/J in [-15, 25].  K = 0 then limits T.
@@ -48,6 +52,16 @@ bm = 25.0
 k = [7.0, 7.0]
 T = 3.0
 """
+
+
+#: The JSON keys --synthesize has always had, and the performance keys added beside them.
+OLD_KEYS = ("k", "T", "robustly_stable", "status")
+NEW_KEYS = {"decay_rate", "damping_ratio", "damping_ratio_certified", "alpha_required", "alpha_default",
+            "zeta_required", "reference_decay_rate", "T_design", "T_exact", "method"}
+
+
+def old_keys(data: dict) -> dict:
+    return {key: data[key] for key in OLD_KEYS}
 
 
 def brute_force(design, kb, points):
@@ -83,8 +97,9 @@ def assert_exact_supremum(result):
 # ----------------------------------------------------------------------------
 
 
+@pytest.mark.slow
 def test_softened_servo_n2_within_5_percent_of_brute_force():
-    result = synthesize(SOFT, k_bound=20.0)
+    result = synthesize(SOFT, k_bound=20.0, alpha=0)
     assert result.status == "converged"
     assert_exact_supremum(result)
     best = brute_force(SOFT, 20.0, 21)
@@ -95,41 +110,43 @@ def test_softened_servo_n2_within_5_percent_of_brute_force():
     assert result.T == pytest.approx((35 + math.sqrt(2215)) / 165, rel=1e-12)
 
 
+@pytest.mark.slow
 def test_n2_interior_gain_within_5_percent_of_brute_force():
     # A bs/J box reaching -60: at the optimum k1 lies inside its bounds.
     design = UDEDesign(IntervalPlant([0.0, 0.0], [-100.0, -60.0], [425.0, 25.0], 2500.0), ReferenceModel([25.0, 10.0]))
-    result = synthesize(design, k_bound=30.0)
+    result = synthesize(design, k_bound=30.0, alpha=0)
     assert_exact_supremum(result)
     assert abs(result.k[0]) < 29.0
     assert result.T >= 0.95 * brute_force(design, 30.0, 21)
 
 
+@pytest.mark.slow
 def test_n3_within_10_percent_of_brute_force():
     design = UDEDesign(
         IntervalPlant([0.0] * 3, [-16.15, -5.5, -8.74], [2.27, 18.38, 13.08]), ReferenceModel([4.09, 8.56, 5.32])
     )
-    result = synthesize(design, k_bound=11.57)
+    result = synthesize(design, k_bound=11.57, alpha=0)
     assert_exact_supremum(result)
     assert result.T >= 0.90 * brute_force(design, 11.57, 7)
 
 
 def test_sos_continuation_alone_gives_a_verified_design():
-    result = synthesize(SOFT, k_bound=20.0, polish=False)
+    result = synthesize(SOFT, k_bound=20.0, alpha=0, polish=False)
     assert_exact_supremum(result)
     assert result.certificate_min_eigenvalue > 0 and result.solves > 0
 
 
 def test_iteration_limit_still_returns_a_verified_design():
-    result = synthesize(SOFT, k_bound=20.0, max_solves=1, polish=False)
+    result = synthesize(SOFT, k_bound=20.0, alpha=0, max_solves=1, polish=False)
     assert result.status == "iteration_limit"
     assert_exact_supremum(result)
 
 
 def test_paper_servo_needs_no_gain():
     # K = 0 already admits every T > 0 on the paper's box (issue 3: no upper bound on T).
-    result = synthesize(example("servo"), k_bound=5.0)
+    result = synthesize(example("servo"), k_bound=5.0, alpha=0)
     assert result.status == "unbounded" and result.T is None and result.k == (0.0, 0.0)
-    assert result.to_dict() == {"k": [0.0, 0.0], "T": None, "robustly_stable": True, "status": "unbounded"}
+    assert old_keys(result.to_dict()) == {"k": [0.0, 0.0], "T": None, "robustly_stable": True, "status": "unbounded"}
     assert admissible_T(result.design).T_max is None
 
 
@@ -163,7 +180,7 @@ def test_softened_servo_decay_rate():
     result = synthesize(SOFT, k_bound=20.0, alpha=1.0)
     assert_exact_supremum(result)
     assert decay_rate(result.design) >= 1.0
-    assert result.T < synthesize(SOFT, k_bound=20.0).T  # a decay rate costs filter bandwidth
+    assert result.T < synthesize(SOFT, k_bound=20.0, alpha=0).T  # a decay rate costs filter bandwidth
 
 
 def test_infeasible_decay_rate_is_a_status():
@@ -173,7 +190,7 @@ def test_infeasible_decay_rate_is_a_status():
     result = synthesize(SOFT, k_bound=20.0, alpha=10.0)
     assert result.status == "infeasible" and not result.robustly_stable
     assert result.k is None and result.T is None and result.design is None
-    assert result.to_dict() == {"k": None, "T": None, "robustly_stable": False, "status": "infeasible"}
+    assert old_keys(result.to_dict()) == {"k": None, "T": None, "robustly_stable": False, "status": "infeasible"}
     assert "-10" in result.message
 
 
@@ -237,7 +254,7 @@ def test_result_is_frozen_and_reports():
     with pytest.raises(AttributeError):
         result.T = 1.0
     full = result.to_dict(full=True)
-    assert set(result.to_dict()) == {"k", "T", "robustly_stable", "status"}
+    assert set(result.to_dict()) == set(OLD_KEYS) | NEW_KEYS
     assert full["admissible_T"] == [list(p) for p in result.admissible_T] and full["solves"] == result.solves
     json.dumps(full)
     text = result.report()
@@ -289,6 +306,7 @@ def test_float_guide_agrees_with_exact_admissible_T(design):
         assert (b is None) == (d is None) and (b is None or math.isclose(b, d, rel_tol=1e-6))
 
 
+@pytest.mark.slow
 @settings(max_examples=12)
 @given(designs, st.floats(0.5, 5))
 def test_returned_designs_always_pass_the_exact_test(design, kb):
@@ -316,16 +334,19 @@ def test_cli_synthesize_json(capsys, tmp_path):
     spec.write_text(SOFT_TOML)
     code, out, err = run(capsys, str(spec), "--synthesize", "--k-bound", "20", "--json")
     data = json.loads(out)
-    assert code == 0 and err == ""
-    assert set(data) == {"k", "T", "robustly_stable", "status"}
+    # the default decay rate (2.5) is met, but the family is slower than the reference model (5): a warning
+    assert code == 0 and err.count("\n") == 1 and "warning: the family decays at rate" in err
+    assert "slower than the reference model (rate 5)" in err
+    assert set(data) == set(OLD_KEYS) | NEW_KEYS
+    assert data["alpha_required"] == 2.5 and data["alpha_default"] is True and data["decay_rate"] >= 2.5
     assert data["robustly_stable"] is True and data["status"] == "converged"
     assert data["k"] == list(synthesize(SOFT, k_bound=20.0).k) and isinstance(data["T"], float)
 
 
 def test_cli_synthesize_text_and_unbounded(capsys):
-    code, out, _ = run(capsys, "--example", "servo", "--synthesize", "--k-bound", "5")
+    code, out, _ = run(capsys, "--example", "servo", "--synthesize", "--k-bound", "5", "--alpha", "0")
     assert code == 0 and "T sup = unbounded" in out and "every T > 0 is admissible" in out
-    code, out, _ = run(capsys, "--example", "servo", "--synthesize", "--json")
+    code, out, _ = run(capsys, "--example", "servo", "--synthesize", "--json", "--alpha", "0")
     assert code == 0 and json.loads(out)["T"] is None
 
 
@@ -334,7 +355,7 @@ def test_cli_infeasible_exits_1(capsys, tmp_path):
     spec.write_text(SOFT_TOML)
     code, out, err = run(capsys, str(spec), "--synthesize", "--k-bound", "20", "--alpha", "10", "--json")
     assert code == 1
-    assert json.loads(out) == {"k": None, "T": None, "robustly_stable": False, "status": "infeasible"}
+    assert old_keys(json.loads(out)) == {"k": None, "T": None, "robustly_stable": False, "status": "infeasible"}
     assert err.count("\n") == 1 and "infeasible" in err
     code, out, _ = run(capsys, str(spec), "--synthesize", "--k-bound", "20", "--alpha", "10")
     assert code == 1 and "status: infeasible" in out

@@ -57,7 +57,10 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--k-bound", type=_finite_float, metavar="KB",
                         help="with --synthesize: bound |k_i| <= KB (default 10 max(1, max|am_i|))")
     parser.add_argument("--alpha", type=_finite_float, metavar="A",
-                        help="with --synthesize: also require every root at real part < -A")
+                        help="with --synthesize: require every root at real part < -A (default: half the "
+                             "reference model's decay rate; 0 for robust stability only)")
+    parser.add_argument("--zeta", type=_finite_float, metavar="Z",
+                        help="with --synthesize: also require a damping ratio >= Z (0 <= Z < 1) for every root")
     parser.add_argument("--t-range", action="store_true",
                         help="the exact set of filter time constants T > 0 that keep the design robustly stable "
                              "(the spec's T is ignored and may be absent)")
@@ -271,14 +274,14 @@ def _run_synthesis(spec, args) -> int:
         # print each message once, as one line, like the plain check does.
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always", KharitonovWarning)
-            result = synthesize(spec.design, k_bound=args.k_bound, alpha=args.alpha)
+            result = synthesize(spec.design, k_bound=args.k_bound, alpha=args.alpha, zeta=args.zeta)
         for message in dict.fromkeys(str(w.message) for w in caught if issubclass(w.category, KharitonovWarning)):
             print(f"{PROG}: warning: {message}", file=sys.stderr)
         for w in caught:  # anything else (from cvxpy, say) as it would have been shown
             if not issubclass(w.category, KharitonovWarning):
                 warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
     except SpecError as exc:
-        flag = {"k_bound": "--k-bound", "alpha": "--alpha"}.get(exc.field)
+        flag = {"k_bound": "--k-bound", "alpha": "--alpha", "zeta": "--zeta"}.get(exc.field)
         if flag is None:
             raise
         raise SpecError(flag, exc.problem) from None
@@ -306,8 +309,8 @@ def main(argv=None) -> int:
             return EXIT_STABLE
         if args.dask is not None and not args.samples:
             raise _UsageError("--dask runs the Monte Carlo: give --samples N as well")
-        if not args.synthesize and (args.k_bound is not None or args.alpha is not None):
-            raise _UsageError("--k-bound and --alpha need --synthesize")
+        if not args.synthesize and (args.k_bound is not None or args.alpha is not None or args.zeta is not None):
+            raise _UsageError("--k-bound, --alpha and --zeta need --synthesize")
         spec = _load(args)
         if args.synthesize:
             if args.samples:

@@ -2,14 +2,11 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
-import numpy as np
+from dataclasses import dataclass, field
 
 from ..families._model import UDEDesign
-from ..stability._routh import is_hurwitz_batch, max_real_part
 
-__all__ = ["STATUSES", "SynthesisResult", "fmt_vec", "fmt_intervals"]
+__all__ = ["STATUSES", "SynthesisResult", "fmt_vec", "fmt_intervals", "symbolic_pc_text"]
 
 #: Search statuses; with the first three a verified design is returned.
 STATUSES = ("converged", "unbounded", "iteration_limit", "infeasible", "solver_error", "inaccurate")
@@ -24,11 +21,11 @@ class SynthesisResult:
     k : tuple of float or None
         The gains ``k_1..k_n`` found (None when no design was found).
     T : float or None
-        Supremum of the exact admissible interval of ``T`` at ``k`` that
-        contains ``T_design`` (with ``alpha``: of the interval where the exact
-        decay rate is at least ``alpha``).  None when that interval is
-        unbounded (every larger ``T`` works too) or when no design was found.
-        ``T`` itself is on the stability boundary: use a ``T`` below it.
+        Supremum of the admissible interval of ``T`` at ``k`` that contains
+        ``T_design``: of robust stability, or with a decay-rate (or damping)
+        requirement of the interval where it holds.  None when that interval
+        is unbounded (every larger ``T`` works too) or when no design was
+        found.  ``T`` itself is on the boundary: use a ``T`` below it.
     status : str
         How the search ended.  With a design: ``"converged"`` (a relative
         step of ``rel_tol`` in ``T`` no longer succeeds), ``"unbounded"``
@@ -38,8 +35,9 @@ class SynthesisResult:
         solver failed or was inaccurate; ``message`` carries its messages).
         Solver trouble after a design was verified is noted in ``message``.
     robustly_stable : bool
-        A design is returned: the exact vertex test passed at ``(k, T_design)``
-        (and the exact decay rate there is at least ``alpha``).
+        A design is returned: the exact family verdict (:func:`check_design`)
+        passed at ``(k, T_design)``, and the exact decay rate there is at
+        least ``alpha`` (and the damping ratio at least ``zeta``).
     T_design : float or None
         The filter time constant at which the design was certified by the
         SOS program and verified exactly.
@@ -52,28 +50,54 @@ class SynthesisResult:
         Number of semidefinite programs solved.
     admissible_T : tuple of (float, float or None)
         The exact set of ``T > 0`` at ``k`` for which the family is robustly
-        stable, as open intervals ``(lo, hi)`` (``hi`` None for infinity).
+        stable, as open intervals ``(lo, hi)`` (``hi`` None for infinity),
+        from :func:`kharitonov_ude.admissible_T`; empty when that is not
+        available for the design's filter or gain (``T_exact`` False).
     decay_rate : float or None
-        Exact decay rate of the family at ``(k, T_design)`` (only with ``alpha``).
+        Exact decay rate of the family at ``(k, T_design)``.
     message : str
         What happened, in words.
     k_bound : tuple of float
         The bounds ``|k_i| <= k_bound[i]`` that were used.
     alpha : float or None
-        The requested decay rate.
+        The decay rate required (None for none).
     design : UDEDesign or None
         The input design with ``k`` and ``T = T_design``.
+    damping_ratio : float or None
+        Smallest damping ratio ``-Re(s)/|s|`` of any root of any member at
+        ``(k, T_design)``; an estimate unless ``damping_certified``.
+    damping_certified : bool
+    alpha_default : bool
+        ``alpha`` is the default requirement: half the reference model's decay rate.
+    zeta : float or None
+        The damping ratio required (None for none).
+    reference_decay_rate : float or None
+        The reference model's decay rate ``min(-Re(roots of Pm))``.
+    T_exact : bool
+        ``T`` and ``admissible_T`` come from the exact admissible ``T`` set;
+        False: ``T`` was found by bisection on the exact verdict (stable just
+        below, not just above) because the exact ``T`` set is not available
+        for this filter or gain.
+    verification : str
+        How the design was verified, in words.
+    warnings : tuple of str
+        Design warnings and performance warnings (a family slower than the
+        reference model).
+    method : str or None
+        The exact test set of the family: ``"vertices"`` or ``"segments"``.
+    verdict : RobustVerdict or None
+        :func:`check_design` at ``(k, T_design)``.
 
     Examples
     --------
     >>> import kharitonov_ude as ku
-    >>> r = ku.synthesize(ku.example("first-order"), k_bound=0.5)
+    >>> r = ku.synthesize(ku.example("first-order"), k_bound=0.5, alpha=0)   # no decay-rate requirement
     >>> r.status, r.k, r.T, r.admissible_T
     ('converged', (0.5,), 2.0, ((0.0, 2.0),))
     >>> r.T_design, r.design.T                  # T / 1.1, where the gains were verified
     (1.818181..., 1.818181...)
-    >>> r.to_dict()
-    {'k': [0.5], 'T': 2.0, 'robustly_stable': True, 'status': 'converged'}
+    >>> sorted(r.to_dict())
+    ['T', 'T_design', 'T_exact', 'alpha_default', 'alpha_required', 'damping_ratio', 'damping_ratio_certified', 'decay_rate', 'k', 'method', 'reference_decay_rate', 'robustly_stable', 'status', 'zeta_required']
     """
 
     k: tuple[float, ...] | None
@@ -90,9 +114,23 @@ class SynthesisResult:
     k_bound: tuple[float, ...]
     alpha: float | None
     design: UDEDesign | None
+    damping_ratio: float | None = None
+    damping_certified: bool = False
+    alpha_default: bool = False
+    zeta: float | None = None
+    reference_decay_rate: float | None = None
+    T_exact: bool = True
+    verification: str = ""
+    warnings: tuple[str, ...] = ()
+    method: str | None = None
+    verdict: object = field(default=None, repr=False, compare=False)
 
     def to_dict(self, full: bool = False) -> dict:
-        """JSON-ready dict with the keys ``k``, ``T``, ``robustly_stable``, ``status``.
+        """JSON-ready dict: ``k``, ``T``, ``robustly_stable``, ``status`` (as
+        always), and the performance figures ``decay_rate``, ``damping_ratio``,
+        ``damping_ratio_certified``, ``alpha_required`` (0 for none),
+        ``alpha_default``, ``zeta_required``, ``reference_decay_rate``,
+        ``T_design``, ``T_exact``, ``method``.
 
         With ``full=True`` the other attributes are added (not the design).
         """
@@ -101,23 +139,33 @@ class SynthesisResult:
             "T": self.T,
             "robustly_stable": self.robustly_stable,
             "status": self.status,
+            "decay_rate": self.decay_rate,
+            "damping_ratio": self.damping_ratio,
+            "damping_ratio_certified": self.damping_certified if self.damping_ratio is not None else None,
+            "alpha_required": self.alpha or 0.0,
+            "alpha_default": self.alpha_default,
+            "zeta_required": self.zeta,
+            "reference_decay_rate": self.reference_decay_rate,
+            "T_design": self.T_design,
+            "T_exact": self.T_exact if self.robustly_stable else None,
+            "method": self.method,
         }
         if full:
             out.update(
-                T_design=self.T_design,
                 certificate_min_eigenvalue=self.certificate_min_eigenvalue,
                 solver_time=self.solver_time,
                 solves=self.solves,
                 admissible_T=[[lo, hi] for lo, hi in self.admissible_T],
-                decay_rate=self.decay_rate,
                 message=self.message,
                 k_bound=list(self.k_bound),
                 alpha=self.alpha,
+                verification=self.verification,
+                warnings=list(self.warnings),
             )
         return out
 
     def report(self, symbolic: bool = True) -> str:
-        """A text report of the final design and its ``Pc``.
+        """A text report of the final design, its performance and its ``Pc``.
 
         Parameters
         ----------
@@ -130,28 +178,94 @@ class SynthesisResult:
             return "\n".join(lines)
         d = self.design
         lines.append("k = [" + ", ".join(f"{v:.6g}" for v in self.k) + "]" + f"  (|k_i| <= {fmt_vec(self.k_bound)})")
-        which = "T sup" if self.alpha is None else f"T sup with decay rate >= {self.alpha:g}"
+        needs = []
+        if self.alpha is not None:
+            needs.append(f"decay rate >= {self.alpha:g}")
+        if self.zeta is not None:
+            needs.append(f"damping ratio >= {self.zeta:g}")
+        which = "T sup" if not needs else "T sup with " + " and ".join(needs)
         lines.append(
             f"{which} = " + ("unbounded" if self.T is None else f"{self.T:.9g}") + f", certified at T = {self.T_design:.6g}"
         )
-        lines.append("exact admissible T set at k (robust stability): " + fmt_intervals(self.admissible_T))
-        if self.alpha is not None:
-            lines.append(f"decay rate at T = {self.T_design:.6g}: {self.decay_rate:.6g} (required {self.alpha:.6g})")
+        if self.T_exact:
+            lines.append("exact admissible T set at k (robust stability): " + fmt_intervals(self.admissible_T))
+        lines.append(f"verified: {self.verification}")
+        lines.append("requirement: " + self.requirement_text())
+        rate = f"decay rate at T = {self.T_design:.6g}: {self.decay_rate:.6g}"
+        if self.reference_decay_rate is not None:
+            rate += f" (reference model: {self.reference_decay_rate:.6g})"
+        lines.append(rate)
+        if self.damping_ratio is not None:
+            how = "exact" if self.damping_certified else "estimate from sampled members of the polytope's edges"
+            lines.append(f"damping ratio at T = {self.T_design:.6g}: {self.damping_ratio:.6g} ({how})")
+        for warning in self.warnings:
+            lines.append(f"warning: {warning}")
         if self.certificate_min_eigenvalue is not None:
             lines.append(f"certificate: smallest Gram eigenvalue {self.certificate_min_eigenvalue:.3g}; "
                          f"{self.solves} SDP solves, {self.solver_time:.3f} s in the solver")
         if symbolic:
-            from ..symbolic._symbolic import symbolic_pc
-
-            poly = symbolic_pc(d, keep=("T", "f"))
-            lines.append(f"Pc(s) with these gains (T, f free): {poly.as_expr().evalf(6)}")
-        lines.append(f"vertex polynomials Pm + Pk + T s P_pq at T = {self.T_design:.6g} (lowest power first):")
-        polys = d.vertex_polynomials()  # the exact verdicts of check_design, without repeating its warnings
-        for (name, coeffs), ok in zip(polys.items(), is_hurwitz_batch(np.array(list(polys.values())))):
-            text = ", ".join(f"{c:.6g}" for c in coeffs)
-            lines.append(f"  {name}: [{text}]  Hurwitz: {'yes' if ok else 'NO'}, "
-                         f"max Re(root) = {max_real_part(coeffs):.6g}")
+            lines.append(f"Pc(s) with these gains (T, f free): {symbolic_pc_text(d)}")
+        lines += self._test_lines()
         return "\n".join(lines)
+
+    def requirement_text(self) -> str:
+        """The performance requirement in words."""
+        parts = []
+        if self.alpha is None:
+            parts.append("no decay rate (alpha = 0)")
+        elif self.alpha_default:
+            ref = self.reference_decay_rate
+            parts.append(f"decay rate >= {self.alpha:.6g}, the default: half the reference model's "
+                         f"{ref:.6g} (alpha = 0 for none)")
+        else:
+            parts.append(f"decay rate >= {self.alpha:.6g}")
+        if self.zeta is not None:
+            parts.append(f"damping ratio >= {self.zeta:.6g} (checked on the damping-ratio estimate)")
+        return "; ".join(parts)
+
+    def _test_lines(self) -> list[str]:
+        v = self.verdict
+        if v is None:  # pragma: no cover - every design comes with its verdict
+            return []
+        if self.design.default_filter and not self.design.plant.b_uncertain:
+            head = f"vertex polynomials Pm + Pk + T s P_pq at T = {self.T_design:.6g} (lowest power first):"
+        else:
+            head = f"the family's exact test set ({v.method}) at T = {self.T_design:.6g} (lowest power first):"
+        lines = [head]
+        for x in v.vertices:
+            text = ", ".join(f"{c:.6g}" for c in x.coefficients)
+            lines.append(f"  {x.name}: [{text}]  Hurwitz: {'yes' if x.hurwitz else 'NO'}, "
+                         f"max Re(root) = {x.max_real_part:.6g}")
+        for x in v.segments:
+            a = ", ".join(f"{c:.6g}" for c in x.start)
+            b = ", ".join(f"{c:.6g}" for c in x.end)
+            lines.append(f"  {x.name}: from [{a}] to [{b}]  Hurwitz throughout: {'yes' if x.hurwitz else 'NO'}")
+        return lines
+
+
+def symbolic_pc_text(design: UDEDesign) -> str:
+    """``Pc(s)`` of the design with its gains, ``T`` and ``f`` (and ``b``) free, as text (sympy)."""
+    if design.default_filter and not design.plant.b_uncertain and design.gain_ratio() == 1:
+        from ..symbolic._symbolic import symbolic_pc
+
+        return str(symbolic_pc(design, keep=("T", "f")).as_expr().evalf(6))
+    import sympy as sp
+
+    s, T = sp.symbols("s T")
+    f = sp.symbols(f"f1:{design.n + 1}")
+    A, B, C = design.pc_parts_in_T()
+
+    def expr(X):
+        return sum(sp.Rational(c.numerator, c.denominator) * s**i * T**j
+                   for i, row in enumerate(X) for j, c in enumerate(row) if c)
+
+    if design.plant.b_uncertain:
+        r = sp.Rational(design.b_nominal) / sp.Symbol("b")
+    else:
+        g = design.gain_ratio()
+        r = sp.Rational(g.numerator, g.denominator)
+    pc = expr(A) + (r - 1) * expr(B) + r * sum(fj * expr(c) for fj, c in zip(f, C))
+    return str(sp.collect(sp.expand(pc), s).evalf(6))
 
 
 def fmt_vec(v) -> str:

@@ -1,7 +1,15 @@
 """The search over gains and ``T``: start, certified SOS continuation, polish.
 
-The float guides of :mod:`._tsets` propose; the exact tests here decide each
-step (the paper's vertex test, and with ``alpha`` the exact decay-rate test).
+The search reads the family's exact test set (:mod:`._testset`): every test
+polynomial is affine in the gains, so the Henrion-Sebek-Kucera condition,
+linear in the polynomial, is imposed at every test point and at both ends of
+every test segment (with one central polynomial per segment, so that it holds
+along the whole segment); with a decay rate ``alpha`` it is imposed on the
+shifted corners of the family's polytope with one common central polynomial
+(so it holds on the whole polytope).  The float guides of :mod:`._tsets`
+propose; the exact family verdict (and the exact decay-rate test) decides
+each step.  A damping requirement ``zeta`` is not in the programs: it is
+checked on each candidate with :func:`._performance.damping_ratio`.
 """
 
 from __future__ import annotations
@@ -14,9 +22,10 @@ import numpy as np
 from ..families._model import UDEDesign
 from ..stability._routh import is_hurwitz, is_hurwitz_batch, root_counts_exact
 from ._sos import SOSProgram, normalised_map, shift_matrix
-from ._tsets import bisect, box_edges, edges_ok_float, interval_containing, t_intervals
+from ._testset import test_set
+from ._tsets import bisect, edges_ok_float, interval_containing, scan_sup, segments_ok, t_intervals
 
-__all__ = ["Search", "shift_exact", "hurwitz_shifted", "decay_ok_exact"]
+__all__ = ["Search", "shift_exact", "hurwitz_shifted", "decay_ok_exact", "damping_ok", "filter_loop_ok"]
 
 
 def shift_exact(coeffs, alpha: float) -> list[Fraction]:
@@ -35,7 +44,6 @@ def hurwitz_shifted(coeffs, alpha: float) -> bool:
     return lhp == len(coeffs) - 1
 
 
-
 def decay_ok_exact(design: UDEDesign, T: float, alpha: float) -> bool:
     """Exact: every member at ``T`` has its roots at real part < ``-alpha``.
 
@@ -48,31 +56,61 @@ def decay_ok_exact(design: UDEDesign, T: float, alpha: float) -> bool:
     return bool(decays_faster_than(design.with_T(T), alpha))
 
 
+def damping_ok(design: UDEDesign, T: float, zeta: float) -> bool:
+    """Every member at ``T`` has damping ratio at least ``zeta`` (by :func:`._performance.damping_ratio`)."""
+    from ._performance import damping_ratio
+
+    return damping_ratio(design.with_T(T)).value >= zeta
+
+
+def filter_loop_ok(design: UDEDesign) -> bool:
+    """Whether ``Nf + r (Df - Nf)`` (in ``x = T s``) is Hurwitz for every gain ratio ``r``.
+
+    For small ``T`` the fast roots of ``Pc`` are those of this polynomial over
+    ``T``; if it is not Hurwitz for some ``r`` in the gain range, no small
+    ``T`` works whatever the gains.  Exact (a segment in ``r``).
+    """
+    from ..stability._segments import segment_is_stable
+
+    num = list(design.filter_num) + [0.0] * (len(design.filter_den) - len(design.filter_num))
+    den = list(design.filter_den)
+    lo, hi = design.plant.b_interval
+    ends = [float(design.gain_ratio(b)) for b in (lo, hi)] if design.plant.b_uncertain else [float(design.gain_ratio())]
+
+    def poly(r):
+        return [Fraction(a) + Fraction(r) * (Fraction(b) - Fraction(a)) for a, b in zip(num, den)]
+
+    if len(ends) == 1:
+        return is_hurwitz(poly(ends[0]))
+    return segment_is_stable(poly(ends[0]), poly(ends[1]))
+
 
 class Search:
     """State of one synthesis: the programs, the counters, the guides."""
 
-    def __init__(self, design: UDEDesign, kb: np.ndarray, alpha: float | None, max_solves: int):
+    def __init__(self, design: UDEDesign, kb: np.ndarray, alpha: float | None, max_solves: int,
+                 zeta: float | None = None):
         self.design = design
-        self.n = n = design.n
+        self.n = design.n
         self.kb = kb
         self.alpha = alpha
+        self.zeta = zeta
         self.max_solves = max_solves
         self.solves = 0
         self.solver_time = 0.0
         self.failures: dict[str, str] = {}
-        self.zero = design.with_k((0.0,) * n)
+        self.tests = ts = test_set(design)
+        self.m = ts.degree
         if alpha is None:
-            # the theorem's four vertices (n = 1 repeats two of them)
-            fs = list(dict.fromkeys(design.vertex_f().values()))
+            # every test point and both ends of every test segment, one central polynomial per element
+            self.constraints = ts.constraints
             self.S = None
         else:
-            # decay rate: all corners, one common central polynomial
-            fs = list(design.plant.corners())
-            self.S = shift_matrix(n + 1, alpha)
-            self.edges = box_edges(n)
-        self.fs = [np.array(f) for f in fs]
-        self.centre = (np.array(design.plant.f_lower) + np.array(design.plant.f_upper)) / 2
+            # decay rate: every corner of the family's polytope, one common central polynomial
+            self.constraints = tuple((c, ()) for c in range(len(ts.corners)))
+            self.S = shift_matrix(self.m, alpha)
+        # the crossing-point T sets apply when Pc = D + T N and the guide tests points only
+        self.crossings = ts.affine_in_T and (alpha is not None or not ts.has_segments)
         self._program = None
 
     # -- polynomials ---------------------------------------------------------
@@ -80,27 +118,26 @@ class Search:
         return self.design.with_k(tuple(float(x) for x in k))
 
     def affine(self, T: float):
-        """``A, [b_j]``: polynomial ``j`` at this ``T`` is ``A k + b_j``."""
-        n = self.n
-        A = np.zeros((n + 2, n))
-        for i in range(n):
-            A[i, i] += 1.0  # k_i enters D_i ...
-            A[i + 1, i] += T  # ... and T s D
-        return A, [np.array(self.zero.pc(f, T)) for f in self.fs]
+        """``A, [b_j]``: the polynomial of constraint ``j`` at this ``T`` is ``A k + b_j``."""
+        A = self.tests.gain_matrix(T)
+        zero = np.zeros(self.n)
+        P = self.tests.at(zero, T, "corners" if self.S is not None else "ends")
+        return A, [P[e] for e, _ in self.constraints]
 
     def centrals(self, k, T: float):
-        """Central polynomials from the design ``(k, T)``: its own vertex
-        polynomials, or with ``alpha`` the shifted centre member for all corners."""
-        d = self.gains(k)
-        if self.alpha is None:
-            return [np.array(d.pc(f, T)) for f in self.fs]
-        return [self.S @ np.array(d.pc(self.centre, T))] * len(self.fs)
+        """Central polynomials from the design ``(k, T)``: each test point
+        itself, each segment's midpoint, or with ``alpha`` the shifted centre
+        of the polytope for all corners."""
+        if self.S is None:
+            return self.tests.centrals(k, T)
+        centre = self.tests.at(k, T, "corners").mean(axis=0)
+        return [self.S @ centre] * len(self.constraints)
 
     # -- SDP -------------------------------------------------------------------
     def sdp(self, T: float, centrals, lo=None, hi=None):
         """Max-slack gains at ``T``; ``(k, eps, min_eig)`` or None (infeasible or failed)."""
         if self._program is None:
-            self._program = SOSProgram(self.n + 1, self.n, len(self.fs))
+            self._program = SOSProgram(self.m, self.n, len(self.constraints))
         A, bs = self.affine(T)
         maps = [normalised_map(A, b, dc, self.S) for b, dc in zip(bs, centrals)]
         lo = -self.kb if lo is None else lo
@@ -119,25 +156,81 @@ class Search:
 
     # -- exact test and guides ---------------------------------------------------
     def stable(self, k, T: float) -> bool:
-        """Exact verdict for ``(k, T)`` (with ``alpha``: also the decay rate)."""
+        """The exact family verdict at ``(k, T)`` (with ``alpha``: also the
+        exact decay rate; with ``zeta``: also the damping ratio)."""
+        from ..analysis._robust import check_family
+
         d = self.gains(k)
-        # the paper's theorem, as in check_design (without its warnings, once per step)
-        if not is_hurwitz_batch(np.array(list(d.vertex_polynomials(T).values()))).all():
+        # check_family, as check_design does it, without its warnings (once per step)
+        if not check_family(d.family(T)).robustly_stable:
             return False
-        return self.alpha is None or decay_ok_exact(d, T, self.alpha)
+        if self.alpha is not None and not decay_ok_exact(d, T, self.alpha):
+            return False
+        return self.zeta is None or damping_ok(d, T, self.zeta)
 
     def pairs(self, k):
         """``(D_j, N_j)``: polynomial ``j`` is ``D_j + T N_j`` (shifted with ``alpha``)."""
-        D = np.concatenate([np.array(self.gains(k).pm_plus_pk), [0.0]])
-        out = []
-        for f in self.fs:
-            N = np.concatenate([[0.0], D[:-1] + np.concatenate([f, [0.0]])])
-            out.append((D, N) if self.S is None else (self.S @ D, self.S @ N))
+        X = self.tests.in_T(k, "corners" if self.S is not None else "ends")
+        if X.shape[1] == 1:
+            X = np.concatenate([X, np.zeros_like(X)], axis=1)
+        rows = sorted({e for e, _ in self.constraints})
+        if self.S is None:
+            return [(X[e, 0], X[e, 1]) for e in rows]
+        return [(self.S @ X[e, 0], self.S @ X[e, 1]) for e in rows]
+
+    def float_ok(self, k, Ts) -> np.ndarray:
+        """Float verdicts at ``(k, t)`` for each ``t`` in ``Ts`` (the guide of :func:`scan_sup`):
+        the test points and segments, or with ``alpha`` the shifted polytope."""
+        Ts = np.atleast_1d(np.asarray(Ts, dtype=float))
+        ts = self.tests
+        which = "corners" if self.S is not None else "ends"
+        X = ts.in_T(k, which)  # (E, J, m + 1)
+        powers = Ts[:, None] ** np.arange(X.shape[1])[None, :]
+        P = np.einsum("tj,eji->tei", powers, X)
+        if self.S is not None:
+            P = P @ self.S.T
+        E = P.shape[1]
+        ok = is_hurwitz_batch(P.reshape(-1, P.shape[2])).reshape(len(Ts), E)
+        out = ok.all(axis=1)
+        pairs = ts.edges if self.S is not None else np.array([g for g in ts.groups if len(g) == 2]).reshape(-1, 2)
+        if pairs.size:
+            for i in np.flatnonzero(out):
+                out[i] = segments_ok(P[i, pairs[:, 0]], P[i, pairs[:, 1]]).all()
         return out
 
     def tau(self, k, T: float) -> float | None:
         """Supremum of the admissible interval at ``k`` containing ``T`` (float
         guide; 0 when ``T`` is not admissible, None when unbounded)."""
+        base = self.base_tau(k, T)
+        if self.zeta is None or not base:
+            return base
+        cap = base if base is not None else T * 2.0**20
+        got = scan_sup(lambda ts: self.damping_float(k, ts) >= self.zeta, T, rel=1e-6, cap=cap)
+        return base if got is None else got
+
+    def damping_float(self, k, Ts, samples: int = 17) -> np.ndarray:
+        """A quick float estimate of the family's smallest damping ratio at each
+        ``t`` in ``Ts``: the roots of the polytope's corners and of ``samples``
+        points along each edge (the guide of ``zeta``; the checks use
+        :func:`._performance.damping_ratio`)."""
+        from ._performance import damping_of_rows
+
+        Ts = np.atleast_1d(np.asarray(Ts, dtype=float))
+        X = self.tests.in_T(k, "corners")
+        powers = Ts[:, None] ** np.arange(X.shape[1])[None, :]
+        P = np.einsum("tj,cji->tci", powers, X)
+        E = self.tests.edges
+        if E.size:
+            lam = np.linspace(0.0, 1.0, samples)[1:-1]
+            P0, P1 = P[:, E[:, 0]], P[:, E[:, 1]]
+            S = P0[:, :, None, :] + lam[None, None, :, None] * (P1 - P0)[:, :, None, :]
+            P = np.concatenate([P, S.reshape(len(Ts), -1, P.shape[2])], axis=1)
+        return damping_of_rows(P.reshape(-1, P.shape[2])).reshape(len(Ts), -1).min(axis=1)
+
+    def base_tau(self, k, T: float) -> float | None:
+        """:meth:`tau` for robust stability alone (with ``alpha``: the decay rate), without ``zeta``."""
+        if not self.crossings:
+            return scan_sup(lambda ts: self.float_ok(k, ts), T)
         iv = interval_containing(t_intervals(self.pairs(k)), T)
         if iv is None:
             return 0.0
@@ -145,13 +238,12 @@ class Search:
         if self.alpha is None:
             return hi
         # corners are fine on (lo, hi); edges must be checked too
-        d = self.gains(k)
-        corners = np.array([tuple(f) for f in self.fs])
         S = self.S
+        edges = self.tests.edges
 
         def ok(t):
-            P = d.pc_batch(corners, t) @ S.T
-            return edges_ok_float(P, self.edges)
+            P = self.tests.at(k, t, "corners") @ S.T
+            return edges.size == 0 or edges_ok_float(P, edges)
 
         if not ok(T):
             return 0.0
@@ -170,10 +262,13 @@ class Search:
     def start(self):
         """Gains with ``Pm + Pk`` Hurwitz (roots left of ``-alpha``) and a ``T`` that works.
 
-        For small ``T`` the roots of ``Pc`` tend to those of ``Pm + Pk`` and one
-        near ``-1/T``, so a small enough ``T`` then works.  Tried in turn:
-        ``K = 0``, an SOS program on ``Pm + Pk``, the corners of the gain box.
+        For small ``T`` the roots of ``Pc`` tend to those of ``Pm + Pk`` and
+        fast ones near the roots of ``Nf + r (Df - Nf)`` over ``T``, so a small
+        enough ``T`` then works.  Tried in turn: ``K = 0``, an SOS program on
+        ``Pm + Pk``, the corners of the gain box.
         """
+        if not filter_loop_ok(self.design):
+            return None
         am = np.array(self.design.reference.am)
         if self.small_T_ok(np.zeros(self.n)):
             candidates = [np.zeros(self.n)]
@@ -187,9 +282,15 @@ class Search:
         return None
 
     def small_T_ok(self, k) -> bool:
-        """``Pm + Pk`` has its roots left of ``-alpha`` (with 1% to spare), exactly."""
+        """``Pm + Pk`` has its roots left of ``-alpha`` (with 1% to spare), exactly
+        (and, with ``zeta``, a damping ratio above ``zeta``, in floats)."""
         D = tuple(np.array(self.design.reference.am) + k) + (1.0,)
-        return hurwitz_shifted(D, (self.alpha or 0.0) * 1.01)
+        if not hurwitz_shifted(D, (self.alpha or 0.0) * 1.01):
+            return False
+        if self.zeta is None:
+            return True
+        roots = np.roots(np.array(D)[::-1])
+        return bool(np.all(-roots.real >= self.zeta * np.abs(roots)))
 
     def first_T(self, k, exact: bool = True):
         """A small ``T`` that works at ``k``: from a scale guess down until the
@@ -198,10 +299,18 @@ class Search:
         D = np.concatenate([np.array(self.design.reference.am) + k, [1.0]])
         rho = max(float(np.max(np.abs(np.roots(D[::-1])))), self.alpha or 0.0, 1e-12)
         if not exact:
-            iv = t_intervals(self.pairs(k))
-            if not iv or iv[0][0] != 0:
-                return None
-            return 1.0 / rho if iv[0][1] is None else iv[0][1] / 2
+            if self.crossings:
+                iv = t_intervals(self.pairs(k))
+                if not iv or iv[0][0] != 0:
+                    return None
+                return 1.0 / rho if iv[0][1] is None else iv[0][1] / 2
+            T = 1.0 / rho
+            for _ in range(60):
+                if self.float_ok(k, [T])[0]:
+                    t = self.tau(k, T)
+                    return 1.0 / rho if t is None else max(T, t / 2)
+                T /= 2
+            return None
         T = 1.0 / rho
         for _ in range(60):
             if self.stable(k, T):

@@ -13,6 +13,7 @@ import numpy as np
 
 from ..families._model import UDEDesign
 from ..stability._routh import is_hurwitz_batch
+from ..stability._segments import bialas_float, segment_is_stable
 
 __all__ = [
     "crossing_T",
@@ -22,6 +23,8 @@ __all__ = [
     "box_edges",
     "hurwitz_matrices",
     "edges_ok_float",
+    "segments_ok",
+    "scan_sup",
     "bisect",
 ]
 
@@ -129,6 +132,50 @@ def edges_ok_float(P: np.ndarray, edges: np.ndarray) -> bool:
     real = np.abs(lam.imag) <= 1e-9 * np.maximum(1.0, np.abs(lam))
     return not np.any(real & (lam.real <= 0))
 
+
+def segments_ok(P0: np.ndarray, P1: np.ndarray) -> np.ndarray:
+    """Whether each segment between the rows ``P0[i]`` and ``P1[i]`` (both
+    Hurwitz) is Hurwitz throughout: the float Bialas test, and the exact
+    segment test where it is in doubt."""
+    if len(P0) == 0:
+        return np.zeros(0, dtype=bool)
+    sign = np.sign(P0[:, -1:])
+    with np.errstate(all="ignore"):
+        stable, sure = bialas_float(P0 * sign, P1 * sign)
+    for i in np.flatnonzero(~sure):
+        stable[i] = segment_is_stable(P0[i].tolist(), P1[i].tolist())
+    return stable
+
+
+def scan_sup(ok_many, T: float, growth: float = 1.25, span: float = 2.0**40, rel: float = 1e-9, cap=None):
+    """Supremum of the ``t >= T`` up to which ``ok`` holds, scanning a geometric
+    grid and refining the first failing step.
+
+    ``ok_many`` maps an array of ``t`` to an array of verdicts.  The grid has
+    ratio ``growth`` up to ``T span``, or, with a ``cap``, 16 points from
+    ``T`` to just below ``cap``.  Returns 0 when ``ok(T)`` fails and None when
+    every grid point passes.  A float guide: a failing stretch narrower than
+    one grid step can be missed (the exact tests decide afterwards).
+    """
+    if not ok_many(np.array([T]))[0]:
+        return 0.0
+    if cap is None:
+        count = int(math.ceil(math.log(span) / math.log(growth)))
+        grid = T * growth ** np.arange(1, count + 1)
+    else:
+        grid = T * (cap / T) ** (np.arange(1, 17) / 16.0)
+        grid[-1] = cap * (1 - 1e-9)
+    ok = np.asarray(ok_many(grid), dtype=bool)
+    if ok.all():
+        return None
+    i = int(np.argmin(ok))
+    good, bad = (T if i == 0 else float(grid[i - 1])), float(grid[i])
+    while bad - good > rel * bad:
+        trial = good + (bad - good) * np.arange(1, 16) / 16.0
+        ok = np.asarray(ok_many(trial), dtype=bool)
+        j = int(np.argmin(ok)) if not ok.all() else len(trial)
+        good, bad = (good if j == 0 else float(trial[j - 1])), (bad if j == len(trial) else float(trial[j]))
+    return good
 
 
 def bisect(ok, good: float, bad: float, rel: float = 1e-9) -> float:

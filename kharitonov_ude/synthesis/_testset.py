@@ -1,0 +1,161 @@
+"""The family's exact test set as float polynomials affine in the gains ``k`` and polynomial in ``T``.
+
+A member of the UDE family is ``Pc = A + (r - 1) B + r sum_j f_j C_j`` with
+``A = Df (Pm + Pk)``, ``B = (Df - Nf) Pa``, ``C_j = (Df - Nf) s^(j-1)``
+(:meth:`kharitonov_ude.UDEDesign.pc_parts_in_T`), so the gains enter through
+``Df(T s) Pk`` alone: ``d Pc / d k_j = Df(T s) s^(j-1)`` for every member,
+whatever the filter and the gain ``r = b0 / b``.  The test set itself (which
+members are points, which are joined by segments) is the one
+:meth:`kharitonov_ude.UDEDesign.family` chooses; it does not depend on ``k``
+or ``T``.  Coefficients lowest power first; ``X[j, i]`` multiplies
+``T^j s^i``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..families._model import UDEDesign
+
+__all__ = ["TestSet", "test_set"]
+
+
+@dataclass(frozen=True)
+class TestSet:
+    """The test polynomials of a design, affine in ``k`` (floats).
+
+    Attributes
+    ----------
+    names : tuple of str
+        One per test element of ``design.family(T).tests``.
+    ends : numpy.ndarray, shape (E, J, m + 1)
+        The distinct end polynomials at ``k = 0`` (a point is one end, a
+        segment two), ``ends[e, j, i]`` the coefficient of ``T^j s^i``.
+    groups : tuple of tuple of int
+        The ends of each element: ``(e,)`` for a point, ``(a, b)`` for a segment.
+    corners : numpy.ndarray, shape (C, J, m + 1)
+        The corners of the family's polytope (:meth:`PolynomialFamily.polytope`)
+        at ``k = 0``: the decay-rate condition is imposed there.
+    corner_members : tuple of tuple of float
+    edges : numpy.ndarray, shape (Ed, 2)
+        The polytope's edges (corner indices).
+    gain : numpy.ndarray, shape (J, m + 1, n)
+        ``gain[j, :, l]``: the ``T^j`` part of ``Df(T s) s^l``, the same for every member.
+    method : str
+        ``"vertices"`` or ``"segments"``, as the family's.
+    constraints : tuple of (int, tuple of int)
+        One certificate each: an end and the ends of its element (an end
+        shared by two segments is certified once per segment, against each
+        one's central polynomial; repeated points once).
+    """
+
+    names: tuple[str, ...]
+    ends: np.ndarray
+    groups: tuple[tuple[int, ...], ...]
+    corners: np.ndarray
+    corner_members: tuple
+    edges: np.ndarray
+    gain: np.ndarray
+    method: str
+    constraints: tuple[tuple[int, tuple[int, ...]], ...]
+
+    @property
+    def degree(self) -> int:
+        return self.ends.shape[2] - 1
+
+    @property
+    def has_segments(self) -> bool:
+        return any(len(g) == 2 for g in self.groups)
+
+    @property
+    def affine_in_T(self) -> bool:
+        """``Pc = D + T N`` (a first-order filter): the float T sets of :mod:`._tsets` apply."""
+        return self.ends.shape[1] <= 2
+
+    def powers(self, T: float) -> np.ndarray:
+        return float(T) ** np.arange(self.ends.shape[1])
+
+    def gain_matrix(self, T: float) -> np.ndarray:
+        """``M`` with ``M @ k`` the gain part of every member at ``T``, shape ``(m + 1, n)``."""
+        return np.tensordot(self.powers(T), self.gain, axes=(0, 0))
+
+    def at(self, k, T: float, which: str = "ends") -> np.ndarray:
+        """The end (or corner) polynomials at ``(k, T)``, shape ``(E, m + 1)``."""
+        X = self.ends if which == "ends" else self.corners
+        return np.tensordot(self.powers(T), X, axes=(0, 1)) + self.gain_matrix(T) @ np.asarray(k, dtype=float)
+
+    def in_T(self, k, which: str = "ends") -> np.ndarray:
+        """The end (or corner) polynomials at ``k`` as polynomials in ``T``: shape ``(E, J, m + 1)``."""
+        X = self.ends if which == "ends" else self.corners
+        return X + np.einsum("jil,l->ji", self.gain, np.asarray(k, dtype=float))[None]
+
+    def centrals(self, k, T: float) -> list[np.ndarray]:
+        """A central polynomial per constraint: the end itself for a point, the
+        segment's midpoint for both ends of a segment (one common central
+        polynomial makes the linear condition hold along the whole segment)."""
+        P = self.at(k, T)
+        return [P[list(group)].mean(axis=0) for _e, group in self.constraints]
+
+
+def _floats(X) -> np.ndarray:
+    return np.array([[float(c) for c in row] for row in X])
+
+
+def _same_shape(arrays: list[np.ndarray]) -> list[np.ndarray]:
+    J = max(a.shape[0] for a in arrays)
+    return [np.vstack([a, np.zeros((J - a.shape[0], a.shape[1]))]) for a in arrays]
+
+
+def test_set(design: UDEDesign) -> TestSet:
+    """The exact test set of ``design.family()`` as polynomials affine in ``k`` (see :class:`TestSet`).
+
+    Examples
+    --------
+    >>> import kharitonov_ude as ku
+    >>> ts = test_set(ku.example("first-order"))
+    >>> ts.names, ts.groups, ts.ends.shape       # n = 1: two distinct vertices
+    (('P11', 'P12', 'P21', 'P22'), ((0,), (0,), (1,), (1,)), (2, 2, 3))
+    >>> ts.at([0.5], 0.5)[0].tolist()            # 0.5 s^2 + (1 + 0.5 (1.5 - 2)) s + 1.5
+    [1.5, 0.75, 0.5]
+    """
+    zero = design.with_k((0.0,) * design.n)
+    fam = zero.family(1.0)  # the members of the test set do not depend on T
+    A, B, C = zero.pc_parts_in_T()  # rows i (powers of s), columns j (powers of T)
+    A, B, *C = _same_shape([_floats(A).T, _floats(B).T, *(_floats(c).T for c in C)])
+    J, w = A.shape
+    n = design.n
+    g = fam.gain_index
+    r_fixed = float(design.gain_ratio())
+
+    def member(q) -> np.ndarray:
+        q = [float(x) for x in q]
+        r = float(fam.gain_nominal) / q[g] if g is not None else r_fixed
+        out = A + (r - 1.0) * B
+        for fj, c in zip(q[:n], C):
+            out = out + r * fj * c
+        return out
+
+    ends: list[np.ndarray] = []
+    keys: dict[tuple, int] = {}
+
+    def end(q) -> int:
+        key = tuple(float(x) for x in q)
+        if key not in keys:
+            keys[key] = len(ends)
+            ends.append(member(q))
+        return keys[key]
+
+    groups = []
+    for t in fam.tests:
+        groups.append((end(t.start_member),) if t.end_member is None else (end(t.start_member), end(t.end_member)))
+    poly = fam.polytope()
+    corners = np.array([member(q) for q in poly.members])
+    gain = np.zeros((J, w, n))
+    for j, dj in enumerate(design.filter_den):
+        for l in range(n):
+            gain[j, j + l, l] = dj
+    constraints = tuple(dict.fromkeys((e, group) for group in groups for e in group))
+    return TestSet(tuple(t.name for t in fam.tests), np.array(ends), tuple(groups), corners, tuple(poly.members),
+                   poly.edges, gain, fam.method, constraints)

@@ -1,0 +1,215 @@
+"""The returned design: exact verdict, exact ``T`` range (or its fallback), performance figures, the result.
+
+Every design returned has passed :func:`kharitonov_ude.check_design` (the exact
+verdict on the family's exact test set) at ``T_design``, and with a decay-rate
+requirement the exact decay-rate test.  Its ``T`` is the supremum of the exact
+admissible set (:func:`kharitonov_ude.admissible_T`) where that applies; for a
+family it does not cover yet (a filter other than the paper's, a gain ``b``
+other than ``b0``), ``T`` is found by bisection on the exact verdict and the
+report says so.
+"""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+
+from .._errors import KharitonovWarning, SpecError
+from ..families._model import UDEDesign
+from ._result import SynthesisResult, fmt_vec
+from ._search import Search, decay_ok_exact, damping_ok, filter_loop_ok
+from ._tsets import bisect, interval_containing
+
+__all__ = ["Requirements", "paper_family", "exact_T_range", "supremum", "finish", "no_design",
+           "ADMISSIBLE_T_READS_THE_FAMILY"]
+
+#: Relative distance of the checks just below and above a supremum found by bisection.
+SUP_RTOL = 1e-6
+#: A supremum search that passes ``T_c`` times this reports the interval unbounded.
+SUP_SPAN = 2.0**40
+
+#: Whether :func:`kharitonov_ude.admissible_T` decides every UDE family (any filter, an uncertain
+#: gain).  On this branch it reads the paper's four vertex polynomials whatever the filter and gain,
+#: so it is asked only about the paper's family; set True once it reads ``design.family`` (its
+#: answers for other families are then still cross-checked against the exact verdict).
+ADMISSIBLE_T_READS_THE_FAMILY = False
+
+
+class Requirements:
+    """What the design must meet: ``alpha`` (None: no decay rate), whether it is the default, ``zeta``."""
+
+    def __init__(self, alpha, alpha_default: bool, zeta, reference_rate: float | None):
+        self.alpha = alpha
+        self.alpha_default = alpha_default
+        self.zeta = zeta
+        self.reference_rate = reference_rate
+
+
+def paper_family(design: UDEDesign) -> bool:
+    """The paper's family: filter ``1 / (T s + 1)`` and a known gain ``b = b0`` (``Pc`` of eq. (19))."""
+    return design.default_filter and not design.plant.b_uncertain and design.gain_ratio() == 1
+
+
+def _stable(design: UDEDesign, T: float) -> bool:
+    from ..analysis._robust import check_family
+
+    return check_family(design.family(T)).robustly_stable
+
+
+def exact_T_range(design: UDEDesign, T: float):
+    """``(intervals, note)``: the exact admissible ``T`` set at the design's gains, or None and why not.
+
+    :func:`kharitonov_ude.admissible_T` decides the paper's family exactly.
+    Other families are asked only when :data:`ADMISSIBLE_T_READS_THE_FAMILY`
+    is set, and its answer is then used only if it agrees with the exact
+    verdict on every piece (a point inside each interval and each gap, and
+    both sides of every finite end).  A refusal (``SpecError``) is a None.
+    """
+    from ..analysis._trange import admissible_T
+
+    why = ("the exact admissible T set (admissible_T) covers the paper's filter 1/(Ts + 1) with a known gain "
+           "b = b0 only")
+    if not (paper_family(design) or ADMISSIBLE_T_READS_THE_FAMILY):
+        return None, why
+    try:
+        intervals = admissible_T(design).intervals
+    except (SpecError, NotImplementedError) as exc:
+        return None, f"admissible_T refuses this design ({exc})"
+    if paper_family(design):
+        return intervals, None
+    if interval_containing(intervals, T) is None:
+        return None, why
+    ends = sorted({x for iv in intervals for x in iv if x})
+    for lo, hi in intervals:
+        inside = (2 * lo if lo > 0 else 2 * T) if hi is None else (lo + hi) / 2
+        if not _stable(design, inside):
+            return None, why
+    gaps = [(0.0, intervals[0][0])] if intervals[0][0] > 0 else []
+    gaps += [(a[1], b[0]) for a, b in zip(intervals, intervals[1:])]
+    for a, b in gaps:
+        if _stable(design, (a + b) / 2):
+            return None, why
+    for x in ends:
+        if _stable(design, x * (1 + SUP_RTOL)) == _stable(design, x * (1 - SUP_RTOL)):
+            return None, why
+    return intervals, None
+
+
+def supremum(ok, Tc: float, guess, cap=None):
+    """Supremum of the ``T`` interval around ``Tc`` (``ok(Tc)`` holds) where ``ok`` holds.
+
+    The float guide's ``guess`` is accepted when ``ok`` holds just below it and
+    fails just above (``SUP_RTOL`` relative); otherwise ``T`` steps up from
+    ``Tc`` by 10 % on ``ok`` itself and the first failing step is bisected.
+    None when ``ok`` still holds at ``Tc * SUP_SPAN`` (without a ``cap``).
+    """
+    if guess and guess > Tc and (cap is None or guess <= cap):
+        if ok(max(Tc, guess * (1 - SUP_RTOL))) and not ok(guess * (1 + SUP_RTOL)):
+            return guess
+    good, t = Tc, Tc
+    while True:
+        t *= 1.1
+        if cap is not None and t >= cap:
+            t = cap
+        if cap is None and t > Tc * SUP_SPAN:
+            return None
+        if not ok(t):
+            return bisect(ok, good, t, rel=SUP_RTOL)
+        good = t
+        if t == cap:  # pragma: no cover - a requirement beyond stability fails before the stability limit
+            return cap
+
+
+def finish(search: Search, k, Tc, eig, status, kb, req: Requirements, backoff) -> SynthesisResult:
+    """The verified result for the gains ``k``, verified at ``Tc``."""
+    from ..analysis._margins import decay_rate
+    from ..analysis._robust import check_design
+    from ._performance import damping_ratio
+
+    d = search.gains(k)
+    intervals, note = exact_T_range(d, Tc)
+    if intervals is not None:
+        lo, T_sup = interval_containing(intervals, Tc)
+        how_T = "T range by admissible_T (exact)"
+    else:
+        lo, intervals = None, ()
+        T_sup = supremum(lambda t: _stable(d, t), Tc, search.base_tau(d.k, Tc))
+        how_T = (f"T sup by bisection on the exact verdict (stable at T (1 - {SUP_RTOL:g}), not at T (1 + "
+                 f"{SUP_RTOL:g})); {note}")
+    if req.alpha is not None or req.zeta is not None:
+        def ok(t):
+            return ((req.alpha is None or decay_ok_exact(d, t, req.alpha))
+                    and (req.zeta is None or damping_ok(d, t, req.zeta)))
+
+        T_sup = supremum(ok, Tc, search.tau(d.k, Tc), T_sup)
+    T_design = Tc
+    if T_sup is not None and (lo is None or lo < T_sup / (1 + backoff)) and search.stable(k, T_sup / (1 + backoff)):
+        T_design = T_sup / (1 + backoff)
+    final = d.with_T(T_design)
+    # The certificate of the returned design itself: gains fixed, central
+    # polynomials its own test polynomials (or the shifted centre of the polytope).
+    got = search.sdp(T_design, search.centrals(k, T_design), lo=np.asarray(k), hi=np.asarray(k))
+    eig = got[2] if got is not None else None
+    verdict = check_design(final)  # the exact family verdict; warns once about a non-Hurwitz Pm or Pm + Pk
+    if not verdict.robustly_stable:  # pragma: no cover - every step was verified with the same test
+        raise ArithmeticError(f"the design verified during the search fails check_design at T = {T_design!r}")
+    rate = decay_rate(final)
+    damping = damping_ratio(final)
+    perf = []
+    if req.reference_rate is not None and req.reference_rate > 0 and rate < req.reference_rate:
+        perf.append(f"the family decays at rate {rate:.6g} at T = {T_design:.6g}, slower than the reference model "
+                    f"(rate {req.reference_rate:.6g})")
+    for message in perf:
+        warnings.warn(message, KharitonovWarning, stacklevel=3)
+    if T_sup is not None:
+        what = f"admissible up to T = {T_sup:.9g}"
+    elif lo is None:
+        what = f"no T from {Tc:.6g} to {Tc * SUP_SPAN:.6g} fails"
+    elif lo == 0:
+        what = "every T > 0 is admissible"
+    else:
+        what = f"every T > {lo:.9g} is admissible"
+    message = f"gains verified exactly at T = {T_design:.6g}; {what}"
+    if not intervals:
+        message += " (T found by bisection on the exact verdict: the exact T set is not available for this family)"
+    if eig is None:
+        message += "; no SOS certificate with the gains fixed (the exact test decides)"
+    for warning in verdict.warnings:
+        message += f"; warning: {warning}"
+    notes = [m for st, m in search.failures.items() if st != "optimal"]
+    if notes:
+        message += "; solver notes: " + "; ".join(sorted(set(notes)))
+    checks = [f"check_design ({verdict.method}) at T = {T_design:.6g}"]
+    if req.alpha is not None:
+        checks.append(f"exact decay rate >= {req.alpha:.6g}")
+    if req.zeta is not None:
+        checks.append(f"damping ratio estimate >= {req.zeta:.6g}")
+    verification = ", ".join(checks) + "; " + how_T
+    return SynthesisResult(d.k, T_sup, status, True, T_design, eig, search.solver_time, search.solves, intervals,
+                           rate, message, kb, req.alpha, final, damping.value, damping.certified, req.alpha_default,
+                           req.zeta, req.reference_rate, bool(intervals), verification,
+                           tuple(verdict.warnings) + tuple(perf), verdict.method, verdict)
+
+
+def no_design(search: Search, kb, req: Requirements) -> SynthesisResult:
+    """The result without a design: infeasible, or the solver's trouble."""
+    failed = [s for s in search.failures if s not in ("optimal", "infeasible", "infeasible_inaccurate")]
+    alpha, zeta = req.alpha, req.zeta
+    if not failed:
+        status = "infeasible"
+        if not filter_loop_ok(search.design):
+            message = ("no small filter time constant works: Nf + r (Df - Nf) is not Hurwitz for some gain ratio "
+                       "r = b0/b in the gain range (the fast roots of Pc follow it as T -> 0)")
+        else:
+            what = f"has all its roots left of -{alpha:g}" if alpha else "is Hurwitz"
+            if zeta is not None:
+                what += f" with damping ratio >= {zeta:g}"
+            message = (f"no gains with |k_i| <= {fmt_vec(kb)} found for which Pm + Pk {what} "
+                       "(small filter time constants need it)")
+    else:
+        status = "inaccurate" if all("inaccurate" in s for s in failed) else "solver_error"
+        message = "; ".join(search.failures[s] for s in failed)
+    return SynthesisResult(None, None, status, False, None, None, search.solver_time, search.solves, (), None,
+                           message, kb, alpha, None, None, False, req.alpha_default, zeta, req.reference_rate,
+                           True, "", (), None, None)
