@@ -4,6 +4,7 @@ Run from the repository root:
 
     python benchmarks/bench_synthesis.py            # full (a few minutes)
     python benchmarks/bench_synthesis.py --quick    # coarser grids, 1 repeat
+    python benchmarks/bench_synthesis.py --defaults # only the default-requirement table (seconds)
 
 Baselines, measured in the same run:
 
@@ -13,6 +14,10 @@ Baselines, measured in the same run:
 * n >= 4: the best exact ``T_max`` over ``K = 0`` and the ``2^n`` corners of
   the gain box (a grid is out of reach there).
 * ``sos only``: ``synthesize(..., polish=False)``, the SOS continuation alone.
+* the default requirement (half the reference model's decay rate) on the soft
+  servo, with the paper's filter, ``1/(Ts+1)^2`` and an uncertain gain
+  ``b`` in ``[2000, 3000]``: the decay rate and damping ratio reached, each
+  design checked with ``check_design`` and 20 000 Monte-Carlo members.
 
 Every returned design is re-checked with the exact vertex test (and the exact
 decay rate when ``alpha`` is given).  Times are medians of ``--repeats`` runs.
@@ -39,6 +44,7 @@ from kharitonov_ude import (  # noqa: E402
     admissible_T,
     check_design,
     decay_rate,
+    monte_carlo,
     synthesize,
 )
 
@@ -101,7 +107,10 @@ def main(argv=None) -> int:
     parser.add_argument("--quick", action="store_true", help="coarse grids and one repeat")
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--max-n", type=int, default=6)
+    parser.add_argument("--defaults", action="store_true", help="only the default-requirement table")
     args = parser.parse_args(argv)
+    if args.defaults:
+        return defaults_table()
     repeats = 1 if args.quick else args.repeats
     grid = {2: 21, 3: 9} if args.quick else {2: 41, 3: 15}
 
@@ -115,14 +124,14 @@ def main(argv=None) -> int:
     cases[2:2] = [("n=2 interior", *INTERIOR_2), ("n=3 mixed", *MIXED_3)]
     for label, design, kb in cases:
         n = design.n
-        for alpha in (None, 0.2):
+        for alpha in (0.0, 0.2):
             result, seconds = timed(repeats, lambda: synthesize(design, k_bound=kb, alpha=alpha))
             worst = max(worst, seconds)
             sos = synthesize(design, k_bound=kb, alpha=alpha, polish=False)
-            if alpha is None and n in grid:
+            if not alpha and n in grid:
                 base, base_s = brute_force(design, kb, grid[n])
                 what = f"grid {grid[n]}^{n}"
-            elif alpha is None:
+            elif not alpha:
                 base, base_s = corners(design, kb)
                 what = "corners"
             else:
@@ -130,7 +139,7 @@ def main(argv=None) -> int:
             T = result.T if result.T is not None else math.inf
             T_sos = sos.T if sos.T is not None else (math.inf if sos.robustly_stable else 0.0)
             ratio = "" if base is None else f"{T / base:8.4f}"
-            print(f"{label:<14}{'-' if alpha is None else alpha:>6}{seconds:9.2f}{result.solves:7d}"
+            print(f"{label:<14}{'-' if not alpha else alpha:>6}{seconds:9.2f}{result.solves:7d}"
                   f"{result.solver_time:9.2f}{T:12.6g}{T_sos / T:10.3f}{what:>11}"
                   f"{'' if base is None else format(base, '12.6g'):>12}{'' if base_s is None else format(base_s, '8.1f'):>8}"
                   f"{ratio:>8}  {'yes' if verified(result) else 'NO':<6}")
@@ -138,13 +147,44 @@ def main(argv=None) -> int:
     print("('sos only' is T found by the SOS continuation alone, as a fraction of T found)")
 
     print()
-    print("trade-off on the paper's servo with a softened spring box (ks/J in [-100, 425], bs/J in [-15, 25]):")
+    print("trade-off on the paper's servo with a softened spring box (ks/J in [-100, 425], bs/J in [-15, 25]), "
+          "alpha = 0:")
     print(f"{'k_bound':>8}{'T found':>12}{'k':>24}{'time s':>8}")
     for kb in (1.0, 5.0, 10.0, 20.0, 40.0, 60.0, 80.0):
-        result, seconds = timed(1, lambda: synthesize(SOFT, k_bound=kb))
+        result, seconds = timed(1, lambda: synthesize(SOFT, k_bound=kb, alpha=0))
         T = "unbounded" if result.T is None else f"{result.T:.4g}"
         k = "[" + ", ".join(f"{v:.3g}" for v in result.k) + "]"
         print(f"{kb:8g}{T:>12}{k:>24}{seconds:8.2f}")
+    print()
+    return defaults_table()
+
+
+def defaults_table() -> int:
+    """The default requirement (alpha = half the reference model's rate) on the soft servo."""
+    import dataclasses
+    import warnings
+
+    from kharitonov_ude import KharitonovWarning
+
+    second = dataclasses.replace(SOFT, filter_num=(1.0,), filter_den=(1.0, 2.0, 1.0))
+    gain = dataclasses.replace(SOFT, plant=IntervalPlant([0.0, 0.0], [-100.0, -15.0], [425.0, 25.0], (2000.0, 3000.0)))
+    print("the default requirement on the soft servo (reference model rate 5, so decay rate >= 2.5):")
+    print(f"{'case':<22}{'k_bound':>8}{'time s':>8}{'k':>22}{'T':>10}{'T_design':>10}{'decay':>8}{'damping':>9}"
+          f"{'method':>10}{'T exact':>8}  {'verified':<8}")
+    for label, design in (("1/(Ts+1)", SOFT), ("1/(Ts+1)^2", second), ("b in [2000, 3000]", gain)):
+        for kb in (None, 20.0):
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", KharitonovWarning)
+                result, seconds = timed(1, lambda: synthesize(design, k_bound=kb))
+            ok = (result.robustly_stable and check_design(result.design).robustly_stable
+                  and monte_carlo(result.design, 20_000, seed=1).unstable == 0
+                  and decay_rate(result.design) >= result.alpha)
+            k = "[" + ", ".join(f"{v:.4g}" for v in result.k) + "]"
+            T = "unbounded" if result.T is None else f"{result.T:.4g}"
+            bound = "default" if kb is None else f"{kb:g}"
+            print(f"{label:<22}{bound:>8}{seconds:8.2f}{k:>22}{T:>10}{result.T_design:10.4g}{result.decay_rate:8.4g}"
+                  f"{result.damping_ratio:9.3g}{result.method:>10}{'yes' if result.T_exact else 'no':>8}  "
+                  f"{'yes' if ok else 'NO':<8}")
     return 0
 
 
