@@ -153,3 +153,35 @@ def test_second_order_filter_on_the_soft_servo_beats_a_grid():
 
     best = max(t_sup(k) for k in [(a, b) for a in np.linspace(-20, 20, 5) for b in np.linspace(-20, 20, 5)])
     assert result.T >= 0.99 * best
+
+
+# ----------------------------------------------------------------------------
+# random families of every kind: a returned design is always verified
+# ----------------------------------------------------------------------------
+
+
+families = st.builds(
+    lambda n, roots, lo, width, filt, b: UDEDesign(
+        IntervalPlant([0.0] * n, lo[:n], [a + w for a, w in zip(lo[:n], width[:n])], b),
+        ReferenceModel(list(np.poly([-r for r in roots[:n]])[::-1][:-1])),
+        filter_num=filt[0], filter_den=filt[1],
+    ),
+    st.integers(1, 2),
+    st.lists(st.floats(0.3, 4), min_size=2, max_size=2),
+    st.lists(st.floats(-20, 5), min_size=2, max_size=2),
+    st.lists(st.floats(0, 20), min_size=2, max_size=2),
+    filters,
+    st.sampled_from([1.0, (0.5, 2.0), (0.8, 1.5)]),
+)
+
+
+@pytest.mark.slow
+@settings(max_examples=10, deadline=None)
+@given(families, st.floats(0.5, 5), st.sampled_from([0.0, None]))
+def test_returned_designs_of_any_family_are_verified(design, kb, alpha):
+    result = synthesize(design, k_bound=kb, alpha=alpha)
+    if not result.robustly_stable:
+        assert result.k is None and result.status in ("infeasible", "solver_error", "inaccurate")
+        return
+    assert all(abs(k) <= b for k, b in zip(result.k, result.k_bound))
+    assert_verified(result, samples=5000)

@@ -13,15 +13,13 @@ import numpy as np
 
 from ..families._model import UDEDesign
 from ..stability._routh import is_hurwitz_batch
-from ..stability._segments import bialas_float, segment_is_stable
+from ..stability._segments import bialas_float, hurwitz_matrices, segment_is_stable
 
 __all__ = [
     "crossing_T",
     "t_intervals",
     "vertex_t_intervals",
     "interval_containing",
-    "box_edges",
-    "hurwitz_matrices",
     "edges_ok_float",
     "segments_ok",
     "scan_sup",
@@ -97,29 +95,6 @@ def interval_containing(intervals, T: float):
         if lo < T and (hi is None or T < hi):
             return lo, hi
     return None
-
-
-def box_edges(n: int) -> np.ndarray:
-    """Index pairs of the corners (``plant.corners()`` order) joined by an edge of the box."""
-    out = []
-    for c in range(2**n):
-        for i in range(n):
-            bit = 1 << (n - 1 - i)
-            if not c & bit:
-                out.append((c, c | bit))
-    return np.array(out)
-
-
-def hurwitz_matrices(P: np.ndarray) -> np.ndarray:
-    N, w = P.shape
-    m = w - 1
-    H = np.zeros((N, m, m))
-    for i in range(m):
-        for j in range(m):
-            k = m - 2 * (j + 1) + (i + 1)
-            if 0 <= k <= m:
-                H[:, i, j] = P[:, k]
-    return H
 
 
 def edges_ok_float(P: np.ndarray, edges: np.ndarray) -> bool:
