@@ -9,7 +9,7 @@ theorem (Bartlett, Hollot & Lin 1988) the damping sector holds the roots of
 every member of a polytope of polynomials iff it holds those of every edge,
 so the smallest damping ratio over the family is the smallest over its
 edges: we sample each edge densely, take the roots (batched companion
-eigenvalues) and refine around the worst samples.  Sampling can only miss a
+eigenvalues) and refine around the worst samples on a zooming grid.  Sampling can only miss a
 minimum, so the estimate is never below the true value by more than the
 refinement leaves (it errs on the optimistic side).
 """
@@ -135,31 +135,24 @@ def polytope_damping_estimate(corners, edges) -> tuple[float, np.ndarray]:
     P0, P1 = C[E[:, 0]], C[E[:, 1]]
     rows = P0[:, None, :] + lam[None, :, None] * (P1 - P0)[:, None, :]
     vals = damping_of_rows(rows.reshape(-1, C.shape[1])).reshape(len(E), -1)
-    # refine on the few edges with the worst samples: golden-section search around the worst sample
+    # refine on the few edges with the worst samples: zoom a 33-point grid around each one's worst
+    # sample, all of them in one batch per round (the spacing shrinks 16-fold a round)
     h = 1.0 / (count - 1)
-    for e in np.argsort(vals.min(axis=1))[:4]:
-        i = int(np.argmin(vals[e]))
-        a, b = max(0.0, lam[i] - h), min(1.0, lam[i] + h)
-        p0, d = P0[e], P1[e] - P0[e]
-
-        def f(x):
-            return float(damping_of_rows((p0 + x * d)[None, :])[0])
-
-        g = (np.sqrt(5.0) - 1) / 2
-        x1, x2 = b - g * (b - a), a + g * (b - a)
-        f1, f2 = f(x1), f(x2)
-        for _ in range(40):
-            if f1 < f2:
-                b, x2, f2 = x2, x1, f1
-                x1 = b - g * (b - a)
-                f1 = f(x1)
-            else:
-                a, x1, f1 = x1, x2, f2
-                x2 = a + g * (b - a)
-                f2 = f(x2)
-        for x, v in ((x1, f1), (x2, f2), (lam[i], float(vals[e, i]))):
-            if v < worst:
-                worst, member = v, p0 + x * d
+    top = np.argsort(vals.min(axis=1))[:4]
+    centre = lam[np.argmin(vals[top], axis=1)]
+    p0, d = P0[top], P1[top] - P0[top]
+    offsets = np.linspace(-1.0, 1.0, 33)
+    for _ in range(6):
+        x = np.clip(centre[:, None] + h * offsets[None, :], 0.0, 1.0)
+        rows = p0[:, None, :] + x[:, :, None] * d[:, None, :]
+        v = damping_of_rows(rows.reshape(-1, C.shape[1])).reshape(len(top), -1)
+        j = np.argmin(v, axis=1)
+        centre = x[np.arange(len(top)), j]
+        best_edge = int(np.argmin(v[np.arange(len(top)), j]))
+        if v[best_edge, j[best_edge]] < worst:
+            worst = float(v[best_edge, j[best_edge]])
+            member = p0[best_edge] + centre[best_edge] * d[best_edge]
+        h /= 16.0
     return worst, member
 
 
