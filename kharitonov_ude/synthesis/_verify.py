@@ -18,7 +18,8 @@ import numpy as np
 from .._errors import KharitonovWarning, SpecError
 from ..families._model import UDEDesign
 from ._result import SynthesisResult, fmt_vec
-from ._search import Search, decay_ok_exact, damping_ok, filter_loop_ok
+from ._checks import damping_ok, decay_ok_exact, filter_loop_ok
+from ._search import Search
 from ._tsets import bisect, interval_containing
 
 __all__ = ["Requirements", "paper_family", "exact_T_range", "supremum", "finish", "no_design",
