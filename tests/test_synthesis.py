@@ -235,6 +235,10 @@ def test_the_program_really_calls_clarabel():
         ({"k_bound": 1.0, "rel_tol": 2.0}, "rel_tol"),
         ({"k_bound": 1.0, "backoff": 0.0}, "backoff"),
         ({"k_bound": 1.0, "max_solves": 0}, "max_solves"),
+        ({"k_bound": 1.0, "zeta": 1.0}, "zeta"),
+        ({"k_bound": 1.0, "zeta": -0.1}, "zeta"),
+        ({"k_bound": 1.0, "zeta": "damped"}, "zeta"),
+        ({"k_bound": 1.0, "alpha": "fast"}, "alpha"),
     ],
 )
 def test_bad_arguments_raise_spec_error(kwargs, field):
@@ -368,6 +372,8 @@ def test_cli_infeasible_exits_1(capsys, tmp_path):
         (["--example", "servo", "--synthesize", "--k-bound", "lots"], "--k-bound"),
         (["--example", "servo", "--synthesize", "--k-bound", "inf"], "finite"),
         (["--example", "servo", "--synthesize", "--alpha", "-1"], "--alpha: expected a decay rate >= 0"),
+        (["--example", "servo", "--synthesize", "--zeta", "1.5"], "--zeta: expected a damping ratio in [0, 1)"),
+        (["--example", "servo", "--zeta", "0.5"], "need --synthesize"),
         (["--example", "servo", "--k-bound", "3"], "need --synthesize"),
         (["--example", "servo", "--synthesize", "--samples", "10"], "--samples"),
         (["--example", "bck-6.1", "--synthesize"], "needs a UDE design"),
