@@ -244,7 +244,8 @@ def test_cli_write_spec_round_trips_and_refuses_to_overwrite(tmp_path, capsys):
     out = tmp_path / "designed.toml"
     assert main(["--example", "first-order", "--synthesize", "--write-spec", str(out)]) == 0
     text, err = capsys.readouterr()
-    assert f"spec written to {out}" in text and err == ""
+    # the only stderr line is the default requirement's note that the family is slower than Pm
+    assert f"spec written to {out}" in text and all("slower than the reference model" in ln for ln in err.splitlines())
     spec = load_spec(out)
     assert spec.design.k != (0.0,) and spec.design.T is not None
     assert ku.check_design(spec.design).robustly_stable

@@ -1,7 +1,7 @@
 """Solver faults in the gain synthesis: a status with the solver's message, never an
 exception, and never a design that the exact test has not passed.
 
-``tests/test_synthesis.py`` replaces the package's own ``_SOSProgram.solve``; here the
+``tests/test_synthesis.py`` replaces the package's own ``SOSProgram.solve``; here the
 fault is injected one level lower, in ``cvxpy.Problem.solve`` (what Clarabel answers
 through cvxpy): exceptions, every failure status cvxpy knows, inaccurate solutions,
 NaN values and a "lying" solver whose optimal gains are destabilising.
@@ -14,11 +14,13 @@ import numpy as np
 import pytest
 
 from kharitonov_ude import IntervalPlant, ReferenceModel, UDEDesign, check_design, synthesize
-from kharitonov_ude.synthesis import _synthesis as syn
+from kharitonov_ude.synthesis._result import STATUSES
 from kharitonov_ude.cli._cli import main
 from kharitonov_ude.stability._routh import root_counts_exact
 
 REAL_SOLVE = cp.Problem.solve
+#: The JSON keys --synthesize has always had (new ones are added beside them).
+OLD_KEYS = ("k", "T", "robustly_stable", "status")
 
 # UNSTABLE_PM's reference model is not Hurwitz on purpose: its KharitonovWarning is expected here.
 pytestmark = pytest.mark.filterwarnings("ignore::kharitonov_ude.KharitonovWarning")
@@ -38,7 +40,7 @@ def exactly_verified(result) -> bool:
 
 
 def assert_honest(result, allowed_without_design):
-    assert result.status in syn.STATUSES
+    assert result.status in STATUSES
     if result.robustly_stable:
         assert result.design is not None and result.k == result.design.k
         assert exactly_verified(result)
@@ -46,7 +48,10 @@ def assert_honest(result, allowed_without_design):
     else:
         assert result.status in allowed_without_design
         assert result.k is None and result.T is None and result.design is None and result.T_design is None
-        assert result.to_dict() == {"k": None, "T": None, "robustly_stable": False, "status": result.status}
+        data = result.to_dict()
+        assert {key: data[key] for key in OLD_KEYS} == {"k": None, "T": None, "robustly_stable": False,
+                                                         "status": result.status}
+        assert data["decay_rate"] is None and data["damping_ratio"] is None
 
 
 def _variables(problem):

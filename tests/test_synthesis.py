@@ -25,8 +25,12 @@ from kharitonov_ude import (
     example,
     synthesize,
 )
-from kharitonov_ude.synthesis import _synthesis as syn
+from kharitonov_ude.synthesis import _result, _sos, _tsets
 from kharitonov_ude.cli._cli import main
+
+# The default decay rate is half the reference model's: most designs here are slower than the
+# reference model, which synthesize reports as a KharitonovWarning (tests/test_synthesis_performance.py).
+pytestmark = pytest.mark.filterwarnings("ignore:the family decays at rate:kharitonov_ude.KharitonovWarning")
 
 # The paper's servo (section 4.2: J = 4e-4, b = 1/J, Pm = s^2 + 10 s + 25) with a
 # softened spring box: ks/J in [-100, 425] (a spring that can also push, down to
@@ -48,6 +52,16 @@ bm = 25.0
 k = [7.0, 7.0]
 T = 3.0
 """
+
+
+#: The JSON keys --synthesize has always had, and the performance keys added beside them.
+OLD_KEYS = ("k", "T", "robustly_stable", "status")
+NEW_KEYS = {"decay_rate", "damping_ratio", "damping_ratio_certified", "alpha_required", "alpha_default",
+            "zeta_required", "reference_decay_rate", "T_design", "T_exact", "method"}
+
+
+def old_keys(data: dict) -> dict:
+    return {key: data[key] for key in OLD_KEYS}
 
 
 def brute_force(design, kb, points):
@@ -85,7 +99,7 @@ def assert_exact_supremum(result):
 
 @pytest.mark.slow  # a brute-force grid of exact T ranges
 def test_softened_servo_n2_within_5_percent_of_brute_force():
-    result = synthesize(SOFT, k_bound=20.0)
+    result = synthesize(SOFT, k_bound=20.0, alpha=0)
     assert result.status == "converged"
     assert_exact_supremum(result)
     best = brute_force(SOFT, 20.0, 21)
@@ -100,7 +114,7 @@ def test_softened_servo_n2_within_5_percent_of_brute_force():
 def test_n2_interior_gain_within_5_percent_of_brute_force():
     # A bs/J box reaching -60: at the optimum k1 lies inside its bounds.
     design = UDEDesign(IntervalPlant([0.0, 0.0], [-100.0, -60.0], [425.0, 25.0], 2500.0), ReferenceModel([25.0, 10.0]))
-    result = synthesize(design, k_bound=30.0)
+    result = synthesize(design, k_bound=30.0, alpha=0)
     assert_exact_supremum(result)
     assert abs(result.k[0]) < 29.0
     assert result.T >= 0.95 * brute_force(design, 30.0, 21)
@@ -111,28 +125,28 @@ def test_n3_within_10_percent_of_brute_force():
     design = UDEDesign(
         IntervalPlant([0.0] * 3, [-16.15, -5.5, -8.74], [2.27, 18.38, 13.08]), ReferenceModel([4.09, 8.56, 5.32])
     )
-    result = synthesize(design, k_bound=11.57)
+    result = synthesize(design, k_bound=11.57, alpha=0)
     assert_exact_supremum(result)
     assert result.T >= 0.90 * brute_force(design, 11.57, 7)
 
 
 def test_sos_continuation_alone_gives_a_verified_design():
-    result = synthesize(SOFT, k_bound=20.0, polish=False)
+    result = synthesize(SOFT, k_bound=20.0, alpha=0, polish=False)
     assert_exact_supremum(result)
     assert result.certificate_min_eigenvalue > 0 and result.solves > 0
 
 
 def test_iteration_limit_still_returns_a_verified_design():
-    result = synthesize(SOFT, k_bound=20.0, max_solves=1, polish=False)
+    result = synthesize(SOFT, k_bound=20.0, alpha=0, max_solves=1, polish=False)
     assert result.status == "iteration_limit"
     assert_exact_supremum(result)
 
 
 def test_paper_servo_needs_no_gain():
     # K = 0 already admits every T > 0 on the paper's box (issue 3: no upper bound on T).
-    result = synthesize(example("servo"), k_bound=5.0)
+    result = synthesize(example("servo"), k_bound=5.0, alpha=0)
     assert result.status == "unbounded" and result.T is None and result.k == (0.0, 0.0)
-    assert result.to_dict() == {"k": [0.0, 0.0], "T": None, "robustly_stable": True, "status": "unbounded"}
+    assert old_keys(result.to_dict()) == {"k": [0.0, 0.0], "T": None, "robustly_stable": True, "status": "unbounded"}
     assert admissible_T(result.design).T_max is None
 
 
@@ -166,7 +180,7 @@ def test_softened_servo_decay_rate():
     result = synthesize(SOFT, k_bound=20.0, alpha=1.0)
     assert_exact_supremum(result)
     assert decay_rate(result.design) >= 1.0
-    assert result.T < synthesize(SOFT, k_bound=20.0).T  # a decay rate costs filter bandwidth
+    assert result.T < synthesize(SOFT, k_bound=20.0, alpha=0).T  # a decay rate costs filter bandwidth
 
 
 def test_infeasible_decay_rate_is_a_status():
@@ -176,7 +190,7 @@ def test_infeasible_decay_rate_is_a_status():
     result = synthesize(SOFT, k_bound=20.0, alpha=10.0)
     assert result.status == "infeasible" and not result.robustly_stable
     assert result.k is None and result.T is None and result.design is None
-    assert result.to_dict() == {"k": None, "T": None, "robustly_stable": False, "status": "infeasible"}
+    assert old_keys(result.to_dict()) == {"k": None, "T": None, "robustly_stable": False, "status": "infeasible"}
     assert "-10" in result.message
 
 
@@ -190,7 +204,7 @@ def test_failed_solves_are_statuses_with_the_message(monkeypatch, status):
     def fail(self, maps, lo, hi):
         return status, None, None, None, 0.0, f"Clarabel: injected {status}"
 
-    monkeypatch.setattr(syn._SOSProgram, "solve", fail)
+    monkeypatch.setattr(_sos.SOSProgram, "solve", fail)
     result = synthesize(SOFT, k_bound=20.0, alpha=10.0)
     assert result.status == ("solver_error" if status == "solver_error" else "inaccurate")
     assert f"injected {status}" in result.message and not result.robustly_stable
@@ -201,11 +215,11 @@ def test_failed_solves_are_statuses_with_the_message(monkeypatch, status):
 
 
 def test_the_program_really_calls_clarabel():
-    prog = syn._SOSProgram(3, 2, 1)
+    prog = _sos.SOSProgram(3, 2, 1)
     d = np.array([25.0, 10.0 + 25 * 0.1, 1.0 + 1.0, 0.1])  # (1 + 0.1 s)(s^2 + 10 s + 25)
     A = np.array([[1.0, 0.0], [0.1, 1.0], [0.0, 0.1], [0.0, 0.0]])
     b = d - A @ np.zeros(2)
-    status, k, eps, eig, seconds, message = prog.solve([syn._normalised_map(A, b, d, None)], [-1, -1], [1, 1])
+    status, k, eps, eig, seconds, message = prog.solve([_sos.normalised_map(A, b, d, None)], [-1, -1], [1, 1])
     assert status == "optimal" and eps > 0 and eig > 0 and message == "Clarabel: optimal"
 
 
@@ -221,6 +235,10 @@ def test_the_program_really_calls_clarabel():
         ({"k_bound": 1.0, "rel_tol": 2.0}, "rel_tol"),
         ({"k_bound": 1.0, "backoff": 0.0}, "backoff"),
         ({"k_bound": 1.0, "max_solves": 0}, "max_solves"),
+        ({"k_bound": 1.0, "zeta": 1.0}, "zeta"),
+        ({"k_bound": 1.0, "zeta": -0.1}, "zeta"),
+        ({"k_bound": 1.0, "zeta": "damped"}, "zeta"),
+        ({"k_bound": 1.0, "alpha": "fast"}, "alpha"),
     ],
 )
 def test_bad_arguments_raise_spec_error(kwargs, field):
@@ -240,7 +258,7 @@ def test_result_is_frozen_and_reports():
     with pytest.raises(AttributeError):
         result.T = 1.0
     full = result.to_dict(full=True)
-    assert set(result.to_dict()) == {"k", "T", "robustly_stable", "status"}
+    assert set(result.to_dict()) == set(OLD_KEYS) | NEW_KEYS
     assert full["admissible_T"] == [list(p) for p in result.admissible_T] and full["solves"] == result.solves
     json.dumps(full)
     text = result.report()
@@ -261,9 +279,9 @@ def test_pairing_and_shift_matrices(p, d, alpha):
     p, d = np.array(p[: m + 1]), np.array(d[: m + 1])
     w = np.linspace(-2, 2, 7)
     pv = np.polynomial.polynomial.polyval
-    r = syn._pairing_matrix(d) @ p
+    r = _sos.pairing_matrix(d) @ p
     assert np.allclose(pv(w**2, r), np.real(pv(1j * w, p) * pv(-1j * w, d)), atol=1e-8 * (1 + np.abs(r).sum() * 100))
-    shifted = syn._shift_matrix(m, alpha) @ p
+    shifted = _sos.shift_matrix(m, alpha) @ p
     assert np.allclose(pv(w, shifted), pv(w - alpha, p), atol=1e-9 * (1 + np.abs(shifted).sum() * 100))
 
 
@@ -284,7 +302,7 @@ designs = st.builds(
 @settings(max_examples=40)
 @given(designs)
 def test_float_guide_agrees_with_exact_admissible_T(design):
-    guide = syn._vertex_t_intervals(design)
+    guide = _tsets.vertex_t_intervals(design)
     exact = admissible_T(design).intervals
     assert len(guide) == len(exact)
     for (a, b), (c, d) in zip(guide, exact):
@@ -297,7 +315,7 @@ def test_float_guide_agrees_with_exact_admissible_T(design):
 @given(designs, st.floats(0.5, 5))
 def test_returned_designs_always_pass_the_exact_test(design, kb):
     result = synthesize(design, k_bound=kb)
-    assert result.status in syn.STATUSES
+    assert result.status in _result.STATUSES
     if result.robustly_stable:
         assert_exact_supremum(result)
     else:
@@ -320,16 +338,19 @@ def test_cli_synthesize_json(capsys, tmp_path):
     spec.write_text(SOFT_TOML)
     code, out, err = run(capsys, str(spec), "--synthesize", "--k-bound", "20", "--json")
     data = json.loads(out)
-    assert code == 0 and err == ""
-    assert set(data) == {"k", "T", "robustly_stable", "status"}
+    # the default decay rate (2.5) is met, but the family is slower than the reference model (5): a warning
+    assert code == 0 and err.count("\n") == 1 and "warning: the family decays at rate" in err
+    assert "slower than the reference model (rate 5)" in err
+    assert set(data) == set(OLD_KEYS) | NEW_KEYS
+    assert data["alpha_required"] == 2.5 and data["alpha_default"] is True and data["decay_rate"] >= 2.5
     assert data["robustly_stable"] is True and data["status"] == "converged"
     assert data["k"] == list(synthesize(SOFT, k_bound=20.0).k) and isinstance(data["T"], float)
 
 
 def test_cli_synthesize_text_and_unbounded(capsys):
-    code, out, _ = run(capsys, "--example", "servo", "--synthesize", "--k-bound", "5")
+    code, out, _ = run(capsys, "--example", "servo", "--synthesize", "--k-bound", "5", "--alpha", "0")
     assert code == 0 and "T sup = unbounded" in out and "every T > 0 is admissible" in out
-    code, out, _ = run(capsys, "--example", "servo", "--synthesize", "--json")
+    code, out, _ = run(capsys, "--example", "servo", "--synthesize", "--json", "--alpha", "0")
     assert code == 0 and json.loads(out)["T"] is None
 
 
@@ -338,7 +359,7 @@ def test_cli_infeasible_exits_1(capsys, tmp_path):
     spec.write_text(SOFT_TOML)
     code, out, err = run(capsys, str(spec), "--synthesize", "--k-bound", "20", "--alpha", "10", "--json")
     assert code == 1
-    assert json.loads(out) == {"k": None, "T": None, "robustly_stable": False, "status": "infeasible"}
+    assert old_keys(json.loads(out)) == {"k": None, "T": None, "robustly_stable": False, "status": "infeasible"}
     assert err.count("\n") == 1 and "infeasible" in err
     code, out, _ = run(capsys, str(spec), "--synthesize", "--k-bound", "20", "--alpha", "10")
     assert code == 1 and "status: infeasible" in out
@@ -351,6 +372,8 @@ def test_cli_infeasible_exits_1(capsys, tmp_path):
         (["--example", "servo", "--synthesize", "--k-bound", "lots"], "--k-bound"),
         (["--example", "servo", "--synthesize", "--k-bound", "inf"], "finite"),
         (["--example", "servo", "--synthesize", "--alpha", "-1"], "--alpha: expected a decay rate >= 0"),
+        (["--example", "servo", "--synthesize", "--zeta", "1.5"], "--zeta: expected a damping ratio in [0, 1)"),
+        (["--example", "servo", "--zeta", "0.5"], "need --synthesize"),
         (["--example", "servo", "--k-bound", "3"], "need --synthesize"),
         (["--example", "servo", "--synthesize", "--samples", "10"], "--samples"),
         (["--example", "bck-6.1", "--synthesize"], "needs a UDE design"),
