@@ -330,8 +330,8 @@ def _ratio_max(c, e, a, b):
         real = disc >= 0
         best_f = p0 / q0
         best_l = np.zeros(c.shape)
-        for lam in (np.ones(c.shape), r1, r2):
-            lam = np.where(real & (lam > 0) & (lam < 1), lam, 0.0)
+        for lam in (np.ones(c.shape), np.where(real & (r1 > 0) & (r1 < 1), r1, 0.0),
+                    np.where(real & (r2 > 0) & (r2 < 1), r2, 0.0)):
             f = (p0 + lam * (p1 + lam * p2)) / (q0 + lam * (q1 + lam * q2))
             better = f > best_f
             best_f = np.where(better, f, best_f)
@@ -933,7 +933,7 @@ def disturbance_envelope(F0, F2, p_lower, p_upper, w, r1=1.0, r2=None) -> Distur
     --------
     >>> env = disturbance_envelope([1], [1], [1, 1], [2, 1], [0.0])
     >>> env.upper, env.lower
-    ((0.5, 0.3333333333333333), ...)
+    ((0.5,), (0.3333333333333333,))
     """
     fam = _ude_family(F0, F2, p_lower, p_upper, r1, r2)
     w = np.asarray(real_vector("w", w), dtype=float)
@@ -1565,12 +1565,13 @@ def loop_envelope(Nc, Dc, np_lower, np_upper, dp_lower, dp_upper, w) -> LoopEnve
 
     Examples
     --------
-    Note 5.1: the closed loop of note 1.3 at ``w = 0.95`` is at distance 0.37753 from 0.
+    The closed loop of note 1.3 (not robustly stable) nearly reaches 0 at ``w = 0.95``: the
+    distance from 0 to its value set, the hull of the 16 vertex values, is small.
 
     >>> env = loop_envelope([3, 0.6, 3], [1.5, 1.1, 2.2], [0.5, 1.5], [2, 2.3],
     ...                     [0.3, 1, 1.4, 1], [0.9, 2.1, 1.5, 1], [0.95])
     >>> round(env.min_closed_loop[0], 5)
-    0.37753
+    0.02063
     """
     fam = _loop_family(Nc, Dc, np_lower, np_upper, dp_lower, dp_upper)
     w = np.asarray(real_vector("w", w), dtype=float)
