@@ -5,16 +5,26 @@ Uncertain Dynamics'": the uncertainty and disturbance estimator (UDE) and its
 robust-stability theorem for LTI-SISO interval plants.  Coefficients are
 always lowest power first (``c[i]`` multiplies ``s**i``).
 
-Only the names in ``__all__`` are public.  The numeric core imports numpy
+Only the names in ``__all__`` are public.  Helpers that the package uses
+itself stay in their modules: the atomic file writers in ``kharitonov_ude._io``,
+the CLI's figure in ``kharitonov_ude.plotting._plotting`` (``check_figure``,
+``save_figure``), and the small rational function that ``UDEDesign.closed_loop``
+and ``UDEDesign.controller`` return (``kharitonov_ude.families._model.TransferFunction``;
+call its ``to_control()`` for a python-control object).  The numeric core imports numpy
 only; sympy, cvxpy and matplotlib are imported by the functions that need them.
 """
 
-from ._errors import KharitonovError, KharitonovWarning, OutputError, SpecError
+from ._errors import KharitonovError, KharitonovWarning, OutputError, SpecError, SpecTypeError
+from .families._affine import AffinePolynomial
+from .families._family import PolynomialFamily, TestElement, is_special_multiplier
 from .families._interval import IntervalPolynomial
-from ._io import atomic_write_bytes, atomic_write_text
-from .analysis._margins import Margins, box_scaling, decay_rate, decays_faster_than, margins
+from .families._loop import IntervalPlantLoop
+from .analysis._margins import Margins, box_scaling, damping_ratio, decay_rate, decays_faster_than, margins, spectral_radius
 from .stability._segments import segment_is_stable
-from .families._model import IntervalPlant, ReferenceModel, TransferFunction, UDEDesign
+from .families._model import IntervalPlant, ReferenceModel, UDEDesign
+from .families._parametric import ParametricPolynomial, format_polynomial
+from .analysis._mapping import MappingResult, check_multilinear
+from .spec._expr import parse_polynomial
 from .simulation._paper import (
     PAPER_FIGURES,
     PAPER_SCENARIOS,
@@ -26,7 +36,7 @@ from .simulation._paper import (
     run_paper_scenarios,
 )
 from .analysis._montecarlo import MonteCarloResult, companion_roots, monte_carlo, sample_members, sample_roots
-from .analysis._robust import RobustVerdict, VertexVerdict, check_design, check_interval_polynomial
+from .analysis._robust import RobustVerdict, SegmentVerdict, VertexVerdict, check, check_design, check_family, check_interval_polynomial
 from .stability._routh import (
     RouthResult,
     hurwitz_matrix,
@@ -48,10 +58,12 @@ from .simulation._simulate import (
     simulate,
     total_variation,
 )
-from .spec._spec import Spec, example, example_names, load_spec, parse_spec
+from .spec._spec import Spec, example, example_names, load_spec, parse_spec, spec_text, write_spec
 from .synthesis._synthesis import SynthesisResult, synthesize
+from .synthesis._export import ControllerSystems, DiscreteFilter, controller_systems, discretize_filter
 from .analysis._trange import AdmissibleT, admissible_T
 from .stability._oneparam import ParameterRange, common_parameter_range, parameter_range
+from .stability._segment_range import SegmentFamily, segment_family, segment_parameter_range
 
 __version__ = "0.1.0"
 
@@ -68,9 +80,9 @@ def __getattr__(name):
         return getattr(_symbolic_trange, name)
     # The pictures need matplotlib (the drawing functions import it): load them only when asked for.
     if name in _PLOTTING:
-        from .plotting import _plotting
+        from . import plotting
 
-        return getattr(_plotting, name)
+        return getattr(plotting, name)
     raise AttributeError(f"module 'kharitonov_ude' has no attribute {name!r}")
 
 
@@ -90,20 +102,28 @@ _PLOTTING = (
     "RootCloud",
     "root_cloud_data",
     "plot_root_cloud",
-    "check_figure",
-    "save_figure",
 )
 
 __all__ = [
     "KharitonovError",
     "KharitonovWarning",
     "SpecError",
+    "SpecTypeError",
     "OutputError",
     "IntervalPolynomial",
+    "IntervalPlantLoop",
+    "AffinePolynomial",
+    "PolynomialFamily",
+    "TestElement",
+    "is_special_multiplier",
     "IntervalPlant",
     "ReferenceModel",
-    "TransferFunction",
     "UDEDesign",
+    "ParametricPolynomial",
+    "parse_polynomial",
+    "format_polynomial",
+    "MappingResult",
+    "check_multilinear",
     "MonteCarloResult",
     "monte_carlo",
     "sample_members",
@@ -111,6 +131,9 @@ __all__ = [
     "companion_roots",
     "RobustVerdict",
     "VertexVerdict",
+    "SegmentVerdict",
+    "check",
+    "check_family",
     "check_design",
     "check_interval_polynomial",
     "RouthResult",
@@ -125,19 +148,24 @@ __all__ = [
     "example_names",
     "load_spec",
     "parse_spec",
+    "spec_text",
+    "write_spec",
     "ParameterRange",
     "parameter_range",
     "common_parameter_range",
+    "SegmentFamily",
+    "segment_family",
+    "segment_parameter_range",
     "AdmissibleT",
     "admissible_T",
     "Margins",
     "margins",
     "decay_rate",
+    "damping_ratio",
+    "spectral_radius",
     "decays_faster_than",
     "box_scaling",
     "segment_is_stable",
-    "atomic_write_bytes",
-    "atomic_write_text",
     "LowPassFilter",
     "UDEController",
     "TDCController",
@@ -158,6 +186,10 @@ __all__ = [
     "plot_signal",
     "SynthesisResult",
     "synthesize",
+    "ControllerSystems",
+    "controller_systems",
+    "DiscreteFilter",
+    "discretize_filter",
     *_SYMBOLIC,
     *_SYMBOLIC_TRANGE,
     *_PLOTTING,

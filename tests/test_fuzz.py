@@ -112,10 +112,11 @@ def run_cli(path: Path, raw: bytes, flags: list[str], kind: str) -> int:
     if code in (0, 1):
         if "--json" in flags:
             json.loads(out.getvalue(), parse_constant=_no_float_constants)
-        # The exit status is the exact verdict on the four vertex polynomials.
+        # The exit status is the exact verdict on the four vertex polynomials (Pc computed
+        # exactly from the spec's floats: the family's test set).
         spec = load_spec(path)
         if spec.design is not None:
-            polys = spec.design.vertex_polynomials().values()
+            polys = [list(t.start) for t in spec.design.family().tests]
         else:
             polys = spec.family.kharitonov().values()
         assert code == (0 if all(_exact_hurwitz(p) for p in polys) else 1)
@@ -158,6 +159,7 @@ def mutate_bytes(raw: bytes, ops) -> bytes:
     return bytes(data)
 
 
+@pytest.mark.slow  # 1000 CLI runs
 @FUZZ
 @given(name=st.sampled_from(sorted(EXAMPLES)), ops=st.lists(_byte_op, min_size=1, max_size=6), flags=_flags())
 def test_fuzz_random_bytes(folder, name, ops, flags):
@@ -224,6 +226,7 @@ def mutate_tokens(text: str, ops) -> str:
     return "".join(tokens)
 
 
+@pytest.mark.slow  # 1000 CLI runs
 @FUZZ
 @given(name=st.sampled_from(sorted(EXAMPLES)), ops=st.lists(_token_op, min_size=1, max_size=5), flags=_flags())
 def test_fuzz_toml_tokens(folder, name, ops, flags):
@@ -358,6 +361,7 @@ def mutate_tables(data: dict, ops) -> dict:
     return data
 
 
+@pytest.mark.slow  # 1000 CLI runs
 @FUZZ
 @given(name=st.sampled_from(sorted(EXAMPLES)), ops=st.lists(_table_op, min_size=1, max_size=4), flags=_flags())
 def test_fuzz_tables(folder, name, ops, flags):

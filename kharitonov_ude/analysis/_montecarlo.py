@@ -7,18 +7,16 @@ samples that are drawn in a picture.
 
 from __future__ import annotations
 
-import numbers
-
 from dataclasses import dataclass
 
 import numpy as np
 
 from .._errors import SpecError
-from ..families._interval import IntervalPolynomial
-from ..families._model import UDEDesign, _pmul
+from ..families._family import PolynomialFamily
 from ..stability._routh import is_hurwitz_columns
+from .._validate import design_or_family, real_matrix, whole_number
 
-__all__ = ["MonteCarloResult", "monte_carlo", "sample_members", "sample_roots", "companion_roots"]
+__all__ = ["MonteCarloResult", "monte_carlo", "sample_members", "sample_roots", "companion_roots", "family_of"]
 
 #: Samples drawn from one generator; generator ``i`` is ``SeedSequence(seed, spawn_key=(i,))``,
 #: so the samples depend on the seed only, never on how the work is chunked.
@@ -44,6 +42,12 @@ class MonteCarloResult:
     corners : int
         How many of ``samples`` are box corners.
     seed : int
+
+    Examples
+    --------
+    >>> import kharitonov_ude as ku
+    >>> ku.monte_carlo(ku.example("first-order").with_T(2.0), 1000).to_dict()
+    {'samples': 1002, 'unstable': 330, 'unstable_sample': [-2.0], 'corners': 2, 'seed': 0}
     """
 
     samples: int
@@ -62,34 +66,21 @@ class MonteCarloResult:
         }
 
 
-def _box(target):
-    if isinstance(target, UDEDesign):
-        return np.asarray(target.plant.f_lower), np.asarray(target.plant.f_upper)
-    if isinstance(target, IntervalPolynomial):
-        return np.asarray(target.lower), np.asarray(target.upper)
-    raise TypeError(f"expected a UDEDesign or IntervalPolynomial, got {type(target).__name__}")
+def family_of(target) -> PolynomialFamily:
+    """The family model of any analysable target (a UDE design needs its ``T``).
 
-
-def _to_poly(target, params: np.ndarray) -> np.ndarray:
-    return target.pc_batch(params) if isinstance(target, UDEDesign) else params
-
-
-def _poly_columns(target, cols: np.ndarray) -> np.ndarray:
-    """The members' coefficients column-wise, ``(m+1, N)``, from parameters column-wise ``(d, N)``.
-
-    The same operations as :meth:`UDEDesign.pc_batch` (``base + T f``), so the same numbers.
+    Examples
+    --------
+    >>> from kharitonov_ude import example
+    >>> family_of(example("servo")).kind
+    'ude'
     """
-    if not isinstance(target, UDEDesign):
-        return cols
-    T = target._require_T(None)
-    base = np.asarray(_pmul((1.0, T), target.pm_plus_pk))
-    out = np.empty((base.size, cols.shape[1]))
-    out[0] = base[0]
-    out[-1] = base[-1]
-    for i in range(cols.shape[0]):
-        np.multiply(cols[i], T, out=out[i + 1])
-        out[i + 1] += base[i + 1]
-    return out
+    target = design_or_family("target", target)
+    return target if isinstance(target, PolynomialFamily) else target.family()
+
+
+def _box(family: PolynomialFamily):
+    return np.asarray(family.lower, dtype=float), np.asarray(family.upper, dtype=float)
 
 
 def _corners(lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
@@ -124,8 +115,24 @@ def _block_size(samples: int, index: int) -> int:
     return min(BLOCK, samples - index * BLOCK)
 
 
+def _checked(target, count, seed, count_name: str):
+    """The arguments every sampling function takes, checked (before any work)."""
+    count = whole_number(count_name, count)
+    seed = whole_number("seed", seed)
+    return family_of(target), count, seed  # a UDE design without T is refused here
+
+
 def sample_members(target, count: int, seed: int = 0) -> np.ndarray:
-    """The first ``count`` random parameter vectors that :func:`monte_carlo` draws."""
+    """The first ``count`` random parameter vectors that :func:`monte_carlo` draws.
+
+    Examples
+    --------
+    >>> import kharitonov_ude as ku
+    >>> f = ku.sample_members(ku.example("servo"), 1000, seed=1)   # uniform in the box [0, 425] x [0, 25]
+    >>> f.shape, bool((f >= 0).all() and (f[:, 0] <= 425).all() and (f[:, 1] <= 25).all())
+    ((1000, 2), True)
+    """
+    target, count, seed = _checked(target, count, seed, "count")
     lo, hi = _box(target)
     blocks = [_block(lo, hi, seed, i, _block_size(count, i)) for i in range(_block_count(count))]
     return np.concatenate(blocks) if blocks else np.empty((0, lo.size))
@@ -133,7 +140,12 @@ def sample_members(target, count: int, seed: int = 0) -> np.ndarray:
 
 def _test(target, cols: np.ndarray):
     """(tested, unstable, first unstable parameters or None) for parameters held column-wise."""
-    stable = is_hurwitz_columns(_poly_columns(target, cols))
+    polys = target.polynomials_columns(cols)
+    if target.domain == "discrete":  # Schur iff the bilinear image (1 - s)^n f((1 + s)/(1 - s)) is Hurwitz
+        from ..stability._regions import bilinear_matrix
+
+        polys = np.asarray(bilinear_matrix(polys.shape[0] - 1), dtype=float) @ polys
+    stable = is_hurwitz_columns(polys)
     bad = np.flatnonzero(~stable)
     first = tuple(float(v) for v in cols[:, bad[0]]) if bad.size else None
     return cols.shape[1], int(bad.size), first
@@ -169,9 +181,11 @@ def monte_carlo(
 
     Parameters
     ----------
-    target : UDEDesign or IntervalPolynomial
-        A UDE design (with ``T`` set) is sampled in its plant box ``f``; an
-        interval polynomial in its coefficient box.
+    target : UDEDesign, IntervalPolynomial, IntervalPlantLoop, AffinePolynomial or PolynomialFamily
+        Sampled uniformly in its parameter box: a UDE design (with ``T``
+        set) in ``f`` (and ``b`` when uncertain), an interval polynomial in
+        its coefficient box, an interval-plant loop in the plant's
+        coefficients, a polytope in its parameters.
     samples : int
         Random draws, uniform in the box; memory stays bounded (one block of
         ``BLOCK`` draws at a time per worker) for any count.
@@ -198,16 +212,23 @@ def monte_carlo(
     MonteCarloResult
         ``unstable_sample`` is the first unstable member in the order corners,
         then the draws, whoever tested them.
+
+    Examples
+    --------
+    >>> import kharitonov_ude as ku
+    >>> ku.monte_carlo(ku.example("servo"), 100_000, seed=1)
+    MonteCarloResult(samples=100004, unstable=0, unstable_sample=None, corners=4, seed=1)
     """
     from .._parallel import map_chunks
 
-    if isinstance(samples, bool) or not isinstance(samples, numbers.Integral) or samples < 0:
-        raise SpecError("samples", f"expected a whole number >= 0, got {samples!r}")
-    if blocks_per_task is not None and blocks_per_task < 1:
-        raise SpecError("blocks_per_task", f"expected a whole number >= 1, got {blocks_per_task!r}")
+    target, samples, seed = _checked(target, samples, seed, "samples")  # before any work is sent out
+    if blocks_per_task is not None:
+        blocks_per_task = whole_number("blocks_per_task", blocks_per_task, minimum=1)
+    if not isinstance(include_corners, (bool, np.bool_)):
+        raise SpecError("include_corners", f"expected True or False, got {include_corners!r}")
+    if progress is not None and not callable(progress):
+        raise SpecError("progress", f"expected a callable or None, got {type(progress).__name__}")
     lo, hi = _box(target)
-    if isinstance(target, UDEDesign):
-        target._require_T(None)  # before any work is sent out
     tested = unstable = corners = 0
     first = None
     if include_corners and lo.size <= MAX_CORNER_DIMENSION:
@@ -229,8 +250,27 @@ def monte_carlo(
 
 
 def companion_roots(coeffs: np.ndarray) -> np.ndarray:
-    """Roots of many polynomials at once: (N, m+1) lowest power first -> (N, m) complex."""
-    c = np.atleast_2d(np.asarray(coeffs, dtype=float))
+    """Roots of many polynomials at once: (N, m+1) lowest power first -> (N, m) complex.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import kharitonov_ude as ku
+    >>> np.sort_complex(ku.companion_roots([[2, 3, 1], [6, 5, 1]]))   # (s + 1)(s + 2), (s + 2)(s + 3)
+    array([[-2.+0.j, -1.+0.j],
+           [-3.+0.j, -2.+0.j]])
+    """
+    coeffs = np.asarray(coeffs, dtype=float) if isinstance(coeffs, np.ndarray) else coeffs
+    if isinstance(coeffs, np.ndarray) and coeffs.ndim == 1:
+        coeffs = coeffs[None, :]
+    elif isinstance(coeffs, (list, tuple)) and coeffs and not hasattr(coeffs[0], "__len__"):
+        coeffs = [coeffs]
+    c = real_matrix("coefficients", coeffs)
+    if c.shape[1] < 2:
+        raise SpecError("coefficients", f"expected polynomials of degree >= 1 (m+1 >= 2 columns), got shape {c.shape}")
+    zero_lead = np.flatnonzero(c[:, -1] == 0)
+    if zero_lead.size:
+        raise SpecError(f"coefficients[{zero_lead[0]}, {c.shape[1] - 1}]", "the leading coefficient is 0")
     m = c.shape[1] - 1
     comp = np.zeros((c.shape[0], m, m))
     comp[:, 1:, :-1] = np.eye(m - 1)
@@ -239,5 +279,14 @@ def companion_roots(coeffs: np.ndarray) -> np.ndarray:
 
 
 def sample_roots(target, count: int, seed: int = 0) -> np.ndarray:
-    """Roots of ``count`` sampled members (for root-cloud pictures): shape (count, degree)."""
-    return companion_roots(_to_poly(target, sample_members(target, count, seed)))
+    """Roots of ``count`` sampled members (for root-cloud pictures): shape (count, degree).
+
+    Examples
+    --------
+    >>> import kharitonov_ude as ku
+    >>> roots = ku.sample_roots(ku.example("servo"), 500, seed=1)
+    >>> roots.shape, bool(roots.real.max() < -2.62)   # the exact decay rate is 2.6233
+    ((500, 3), True)
+    """
+    family, count, seed = _checked(target, count, seed, "count")
+    return companion_roots(family.polynomials(sample_members(family, count, seed)))

@@ -25,10 +25,54 @@ def _intervals(intervals, closed=None) -> str:
     return " U ".join(parts)
 
 
+#: Exact values whose text is longer than this are shown as ~15 digits and a polynomial.
+READABLE_LENGTH = 40
+
+
+def readable_exact(value) -> str:
+    """An exact algebraic number as a person reads it.
+
+    Short forms as they are (``1``, ``-17/2 + sqrt(33)/2``); a long one (floats
+    are exact binary fractions, so radicals and ``CRootOf`` objects often carry
+    50-digit integers) as 15 significant digits and the monic minimal
+    polynomial with rounded coefficients, e.g.
+    ``10.2791279016354 (root of x^2 - 28.3 x + 185, coefficients rounded)``.
+    The exact value stays in the JSON output.
+    """
+    import sympy as sp
+
+    if value is None:
+        return "oo"
+    text = str(value)
+    if len(text) <= READABLE_LENGTH:
+        return text
+    approx = sp.N(value, 15)
+    x = sp.Symbol("x")
+    if isinstance(value, sp.Rational):
+        return f"{approx} (a rational with a {len(str(value.q))}-digit denominator)"
+    try:
+        poly = value.poly if isinstance(value, sp.CRootOf) else sp.minimal_polynomial(value, x, polys=True)
+        poly = sp.Poly(poly.as_expr().subs(poly.gens[0], x), x)
+    except (NotImplementedError, ValueError, TypeError, AttributeError):  # pragma: no cover - sympy cannot say
+        return f"{approx} (algebraic)"
+    lead = poly.LC()
+    terms = []
+    for (power,), c in poly.terms():
+        c = float(c / lead)
+        mono = "" if power == 0 else ("x" if power == 1 else f"x^{power}")
+        size = f"{abs(c):.6g}"
+        body = mono if (size == "1" and mono) else (f"{size} {mono}".strip())
+        sign = "-" if c < 0 else "+"
+        terms.append((sign, body))
+    first_sign, first = terms[0]
+    shown = ("-" if first_sign == "-" else "") + first + "".join(f" {sg} {b}" for sg, b in terms[1:])
+    return f"{approx} (root of {shown}, coefficients rounded)"
+
+
 def _exact_intervals(intervals) -> str:
     if not intervals:
         return "(empty)"
-    return " U ".join(f"({a}, {'oo' if b is None else b})" for a, b in intervals)
+    return " U ".join(f"({readable_exact(a)}, {readable_exact(b)})" for a, b in intervals)
 
 
 def _require_design(spec, option: str):
@@ -49,18 +93,20 @@ def t_range_report(spec, exact: bool):
         out["T_max_exact"] = None if result.T_max_exact is None else str(result.T_max_exact)
     ignored = "" if design.T is None else f"; the spec's T = {design.T:g} is ignored"
     lines = [f"{spec.name}: admissible filter time constants T > 0 (k = {list(design.k)}{ignored})"]
-    lines.append(f"  {'vertex':<8}Hurwitz for T in")
+    width = max([8] + [len(name) + 2 for name in result.per_vertex])
+    label = "vertex" if all(name in ("P11", "P12", "P21", "P22") for name in result.per_vertex) else "test"
+    lines.append(f"  {label:<{width}}Hurwitz for T in")
     for name, r in result.per_vertex.items():
-        lines.append(f"  {name:<8}{_intervals(r.intervals)}")
-    lines.append(f"  {'all':<8}{_intervals(result.intervals)}")
+        lines.append(f"  {name:<{width}}{_intervals(r.intervals)}")
+    lines.append(f"  {'all':<{width}}{_intervals(result.intervals)}")
     if exact:
-        lines.append(f"  {'exact':<8}{_exact_intervals(result.exact_intervals)}")
+        lines.append(f"  {'exact':<{width}}{_exact_intervals(result.exact_intervals)}")
     if result.T_max is None:
         lines.append("T_max: none (every small T works and the interval from 0 is unbounded)")
     elif result.T_max == 0.0:
         lines.append("T_max = 0: no small T works (Pm + Pk is not Hurwitz, or a vertex fails as T -> 0)")
     else:
-        exact_text = f" = {result.T_max_exact}" if exact and str(result.T_max_exact) != _fmt(result.T_max) else ""
+        exact_text = f" = {readable_exact(result.T_max_exact)}" if exact and str(result.T_max_exact) != _fmt(result.T_max) else ""
         lines.append(f"T_max = {_fmt(result.T_max)}{exact_text} (set by {', '.join(result.limiting)})")
     if len(result.intervals) > 1:
         lines.append(f"note: the admissible set has {len(result.intervals)} separate intervals")
@@ -71,31 +117,63 @@ def margins_report(spec, exact: bool):
     """``(dict for JSON, text)`` of the decay rate and box scaling of a spec's design."""
     from ..analysis._margins import margins
 
-    design = _require_design(spec, "--margins")
-    if design.T is None:
-        raise SpecError("controller.T", "missing required key (--margins needs the filter time constant)")
-    result = margins(design, exact=exact)
+    target = spec.target
+    if spec.kind == "ude":
+        design = spec.design
+        if design.T is None:
+            raise SpecError("controller.T", "missing required key (--margins needs the filter time constant)")
+        lines = [f"{spec.name}: robustness margins at T = {design.T:g}, k = {list(design.k)}"]
+        what = "f = "
+    else:
+        lines = [f"{spec.name}: robustness margins of the family"]
+        what = "parameters "
+    result = margins(target, exact=exact)
     out = result.to_dict()
     if exact and result.box_scaling_exact is not None:
         out["box_scaling_exact"] = str(result.box_scaling_exact)
-    lines = [f"{spec.name}: robustness margins at T = {design.T:g}, k = {list(design.k)}"]
-    if result.decay_limit_kind == "vertex":
-        where = "the corner f = " + " and ".join(_vec(f) for f in result.decay_limits)
-    else:
-        where = "the edge " + "; ".join(f"{_vec(a)} -- {_vec(b)}" for a, b in result.decay_limits)
-    a = result.decay_rate
-    lines.append(f"  decay rate   {a:.7g}: every root of every member has Re <= {-a:.7g}; set by {where}")
+    if result.decay_rate is not None:
+        if result.decay_limit_kind == "vertex":
+            where = f"the corner {what}" + " and ".join(_vec(f) for f in result.decay_limits)
+        else:
+            where = "the edge " + "; ".join(f"{_vec(a)} -- {_vec(b)}" for a, b in result.decay_limits)
+        a = result.decay_rate
+        lines.append(f"  decay rate   {a:.7g}: every root of every member has Re <= {-a:.7g}; set by {where}")
+    if result.damping_ratio is not None:
+        z = result.damping_ratio
+        place = _where(result.damping_limit)
+        if z > 0:
+            lines.append(f"  damping      {z:.7g}: every root of every member has damping ratio -Re/|s| >= {z:.6g}; "
+                         f"least damped at {place}")
+        else:
+            lines.append(f"  damping      {z:.7g}: some member has a root in the closed right half-plane ({place})")
+    if result.spectral_radius is not None:
+        lines.append(f"  spectral radius {result.spectral_radius:.7g}: every root of every member has |z| <= "
+                     f"{result.spectral_radius:.7g}; largest at {_where(result.spectral_limit)}")
     if result.box_scaling is None:
         lines.append("  box scaling  unbounded: the box scaled about its centre by any rho stays robustly stable")
     elif result.box_scaling == 0.0:
         lines.append("  box scaling  0: the centre of the box is not stable")
     else:
-        exact_text = f" = {result.box_scaling_exact}" if exact else ""
+        exact_text = f" = {readable_exact(result.box_scaling_exact)}" if exact else ""
         lines.append(
             f"  box scaling  {result.box_scaling:.10g}{exact_text}: the box scaled about its centre by "
-            f"rho < {result.box_scaling:.6g} stays robustly stable; set by {', '.join(result.box_limiting)}"
+            f"rho < {result.box_scaling:.6g} stays robustly stable"
+            + (f"; set by {', '.join(result.box_limiting)}" if result.box_limiting else "")
         )
     return out, "\n".join(lines)
+
+
+def _where(limit: dict) -> str:
+    member = limit.get("member", {})
+    if "f" in member:
+        text = f"f = {_vec(member['f'])}" + (f", b = {member['b']:g}" if "b" in member else "")
+    elif "num" in member:
+        text = f"plant num = {_vec(member['num'])}, den = {_vec(member['den'])}"
+    elif "q" in member:
+        text = ", ".join(f"{k} = {v:g}" for k, v in member["q"].items())
+    else:
+        text = f"coefficients {_vec(limit['coefficients'])}"
+    return f"the {limit['kind']} member {text}"
 
 
 def _vec(f) -> str:

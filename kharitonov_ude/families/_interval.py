@@ -4,11 +4,12 @@ from __future__ import annotations
 
 import itertools
 from dataclasses import dataclass
+from fractions import Fraction
 
 import numpy as np
 
 from .._errors import SpecError
-from .._validate import MAX_ORDER, real_vector
+from .._validate import MAX_ORDER, real_number, real_vector
 
 __all__ = ["IntervalPolynomial", "KHARITONOV_PATTERN"]
 
@@ -31,18 +32,43 @@ class IntervalPolynomial:
         Coefficient bounds, lowest power first, of equal length ``m + 1``.
         The leading interval must not contain 0, so every member has degree
         ``m`` (Kharitonov's theorem needs a fixed degree).
+    domain : str
+        ``"continuous"`` (default: Hurwitz stability, Kharitonov's four
+        polynomials decide) or ``"discrete"`` (Schur stability, every root in
+        ``|z| < 1``: Kharitonov's four polynomials are not enough from degree
+        3 on, even all corners fail at degree 5, so every edge of the box is
+        tested).
 
     Raises
     ------
     SpecError
         Lengths differ, a bound is not finite, ``lower > upper``, the degree is
         below 1 or above the documented limit, or the leading interval holds 0.
+
+    Examples
+    --------
+    Bhattacharyya, Chapellat & Keel (1995), example 6.1:
+    ``s^3 + [6, 8] s^2 + [14, 18] s + [9.5, 10.5]``.
+
+    >>> import kharitonov_ude as ku
+    >>> fam = ku.IntervalPolynomial(lower=[9.5, 14, 6, 1], upper=[10.5, 18, 8, 1])
+    >>> fam.degree, fam.center
+    (3, (10.0, 16.0, 7.0, 1.0))
+    >>> fam.kharitonov()
+    {'K1': (9.5, 14.0, 8.0, 1.0), 'K2': (10.5, 18.0, 6.0, 1.0), 'K3': (9.5, 18.0, 8.0, 1.0), 'K4': (10.5, 14.0, 6.0, 1.0)}
+    >>> fam.contains([10, 15, 7, 1]), len(list(fam.corners()))
+    (True, 16)
+    >>> ku.check_interval_polynomial(fam).robustly_stable
+    True
     """
 
     lower: tuple[float, ...]
     upper: tuple[float, ...]
+    domain: str = "continuous"
 
     def __post_init__(self) -> None:
+        if self.domain not in ("continuous", "discrete"):
+            raise SpecError("domain", f"expected \"continuous\" or \"discrete\", got {self.domain!r}")
         lower = real_vector("lower", self.lower)
         upper = real_vector("upper", self.upper, len(lower), "the length of lower")
         if len(lower) < 2:
@@ -59,6 +85,10 @@ class IntervalPolynomial:
             )
         object.__setattr__(self, "lower", lower)
         object.__setattr__(self, "upper", upper)
+
+    def __repr__(self) -> str:
+        extra = "" if self.domain == "continuous" else f", domain={self.domain!r}"
+        return f"IntervalPolynomial(lower={self.lower!r}, upper={self.upper!r}{extra})"
 
     @property
     def degree(self) -> int:
@@ -100,8 +130,15 @@ class IntervalPolynomial:
         return parts
 
     def contains(self, coeffs, atol: float = 0.0) -> bool:
-        """True when ``coeffs`` (lowest power first) is a member of the family."""
-        c = np.asarray(coeffs, dtype=float)
+        """True when ``coeffs`` (lowest power first) is a member of the family.
+
+        Examples
+        --------
+        >>> IntervalPolynomial((1, 2, 1), (2, 3, 1)).contains((1.5, 2, 1))
+        True
+        """
+        c = np.asarray(real_vector("coeffs", coeffs), dtype=float)
+        atol = real_number("atol", atol)
         if c.shape != (self.degree + 1,):
             return False
         return bool(np.all(c >= np.asarray(self.lower) - atol) and np.all(c <= np.asarray(self.upper) + atol))
@@ -112,4 +149,36 @@ class IntervalPolynomial:
             yield tuple(hi if pick else lo for pick, lo, hi in zip(choice, self.lower, self.upper))
 
     def to_dict(self) -> dict:
-        return {"lower": list(self.lower), "upper": list(self.upper)}
+        out = {"lower": list(self.lower), "upper": list(self.upper)}
+        if self.domain != "continuous":
+            out["domain"] = self.domain
+        return out
+
+    def family(self):
+        """The family model: coefficients ``c_i`` as parameters, Kharitonov's four vertices as the test set.
+
+        Examples
+        --------
+        >>> IntervalPolynomial([1, 2, 1], [2, 3, 1]).family().method
+        'vertices'
+        """
+        from ._family import PolynomialFamily, TestElement, exact_poly
+
+        m = self.degree
+        zero = (Fraction(0),) * (m + 1)
+        directions = tuple(tuple(Fraction(int(i == j)) for i in range(m + 1)) for j in range(m + 1))
+        tests = tuple(
+            TestElement(name, exact_poly(coeffs), None, tuple(coeffs)) for name, coeffs in self.kharitonov().items()
+        )
+        fam = PolynomialFamily(
+            "interval", tuple(f"c{i}" for i in range(m + 1)), self.lower, self.upper, zero, zero, directions,
+            None, None, "vertices",
+            "Kharitonov's theorem: an interval polynomial of fixed degree is robustly Hurwitz iff its four "
+            "Kharitonov polynomials are", tests, self.domain,
+        )
+        if self.domain == "discrete":
+            fam = fam.with_edge_tests(
+                "unit disc: Kharitonov's four polynomials do not decide Schur stability (they fail from degree 3 "
+                "on, even all corners from degree 5), so by the edge theorem every edge of the coefficient box "
+                "is tested")
+        return fam

@@ -11,24 +11,36 @@ from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
 
-from .._errors import SpecError
+import os
+
+from .._errors import SpecError, SpecTypeError
+from ..families._affine import AffinePolynomial
 from ..families._interval import IntervalPolynomial
+from ..families._loop import IntervalPlantLoop
 from ..families._model import IntervalPlant, ReferenceModel, UDEDesign
 from .._validate import describe, quote, real_number
 
-__all__ = ["Spec", "parse_spec", "load_spec", "example", "example_names", "example_spec"]
+__all__ = ["Spec", "parse_spec", "load_spec", "example", "example_names", "example_spec", "spec_text", "write_spec"]
 
 _UDE_TABLES = {
     "plant": {"a": True, "f_lower": True, "f_upper": True, "b": False},
     "reference": {"am": True, "bm": False},
-    "controller": {"k": False, "T": False},
+    "controller": {"k": False, "T": False, "filter_num": False, "filter_den": False, "b_nominal": False},
 }
-_INTERVAL_TABLES = {"interval_polynomial": {"lower": True, "upper": True}}
+_INTERVAL_TABLES = {"interval_polynomial": {"lower": True, "upper": True, "domain": False}}
+_LOOP_TABLES = {
+    "interval_plant": {"num_lower": True, "num_upper": True, "den_lower": True, "den_upper": True},
+    "fixed_controller": {"num": True, "den": True},
+}
+_AFFINE_TABLES = {"affine_polynomial": {"constant": True, "parameters": False, "domain": False}}
+#: The kinds of spec, each a group of tables that belong together.
+_KINDS = {"ude": _UDE_TABLES, "interval": _INTERVAL_TABLES, "interval_plant": _LOOP_TABLES,
+          "affine_polynomial": _AFFINE_TABLES}
 
 
 @dataclass(frozen=True)
 class Spec:
-    """A parsed spec: a UDE design or a plain interval polynomial.
+    """A parsed spec: a UDE design, an interval polynomial, an interval-plant loop or an affine polytope.
 
     Attributes
     ----------
@@ -36,20 +48,46 @@ class Spec:
         The file name or the example's name.
     design : UDEDesign or None
     family : IntervalPolynomial or None
-        Exactly one of ``design`` and ``family`` is set.
+    loop : IntervalPlantLoop or None
+    polytope : AffinePolynomial or None
+        Exactly one of them is set.
+
+    Examples
+    --------
+    >>> import kharitonov_ude as ku
+    >>> spec = ku.parse_spec("[interval_polynomial]\\nlower = [1.0, 2.0, 1.0]\\nupper = [2.0, 3.0, 1.0]\\n", "mine")
+    >>> spec.name, spec.kind, spec.design
+    ('mine', 'interval', None)
+    >>> spec.family
+    IntervalPolynomial(lower=(1.0, 2.0, 1.0), upper=(2.0, 3.0, 1.0))
     """
 
     name: str
     design: UDEDesign | None = None
     family: IntervalPolynomial | None = None
+    loop: IntervalPlantLoop | None = None
+    polytope: AffinePolynomial | None = None
 
     @property
     def kind(self) -> str:
-        return "ude" if self.design is not None else "interval"
+        """``"ude"``, ``"interval"``, ``"interval_plant"`` or ``"affine_polynomial"``."""
+        if self.design is not None:
+            return "ude"
+        if self.family is not None:
+            return "interval"
+        return "interval_plant" if self.loop is not None else "affine_polynomial"
+
+    @property
+    def target(self):
+        """The model the spec holds (whichever of ``design``, ``family``, ``loop``, ``polytope`` is set)."""
+        for t in (self.design, self.family, self.loop, self.polytope):
+            if t is not None:
+                return t
+        raise AssertionError("empty spec")  # pragma: no cover
 
 
 def _check_keys(data: dict) -> None:
-    allowed = _UDE_TABLES | _INTERVAL_TABLES
+    allowed = _UDE_TABLES | _INTERVAL_TABLES | _LOOP_TABLES | _AFFINE_TABLES
     tables = ", ".join(f"[{t}]" for t in sorted(allowed))
     for table, content in data.items():
         if table not in allowed:
@@ -67,18 +105,71 @@ def _check_keys(data: dict) -> None:
                 raise SpecError(f"{table}.{key}", "missing required key")
 
 
+def _kind_of(data: dict) -> str | None:
+    kinds = [k for k, tables in _KINDS.items() if any(t in data for t in tables)]
+    if set(kinds) == {"ude", "interval"}:
+        raise SpecError(next(t for t in data if t in _UDE_TABLES),
+                        "a spec holds either [interval_polynomial] or a UDE design ([plant], [reference]), not both")
+    if len(kinds) > 1:
+        first, second = (next(t for t in data if t in _KINDS[k]) for k in kinds[:2])
+        raise SpecError(second, f"a spec holds one model: [{first}] and [{second}] belong to different kinds "
+                        "(a UDE design, [interval_polynomial], [interval_plant] with [fixed_controller], or "
+                        "[affine_polynomial])")
+    return kinds[0] if kinds else None
+
+
+def _sub(table: str, exc: SpecError) -> SpecError:
+    field = exc.field if exc.field.startswith(table) else f"{table}.{exc.field}"
+    return SpecError(field, exc.problem)
+
+
+def _domain(field: str, table: dict) -> str:
+    domain = table.get("domain", "continuous")
+    if domain not in ("continuous", "discrete"):
+        raise SpecError(field, f"expected \"continuous\" or \"discrete\", got {describe(domain)}")
+    return domain
+
+
+def _affine_from_table(table: dict) -> AffinePolynomial:
+    params = table.get("parameters", {})
+    if not isinstance(params, dict):
+        raise SpecError("affine_polynomial.parameters", f"expected tables [affine_polynomial.parameters.NAME], "
+                        f"got {describe(params)}")
+    out = {}
+    for pname, entry in params.items():
+        field = f"affine_polynomial.parameters.{quote(pname)}"
+        if not isinstance(entry, dict):
+            raise SpecError(field, f"expected a table with range and coefficients, got {describe(entry)}")
+        for key in entry:
+            if key not in ("range", "coefficients"):
+                raise SpecError(f"{field}.{quote(key)}", "unknown key; a parameter takes range, coefficients")
+        for key in ("range", "coefficients"):
+            if key not in entry:
+                raise SpecError(f"{field}.{key}", "missing required key")
+        if not isinstance(entry["range"], list) or len(entry["range"]) != 2:
+            raise SpecError(f"{field}.range", f"expected [lo, hi], got {describe(entry['range'])}")
+        out[pname] = (tuple(entry["range"]), entry["coefficients"])
+    return AffinePolynomial(table["constant"], out, _domain("affine_polynomial.domain", table))
+
+
 def spec_from_dict(data: dict, name: str = "spec") -> Spec:
     """Validate an already-parsed TOML document (a dict of tables)."""
-    ude = [t for t in data if t in _UDE_TABLES]
-    if "interval_polynomial" in data and ude:
-        raise SpecError(
-            ude[0], "a spec holds either [interval_polynomial] or a UDE design ([plant], [reference]), not both"
-        )
+    kind = _kind_of(data)
     _check_keys(data)
+    if kind == "interval_plant":
+        for table in ("interval_plant", "fixed_controller"):
+            if table not in data:
+                raise SpecError(table, f"missing table [{table}] ([interval_plant] and [fixed_controller] go "
+                                "together)")
+        p, c = data["interval_plant"], data["fixed_controller"]
+        loop = IntervalPlantLoop(c["num"], c["den"], p["num_lower"], p["num_upper"], p["den_lower"], p["den_upper"])
+        return Spec(name, loop=loop)
+    if kind == "affine_polynomial":
+        return Spec(name, polytope=_affine_from_table(data["affine_polynomial"]))
     if "interval_polynomial" in data:
         table = data["interval_polynomial"]
         try:
-            family = IntervalPolynomial(table["lower"], table["upper"])
+            family = IntervalPolynomial(table["lower"], table["upper"], _domain("domain", table))
         except SpecError as exc:
             raise SpecError(f"interval_polynomial.{exc.field}", exc.problem) from None
         return Spec(name, family=family)
@@ -94,7 +185,8 @@ def spec_from_dict(data: dict, name: str = "spec") -> Spec:
     else:  # unity steady-state gain
         bm = real_number("reference.am[0]", am[0]) if isinstance(am, list) and am else 1.0
     reference = ReferenceModel(am, bm)
-    design = UDEDesign(plant, reference, ctrl_t.get("k"), ctrl_t.get("T"))
+    filter_t = {key: ctrl_t[key] for key in ("filter_num", "filter_den", "b_nominal") if key in ctrl_t}
+    design = UDEDesign(plant, reference, ctrl_t.get("k"), ctrl_t.get("T"), **filter_t)
     return Spec(name, design=design)
 
 
@@ -106,7 +198,40 @@ def parse_spec(text: str, name: str = "spec") -> Spec:
     SpecError
         Malformed TOML (with its line), an unknown table or key, a missing
         key, a wrong type or a value out of range; the message names the field.
+    SpecTypeError
+        ``text`` is not a str (a path: use :func:`load_spec`).
+
+    Examples
+    --------
+    >>> import kharitonov_ude as ku
+    >>> text = '''
+    ... [plant]
+    ... a = [0.0]
+    ... f_lower = [-2.0]
+    ... f_upper = [-0.5]
+    ... [reference]
+    ... am = [1.0]
+    ... [controller]
+    ... T = 0.01
+    ... '''
+    >>> design = ku.parse_spec(text).design
+    >>> design == ku.example("first-order"), design.reference.bm   # bm defaults to am[0]
+    (True, 1.0)
+    >>> ku.parse_spec(text.replace("T = 0.01", "T = '10 ms'"), "my.toml")
+    Traceback (most recent call last):
+    ...
+    kharitonov_ude._errors.SpecError: controller.T: expected a number, got the string '10 ms'
     """
+    if isinstance(text, os.PathLike):
+        raise SpecTypeError("text", f"expected the TOML text (a str), got {type(text).__name__}; "
+                            "did you mean load_spec(path)?")
+    if isinstance(text, (bytes, bytearray)):
+        raise SpecTypeError("text", "expected the TOML text (a str), got bytes; decode it first, "
+                            "e.g. text.decode('utf-8')")
+    if not isinstance(text, str):
+        raise SpecTypeError("text", f"expected the TOML text (a str), got {type(text).__name__}")
+    if not isinstance(name, str):
+        raise SpecTypeError("name", f"expected a str (used in messages), got {type(name).__name__}")
     if text.startswith("\ufeff"):  # a byte-order mark written by some editors
         text = text[1:]
     try:
@@ -119,13 +244,43 @@ def parse_spec(text: str, name: str = "spec") -> Spec:
 
 
 def load_spec(path) -> Spec:
-    """Read and validate a TOML spec file."""
+    """Read and validate a TOML spec file.
+
+    Raises
+    ------
+    SpecError
+        The file cannot be read, or its content is not a valid spec (the
+        message names the field).
+    SpecTypeError
+        ``path`` is not a str or os.PathLike.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> import kharitonov_ude as ku
+    >>> with tempfile.TemporaryDirectory() as folder:
+    ...     path = pathlib.Path(folder) / "bck.toml"
+    ...     _ = path.write_text("[interval_polynomial]\\nlower = [9.5, 14, 6, 1]\\nupper = [10.5, 18, 8, 1]\\n")
+    ...     spec = ku.load_spec(path)
+    >>> spec.name, spec.family == ku.example("bck-6.1")
+    ('bck.toml', True)
+    >>> ku.load_spec("no/such/file.toml")
+    Traceback (most recent call last):
+    ...
+    kharitonov_ude._errors.SpecError: no/such/file.toml: no such file
+    """
+    if not isinstance(path, (str, os.PathLike)):
+        raise SpecTypeError("path", f"expected a file name (str or os.PathLike), got {type(path).__name__}")
     path = Path(path)
     shown = quote_path(path)
     try:
         raw = path.read_bytes()
     except FileNotFoundError:
-        raise SpecError(shown, "no such file") from None
+        stem = path.name[:-5] if path.name.endswith(".toml") else path.name
+        hint = f"; a built-in example of that name is example({stem!r})" if stem in example_names() else ""
+        if "\n" in str(path) and "=" in str(path):
+            shown, hint = "path", " (given the text of a spec?); did you mean parse_spec(text)?"
+        raise SpecError(shown, f"no such file{hint}") from None
     except IsADirectoryError:
         raise SpecError(shown, "is a directory, expected a TOML spec file") from None
     except OSError as exc:
@@ -144,14 +299,25 @@ def quote_path(path: Path) -> str:
 
 
 def example_names() -> tuple[str, ...]:
-    """Names of the built-in example specs."""
+    """Names of the built-in example specs.
+
+    Examples
+    --------
+    >>> import kharitonov_ude as ku
+    >>> ku.example_names()
+    ('bck-6.1', 'first-order', 'servo')
+    """
     folder = resources.files("kharitonov_ude") / "_examples"
     return tuple(sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".toml")))
 
 
 def example_text(name: str) -> str:
+    """The TOML text of a built-in example (SpecError ``name`` when there is none)."""
+    if not isinstance(name, str):
+        raise SpecTypeError("name", f"expected an example name (a str), got {type(name).__name__}; "
+                            f"the examples are {', '.join(example_names())}")
     if name not in example_names():
-        raise SpecError("--example", f"unknown example {name!r}; expected one of {', '.join(example_names())}")
+        raise SpecError("name", f"unknown example {name!r}; expected one of {', '.join(example_names())}")
     return (resources.files("kharitonov_ude") / "_examples" / f"{name}.toml").read_text("utf-8")
 
 
@@ -165,8 +331,129 @@ def example(name: str):
 
     Examples
     --------
-    >>> example("servo").T
+    >>> import kharitonov_ude as ku
+    >>> ku.example("servo").T
     0.005
+    >>> ku.example("bck-6.1")
+    IntervalPolynomial(lower=(9.5, 14.0, 6.0, 1.0), upper=(10.5, 18.0, 8.0, 1.0))
     """
-    spec = example_spec(name)
-    return spec.design if spec.design is not None else spec.family
+    return example_spec(name).target
+
+
+def _toml_list(values) -> str:
+    return "[" + ", ".join(repr(float(v)) for v in values) + "]"  # repr: the shortest text that reads back exactly
+
+
+def spec_text(target, comment: str | None = None) -> str:
+    """The TOML text of a spec holding ``target``, which :func:`parse_spec` reads back exactly.
+
+    Parameters
+    ----------
+    target : UDEDesign, IntervalPolynomial, IntervalPlantLoop or AffinePolynomial
+    comment : str, optional
+        Put at the top, each line as a ``#`` comment.
+
+    Examples
+    --------
+    >>> d = example("first-order")
+    >>> parse_spec(spec_text(d)).design == d
+    True
+    >>> print(spec_text(d))
+    [plant]
+    a = [0.0]
+    f_lower = [-2.0]
+    f_upper = [-0.5]
+    b = 1.0
+    <BLANKLINE>
+    [reference]
+    am = [1.0]
+    bm = 1.0
+    <BLANKLINE>
+    [controller]
+    k = [0.0]
+    T = 0.01
+    <BLANKLINE>
+    """
+    from .._validate import design_or_family
+
+    target = design_or_family("target", target)
+    if comment is not None and not isinstance(comment, str):
+        raise SpecTypeError("comment", f"expected a str or None, got {type(comment).__name__}")
+    lines = [f"# {line}".rstrip() for line in comment.splitlines()] + [""] if comment else []
+    if isinstance(target, IntervalPolynomial):
+        lines += ["[interval_polynomial]", f"lower = {_toml_list(target.lower)}", f"upper = {_toml_list(target.upper)}"]
+        if target.domain != "continuous":
+            lines.append(f'domain = "{target.domain}"')
+        return "\n".join(lines) + "\n"
+    if isinstance(target, IntervalPlantLoop):
+        lines += ["[fixed_controller]", f"num = {_toml_list(target.controller_num)}",
+                  f"den = {_toml_list(target.controller_den)}", "", "[interval_plant]",
+                  f"num_lower = {_toml_list(target.num_lower)}", f"num_upper = {_toml_list(target.num_upper)}",
+                  f"den_lower = {_toml_list(target.den_lower)}", f"den_upper = {_toml_list(target.den_upper)}"]
+        return "\n".join(lines) + "\n"
+    if isinstance(target, AffinePolynomial):
+        lines += ["[affine_polynomial]", f"constant = {_toml_list(target.constant)}"]
+        if target.domain != "continuous":
+            lines.append(f'domain = "{target.domain}"')
+        for name, ((lo, hi), coeffs) in target.parameters.items():
+            key = name if name.replace("_", "").replace("-", "").isalnum() else '"' + name.replace('"', '\\"') + '"'
+            lines += ["", f"[affine_polynomial.parameters.{key}]", f"range = {_toml_list((lo, hi))}",
+                      f"coefficients = {_toml_list(coeffs)}"]
+        return "\n".join(lines) + "\n"
+    if not isinstance(target, UDEDesign):
+        raise SpecTypeError("target", f"expected a model, got {type(target).__name__}")
+    plant, reference = target.plant, target.reference
+    b = _toml_list(plant.b) if isinstance(plant.b, tuple) else repr(plant.b)
+    lines += [
+        "[plant]",
+        f"a = {_toml_list(plant.a)}",
+        f"f_lower = {_toml_list(plant.f_lower)}",
+        f"f_upper = {_toml_list(plant.f_upper)}",
+        f"b = {b}",
+        "",
+        "[reference]",
+        f"am = {_toml_list(reference.am)}",
+        f"bm = {reference.bm!r}",
+        "",
+        "[controller]",
+        f"k = {_toml_list(target.k)}",
+    ]
+    if target.T is not None:
+        lines.append(f"T = {target.T!r}")
+    if not target.default_filter:
+        lines += [f"filter_num = {_toml_list(target.filter_num)}", f"filter_den = {_toml_list(target.filter_den)}"]
+    if plant.b_uncertain or target.b_nominal != plant.b_interval[0]:
+        lines.append(f"b_nominal = {target.b_nominal!r}")
+    return "\n".join(lines) + "\n"
+
+
+def write_spec(path, target, *, comment: str | None = None, force: bool = False) -> Path:
+    """Write :func:`spec_text` of ``target`` to ``path`` atomically; :func:`load_spec` reads it back.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+    target : UDEDesign or IntervalPolynomial
+    comment : str, optional
+        Written at the top as ``#`` comments.
+    force : bool
+        Overwrite an existing file (otherwise it is left untouched and
+        :class:`SpecError` is raised).
+
+    Returns
+    -------
+    pathlib.Path
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "servo-designed.toml"
+    >>> d = example("servo").with_k((3.0, 1.5))
+    >>> load_spec(write_spec(path, d, comment="k chosen by hand")).design == d
+    True
+    """
+    from .._io import atomic_write_text
+
+    if not isinstance(path, (str, os.PathLike)):
+        raise SpecTypeError("path", f"expected a file name (str or os.PathLike), got {type(path).__name__}")
+    return atomic_write_text(path, spec_text(target, comment), force=force)

@@ -13,6 +13,7 @@ import sympy as sp
 from .._errors import SpecError
 from ..families._model import UDEDesign
 from ..stability._routh import hurwitz_matrix
+from .._validate import coefficients, ude_design
 
 __all__ = ["symbolic_pc", "symbolic_vertex_polynomials", "hurwitz_conditions", "exact"]
 
@@ -35,6 +36,11 @@ def _symbols(prefix: str, n: int):
 def symbolic_pc(design: UDEDesign | None = None, n: int | None = None, keep=("T", "k", "f"), f=None) -> sp.Poly:
     """``Pc(s) = (Pm + Pk) + T s (Pm + Pk + P - Pa)`` as a polynomial in ``s``.
 
+    For a design with another filter ``Gf = Nf(T s)/Df(T s)`` or a known gain
+    ``b != b0`` it is ``Df (Pm + Pk) + (Df - Nf)((r - 1) Pa + r (P - Pa))``,
+    ``r = b0/b`` (a design whose gain is uncertain is refused: ``Pc`` then
+    depends on ``b`` as well).
+
     Parameters
     ----------
     design : UDEDesign, optional
@@ -54,9 +60,11 @@ def symbolic_pc(design: UDEDesign | None = None, n: int | None = None, keep=("T"
 
     Examples
     --------
-    >>> from kharitonov_ude import example
-    >>> symbolic_pc(example("first-order"), keep=("T", "f")).as_expr()
+    >>> import kharitonov_ude as ku
+    >>> ku.symbolic_pc(ku.example("first-order"), keep=("T", "f")).as_expr()
     T*s**2 + s*(T*f1 + T + 1) + 1
+    >>> ku.symbolic_pc(n=1)                     # everything symbolic
+    Poly(T*s**2 + (T*am1 + T*f1 + T*k1 + 1)*s + am1 + k1, s, domain='ZZ[f1,k1,T,am1]')
     """
     keep = set(keep)
     unknown = keep - {"T", "k", "f"}
@@ -68,6 +76,7 @@ def symbolic_pc(design: UDEDesign | None = None, n: int | None = None, keep=("T"
         am = _symbols("am", n)
         keep = {"T", "k", "f"}
     else:
+        design = ude_design("design", design)
         n = design.n
         am = [exact(v) for v in design.reference.am]
     t = T if "T" in keep or design is None or design.T is None else exact(design.T)
@@ -76,28 +85,57 @@ def symbolic_pc(design: UDEDesign | None = None, n: int | None = None, keep=("T"
         f = _symbols("f", n)
     elif f is None:
         raise SpecError("f", "give the plant parameters f when 'f' is not kept symbolic")
-    elif len(f) != n:
-        raise SpecError("f", f"expected {n} numbers (the plant order n), got {len(f)}")
     else:
-        f = [exact(v) for v in f]
-    return _pc_from(am, k, f, t)
+        f = [exact(v) for v in coefficients("f", f, exact=True, symbolic=True)]
+        if len(f) != n:
+            raise SpecError("f", f"expected {n} numbers (the plant order n), got {len(f)}")
+    return _pc_from(am, k, f, t, *_loop_data(design))
 
 
-def _pc_from(am, k, f, t) -> sp.Poly:
+def _loop_data(design):
+    """``(filter_num, filter_den, a, r)`` of a design (the paper's filter and r = 1 without one)."""
+    if design is None:
+        return (1,), (1, 1), None, 1
+    if design.plant.b_uncertain:
+        raise SpecError("plant.b", "the symbolic layer takes a known gain b; with b uncertain Pc depends on b too")
+    r = design.gain_ratio()
+    return (tuple(exact(c) for c in design.filter_num), tuple(exact(c) for c in design.filter_den),
+            [exact(v) for v in design.plant.a], sp.Rational(r.numerator, r.denominator))
+
+
+def _pc_from(am, k, f, t, num=(1,), den=(1, 1), a=None, r=1) -> sp.Poly:
     n = len(am)
     dk = s**n + sum((am[i] + k[i]) * s**i for i in range(n))
     pf = sum(f[i] * s**i for i in range(n))
-    return sp.Poly(sp.expand(dk + t * s * (dk + pf)), s)
+    Df = sum(c * (t * s) ** i for i, c in enumerate(den))
+    Nf = sum(c * (t * s) ** i for i, c in enumerate(num))
+    extra = 0 if r == 1 else (r - 1) * (s**n + sum(a[i] * s**i for i in range(n)))
+    return sp.Poly(sp.expand(Df * dk + (Df - Nf) * (extra + r * pf)), s)
 
 
 def symbolic_vertex_polynomials(design: UDEDesign, keep=("T",)) -> dict[str, sp.Poly]:
-    """The four vertex polynomials with ``T`` and/or ``k`` symbolic (``f`` at the vertex values)."""
+    """The four vertex polynomials with ``T`` and/or ``k`` symbolic (``f`` at the vertex values).
+
+    Examples
+    --------
+    The servo's vertex ``P21`` (``f = (425, 0)``); at ``T = 0.005`` it is
+    ``(25, 12.25, 1.05, 0.005)``:
+
+    >>> import kharitonov_ude as ku
+    >>> ku.symbolic_vertex_polynomials(ku.example("servo"))["P21"].as_expr()
+    T*s**3 + s**2*(10*T + 1) + s*(450*T + 10) + 25
+    """
+    design = ude_design("design", design)
     keep = set(keep)
     n = design.n
+    data = _loop_data(design)
+    if not design.multiplier_is_special():
+        raise SpecError("controller.filter_den", "this filter needs the segment test (Df - Nf is not special): "
+                        "the four vertex polynomials do not decide the family")
     am = [exact(v) for v in design.reference.am]
     k = _symbols("k", n) if "k" in keep else [exact(v) for v in design.k]
     t = T if "T" in keep or design.T is None else exact(design.T)
-    return {name: _pc_from(am, k, [exact(v) for v in f], t) for name, f in design.vertex_f().items()}
+    return {name: _pc_from(am, k, [exact(v) for v in f], t, *data) for name, f in design.vertex_f().items()}
 
 
 def hurwitz_conditions(poly, simplify: bool = True) -> list:
@@ -118,11 +156,23 @@ def hurwitz_conditions(poly, simplify: bool = True) -> list:
     Returns
     -------
     list of sympy relationals ``expr > 0``.
+
+    Examples
+    --------
+    ``s^3 + 3 s^2 + 2 s + a`` is Hurwitz iff ``0 < a < 6``:
+
+    >>> import sympy as sp
+    >>> import kharitonov_ude as ku
+    >>> a = sp.Symbol("a", real=True)
+    >>> ku.hurwitz_conditions([a, 2, 3, 1])
+    [6 - a > 0, a > 0]
+    >>> ku.hurwitz_conditions(ku.symbolic_pc(ku.example("first-order"), keep=("T", "f")))
+    [T*f1 + T + 1 > 0]
     """
     if isinstance(poly, sp.Poly):
         coeffs = list(reversed(poly.all_coeffs()))
     else:
-        coeffs = [exact(c) if not isinstance(c, sp.Basic) else c for c in poly]
+        coeffs = [exact(c) for c in coefficients("poly", poly, exact=True, symbolic=True)]
     m = len(coeffs) - 1
     H = sp.Matrix(hurwitz_matrix(coeffs))
     exprs = [coeffs[m]]

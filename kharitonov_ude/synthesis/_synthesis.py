@@ -45,8 +45,8 @@ import numpy as np
 
 from .._errors import SpecError
 from ..families._model import UDEDesign
-from ..stability._routh import is_hurwitz, is_hurwitz_batch, max_real_part, root_counts_exact
-from .._validate import real_number, real_vector
+from ..stability._routh import is_hurwitz, is_hurwitz_batch, is_hurwitz_rows, max_real_part, root_counts_exact
+from .._validate import real_number, real_vector, ude_design
 
 __all__ = ["SynthesisResult", "synthesize"]
 
@@ -107,6 +107,17 @@ class SynthesisResult:
         The requested decay rate.
     design : UDEDesign or None
         The input design with ``k`` and ``T = T_design``.
+
+    Examples
+    --------
+    >>> import kharitonov_ude as ku
+    >>> r = ku.synthesize(ku.example("first-order"), k_bound=0.5)
+    >>> r.status, r.k, r.T, r.admissible_T
+    ('converged', (0.5,), 2.0, ((0.0, 2.0),))
+    >>> r.T_design, r.design.T                  # T / 1.1, where the gains were verified
+    (1.818181..., 1.818181...)
+    >>> r.to_dict()
+    {'k': [0.5], 'T': 2.0, 'robustly_stable': True, 'status': 'converged'}
     """
 
     k: tuple[float, ...] | None
@@ -379,7 +390,7 @@ def _t_intervals(pairs) -> tuple[tuple[float, float | None], ...]:
     if cands:
         tests.append(cands[-1] * 2)
     rows = np.array([D + t * N for t in tests for D, N in pairs])
-    ok = is_hurwitz_batch(rows).reshape(len(tests), len(pairs)).all(axis=1)
+    ok = is_hurwitz_rows(rows).reshape(len(tests), len(pairs)).all(axis=1)
     edges = [0.0] + cands + [None]
     out = []
     for i, good in enumerate(ok):
@@ -449,12 +460,9 @@ def _decay_ok_exact(design: UDEDesign, T: float, alpha: float) -> bool:
     in doubt: the predicate whose bisection in ``alpha`` is
     :func:`kharitonov_ude.decay_rate` (one evaluation instead of a bisection).
     """
-    from ..analysis._margins import _box, _family_test
+    from ..analysis._margins import decays_faster_than
 
-    design = design.with_T(T)
-    box = _box(design)
-    corners = np.array([[float(c) for c in p] for p in box.corners])
-    return bool(_family_test(box, corners, alpha)[0])
+    return bool(decays_faster_than(design.with_T(T), alpha))
 
 
 # ----------------------------------------------------------------------------
@@ -716,8 +724,7 @@ def _bisect(ok, good: float, bad: float, rel: float = 1e-9) -> float:
 
 
 def _validate(design, k_bound, alpha):
-    if not isinstance(design, UDEDesign):
-        raise SpecError("design", f"expected a UDEDesign, got {type(design).__name__}")
+    design = ude_design("design", design)
     n = design.n
     if k_bound is None:
         kb = (10.0 * max(1.0, max(abs(a) for a in design.reference.am)),) * n
@@ -789,6 +796,30 @@ def synthesize(design: UDEDesign, k_bound=None, alpha: float | None = None, *, r
     4. The result is verified exactly; ``T`` is the supremum of the exact
        admissible interval at ``K`` and ``T_design = T / (1 + backoff)`` is
        certified (SOS with the gains fixed) and verified.
+
+    Examples
+    --------
+    ``x' = f x + u``, ``0.5 <= f <= 2``, ``Pm = s + 1``: with ``Pk = k1`` the
+    worst vertex is ``Pc = T s^2 + (1 + (k1 - 1) T) s + 1 + k1``, Hurwitz iff
+    ``T < 1 / (1 - k1)`` for ``k1 < 1``; so ``|k1| <= 0.5`` gives ``k1 = 0.5``
+    and ``T < 2``, and a larger bound makes every ``T`` admissible:
+
+    >>> import kharitonov_ude as ku
+    >>> r = ku.synthesize(ku.example("first-order"), k_bound=0.5)
+    >>> r.k, r.T, r.status, r.robustly_stable
+    ((0.5,), 2.0, 'converged', True)
+    >>> ku.synthesize(ku.example("first-order"), k_bound=10).status
+    'unbounded'
+
+    The servo with a spring that may push (the README's worked example):
+
+    >>> soft = ku.UDEDesign(ku.IntervalPlant([0, 0], [-100, -15], [425, 25], b=2500),
+    ...                     ku.ReferenceModel([25, 10], bm=25))
+    >>> r = ku.synthesize(soft, k_bound=20)
+    >>> r.k, round(r.T, 9)                      # T = (35 + sqrt(2215)) / 165
+    ((20.0, 20.0), 0.497356282)
+    >>> ku.synthesize(soft, k_bound=20, alpha=10).status   # roots left of -10 need k1 > 75
+    'infeasible'
     """
     kb, alpha = _validate(design, k_bound, alpha)
     rel_tol = real_number("rel_tol", rel_tol)

@@ -1,0 +1,222 @@
+"""Helpers shared by the picture modules: argument checks, labels, number formats, colours, the
+batched ``Pc`` of a grid, level-set tracing and JSON conversion.
+
+Private to :mod:`kharitonov_ude.plotting`; numpy only (matplotlib is imported inside :func:`pyplot`).
+"""
+
+from __future__ import annotations
+
+import math
+import re
+
+import numpy as np
+
+from .._errors import SpecError
+from .._validate import real_vector
+from ..analysis._montecarlo import companion_roots
+from ..families._interval import IntervalPolynomial
+from ..families._model import UDEDesign
+
+ROBUST_COLOUR = "#4c72b0"
+NOMINAL_COLOUR = "#f5c28b"
+UNSTABLE_COLOUR = "#f2f2f2"
+FAIL_COLOUR = "#c0392b"
+UNBOUNDED_COLOUR = "#f9d5e5"  # pale pink: outside viridis, so "unbounded" is not read as "large"
+VERTEX_MARKERS = {"P11": "o", "P12": "s", "P21": "^", "P22": "D", "K1": "o", "K2": "D", "K3": "s", "K4": "^"}
+
+
+def pyplot():
+    import matplotlib.pyplot as plt  # optional layer: only the drawing functions need it
+
+    return plt
+
+
+def axes_or_current(ax):
+    return pyplot().gca() if ax is None else ax
+
+
+def grid_values(field_name: str, values, positive: bool = False) -> np.ndarray:
+    out = np.asarray(real_vector(field_name, values), dtype=float)
+    if out.size < 2:
+        raise SpecError(field_name, f"expected at least 2 grid values, got {out.size}")
+    if np.any(np.diff(out) <= 0):
+        raise SpecError(field_name, "expected strictly increasing grid values")
+    if positive and out[0] <= 0:
+        raise SpecError(field_name, f"filter time constants must be > 0, got {out[0]!r}")
+    return out
+
+
+def design_parameter(field_name: str, name, n: int) -> str:
+    names = [f"k{i}" for i in range(1, n + 1)] + ["T"]
+    if name not in names:
+        raise SpecError(field_name, f"unknown design parameter {name!r}; expected one of {', '.join(names)}")
+    return name
+
+
+def parameter_label(name: str, n: int) -> str:
+    """Axis label with units: ``k_i`` multiplies ``s^(i-1)`` in a monic degree-n polynomial,
+    so its unit is ``s^-(n+1-i)``; ``T`` is in seconds."""
+    if name == "T":
+        return "filter time constant $T$ (s)"
+    i = int(name[1:])
+    power = n + 1 - i
+    unit = r"$\mathrm{s}^{-1}$" if power == 1 else rf"$\mathrm{{s}}^{{-{power}}}$"
+    return rf"gain $k_{{{i}}}$ ({unit})"
+
+
+def fmt(x: float) -> str:
+    return f"{x:.4g}"
+
+
+def fmt_time(T: float) -> str:
+    return f"{T * 1e3:.4g} ms" if T < 1 else f"{T:.4g} s"
+
+
+def pc_grid(design: UDEDesign, K: np.ndarray, T: np.ndarray, F: np.ndarray) -> np.ndarray:
+    """``Pc = (1 + T s)(Pm + Pk) + T s f`` for gains ``K`` (N, n), filter constants ``T`` (N,)
+    and plant parameters ``F`` (V, n): coefficients (N, V, n + 2), lowest power first.
+
+    The same floating-point operations, in the same order, as :meth:`UDEDesign.pc`."""
+    n = design.n
+    N, V = K.shape[0], F.shape[0]
+    d = np.concatenate([np.asarray(design.reference.am)[None, :] + K, np.ones((N, 1))], axis=1)
+    out = np.zeros((N, V, n + 2))
+    out[:, :, : n + 1] = d[:, None, :]
+    out[:, :, 1:] += T[:, None, None] * d[:, None, :]
+    out[:, :, 1 : n + 1] += T[:, None, None] * F[None, :, :]
+    return out
+
+
+def spectral_abscissa(coeffs: np.ndarray) -> np.ndarray:
+    """Largest real part of the roots of each row (N, m + 1) -> (N,), via batched eigenvalues."""
+    return np.max(companion_roots(coeffs).real, axis=1)
+
+
+def nominal_f(design: UDEDesign, nominal) -> tuple[float, ...]:
+    if nominal is None:
+        return tuple((lo + hi) / 2 for lo, hi in zip(design.plant.f_lower, design.plant.f_upper))
+    f = real_vector("nominal", nominal, design.n, "the plant order n = len(plant.a)")
+    for i, (fi, lo, hi) in enumerate(zip(f, design.plant.f_lower, design.plant.f_upper)):
+        if not lo <= fi <= hi:
+            raise SpecError(f"nominal[{i}]", f"{fi!r} is outside the plant box [{lo!r}, {hi!r}]")
+    return f
+
+
+def level_lines(x: np.ndarray, y: np.ndarray, z: np.ndarray, level: float = 0.0) -> tuple[np.ndarray, ...]:
+    """Level-set polylines of ``z`` (len(y), len(x)) by marching squares (contourpy)."""
+    import contourpy  # a matplotlib dependency; pure computation, no drawing
+
+    finite = np.where(np.isfinite(z), z, np.nan)
+    gen = contourpy.contour_generator(x, y, finite, line_type=contourpy.LineType.Separate)
+    return tuple(np.asarray(line) for line in gen.lines(level))
+
+
+def array_dict(obj, names) -> dict:
+    out = {}
+    for name in names:
+        value = getattr(obj, name)
+        if isinstance(value, np.ndarray):
+            if np.iscomplexobj(value):
+                value = {"re": value.real.tolist(), "im": value.imag.tolist()}
+            else:
+                value = np.where(np.isinf(value), None, value).tolist() if value.dtype.kind == "f" else value.tolist()
+        elif isinstance(value, tuple) and value and isinstance(value[0], np.ndarray):
+            value = [v.tolist() for v in value]
+        elif isinstance(value, dict):
+            value = {
+                k: ({"re": v.real.tolist(), "im": v.imag.tolist()} if np.iscomplexobj(v) else np.asarray(v).tolist())
+                for k, v in value.items()
+            }
+        elif isinstance(value, tuple):
+            value = list(value)
+        elif isinstance(value, float) and not math.isfinite(value):
+            value = None
+        out[name] = value
+    return out
+
+
+def family_target(target):
+    """A UDE design or an interval polynomial, checked (the pictures draw these two kinds)."""
+    from .._validate import design_or_family
+
+    target = design_or_family("target", target)
+    if not isinstance(target, (UDEDesign, IntervalPolynomial)):
+        raise SpecError("target", f"the pictures are drawn for UDE designs and interval polynomials; got "
+                        f"{type(target).__name__}")
+    return target
+
+
+#: Strips of a grid sent to dask: about this many, each whole grid rows.
+DASK_STRIPS = 8
+
+
+def strips(size: int, row: int) -> list[tuple[int, int]]:
+    """Bounds ``[a, b)`` cutting ``size`` grid points (rows of ``row`` points) into strips."""
+    rows = max(1, size // max(row, 1))
+    step = max(1, -(-rows // DASK_STRIPS)) * max(row, 1)
+    return [(a, min(a + step, size)) for a in range(0, size, step)]
+
+
+def legend_below(ax, handles, ncol: int = 2, fontsize: float = 8, reserve: float = 0.0):
+    """The legend under the Axes (below its x label), so it never covers data.
+
+    Anchored a fixed distance in points below the Axes (room for the tick labels and the x
+    label), which holds for any Axes size; constrained layout then makes room for it.  Uses at
+    most ``ncol`` columns, fewer when the labels would not fit the width of the Axes' grid slot
+    less ``reserve`` points (a colour bar beside it)."""
+    from matplotlib.transforms import ScaledTranslation
+
+    fig = ax.figure
+    width = ax.get_position().width * fig.get_figwidth() * 72  # points; before layout, a pessimistic guess
+    spec = ax.get_subplotspec()
+    if spec is not None:  # the Axes' share of the figure, as constrained layout will give it
+        ncols = spec.get_gridspec().get_geometry()[1]
+        width = max(width, 0.85 * fig.get_figwidth() * 72 * len(spec.colspan) / ncols - 40 - reserve)
+    ncol = max(1, min(ncol, len(handles)))
+    while ncol > 1 and _legend_width(handles, ncol, fontsize) > width:
+        ncol -= 1
+    drop = ScaledTranslation(0, -(2.4 * ax.xaxis.label.get_size() + 6) / 72, fig.dpi_scale_trans)
+    return ax.legend(
+        handles=handles, loc="upper center", bbox_to_anchor=(0.5, 0.0), bbox_transform=ax.transAxes + drop,
+        ncol=ncol, fontsize=fontsize, frameon=False, handlelength=1.6, columnspacing=1.5,
+    )  # fmt: skip
+
+
+def _legend_width(handles, ncol: int, fontsize: float) -> float:
+    """Rough width in points of a legend (0.55 em a character, mathtext commands as one)."""
+
+    def text(h):
+        lines = re.sub(r"\\[a-zA-Z]+|[${}^_]", lambda m: "x" if len(m[0]) > 1 else "", h.get_label()).split("\n")
+        return 0.55 * fontsize * max(len(line) for line in lines)
+
+    rows = -(-len(handles) // ncol)
+    columns = [handles[i : i + rows] for i in range(0, len(handles), rows)]  # filled column by column
+    return sum(max(text(h) for h in col) + 2.4 * fontsize for col in columns) + 1.5 * fontsize * (len(columns) - 1)
+
+
+def nice_ceil(x: float) -> float:
+    """The smallest 1-2-5 number (1, 2, 5, 10, 20, ...) >= ``x > 0``."""
+    e = math.floor(math.log10(x))
+    for m in (1.0, 2.0, 5.0, 10.0):
+        if m * 10.0**e >= x * (1 - 1e-12):
+            return m * 10.0**e
+    return 10.0 ** (e + 1)  # pragma: no cover (rounding)
+
+
+def round_levels(lo: float, hi: float, count: int = 7) -> list[float]:
+    """Round contour levels (1-2-5 per decade, thinned to about ``count``) strictly inside ``(lo, hi)``."""
+    if not (0 < lo < hi and math.isfinite(hi)):
+        return []
+    for steps in ((1.0, 2.0, 5.0), (1.0, 3.0), (1.0,)):
+        levels = [
+            m * 10.0**e
+            for e in range(math.floor(math.log10(lo)) - 1, math.ceil(math.log10(hi)) + 1)
+            for m in steps
+            if lo < m * 10.0**e < hi
+        ]
+        if len(levels) <= count:
+            break
+    if len(levels) > count:  # many decades: every k-th decade
+        k = -(-len(levels) // count)
+        levels = levels[::k]
+    return levels
