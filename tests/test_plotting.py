@@ -436,7 +436,11 @@ def test_root_cloud_decay_line_is_the_exact_decay_rate_and_bounds_every_sampled_
     assert data.roots.real.max() <= -data.alpha + 1e-9
     # ... and it is attained in the box, so the sampled estimate is not far above it
     assert -data.roots.real.max() < 1.5 * data.alpha
-    assert ku.root_cloud_data(example("bck-6.1"), 10).alpha_source == "sampled"
+    # every kind now gets the exact decay rate by default (the margins engine reads the family);
+    # an interval polynomial's line bounds its sampled roots as well
+    cloud = ku.root_cloud_data(example("bck-6.1"), 500)
+    assert cloud.alpha_source == "exact" and cloud.alpha == ku.decay_rate(example("bck-6.1"))
+    assert cloud.roots.real.max() <= -cloud.alpha + 1e-9
 
 
 # ----------------------------------------------------------------------------

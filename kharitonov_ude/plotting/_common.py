@@ -14,6 +14,7 @@ import numpy as np
 from .._errors import SpecError
 from .._validate import real_vector
 from ..analysis._montecarlo import companion_roots
+from ..families._family import PolynomialFamily
 from ..families._interval import IntervalPolynomial
 from ..families._model import UDEDesign
 
@@ -135,15 +136,55 @@ def array_dict(obj, names) -> dict:
     return out
 
 
-def family_target(target):
-    """A UDE design or an interval polynomial, checked (the pictures draw these two kinds)."""
-    from .._validate import design_or_family
+def picture_family(target, T=None):
+    """``(model, family)`` of anything the pictures draw: a UDE design (with its ``T``, or ``T``
+    given here), an interval polynomial, an interval-plant loop, an affine polytope or a
+    :class:`PolynomialFamily` itself."""
+    from .._validate import design_or_family, real_number
 
     target = design_or_family("target", target)
-    if not isinstance(target, (UDEDesign, IntervalPolynomial)):
-        raise SpecError("target", f"the pictures are drawn for UDE designs and interval polynomials; got "
-                        f"{type(target).__name__}")
-    return target
+    if isinstance(target, UDEDesign):
+        if T is not None:
+            target = target.with_T(real_number("T", T))
+        return target, target.family()  # refuses a design without T (controller.T)
+    if T is not None:
+        raise SpecError("T", f"a filter time constant applies to UDE designs only, not to {describe_kind(target)}")
+    return target, (target if isinstance(target, PolynomialFamily) else target.family())
+
+
+def describe_kind(target) -> str:
+    """``"a UDE design"``, ``"an interval polynomial"``, ... (for messages and titles)."""
+    from ..families._affine import AffinePolynomial
+    from ..families._loop import IntervalPlantLoop
+
+    if isinstance(target, UDEDesign):
+        return "a UDE design"
+    if isinstance(target, IntervalPolynomial):
+        return "an interval polynomial"
+    if isinstance(target, IntervalPlantLoop):
+        return "an interval-plant loop (fixed controller)"
+    if isinstance(target, AffinePolynomial):
+        return "an affine polytope"
+    if isinstance(target, PolynomialFamily):
+        return f"a {target.kind} family"
+    return type(target).__name__
+
+
+def ude_only(field_name: str, target, picture: str):
+    """The UDE design of a picture that sweeps ``k`` and ``T``; other kinds are refused in one line."""
+    from .._errors import SpecTypeError
+    from .._validate import design_or_family
+
+    if isinstance(target, UDEDesign):
+        return target
+    try:
+        kind = describe_kind(design_or_family(field_name, target))
+    except (SpecError, TypeError):
+        from .._validate import ude_design
+
+        return ude_design(field_name, target)  # its own message for a wrong type
+    raise SpecTypeError(field_name, f"{picture} sweeps the gains k and the filter time constant T of a UDE design; "
+                        f"{kind} has neither (draw its value sets or root cloud)")
 
 
 #: Strips of a grid sent to dask: about this many, each whole grid rows.

@@ -7,44 +7,82 @@ import os
 import warnings
 
 from .._errors import KharitonovWarning, SpecError
-from ..families._model import UDEDesign
-from ._common import FAIL_COLOUR, family_target
+from ._common import FAIL_COLOUR, picture_family
 from ._rootcloud import plot_root_cloud
 from ._valuesets import plot_value_sets
 
 
 def check_figure(target, samples: int = 1000, seed: int = 0, omegas=None):
-    """The figure of a check: value sets (left) and root cloud (right).
+    """The figure of a check: value sets (left) and root cloud (right), titled with the verdict.
 
-    Built on a bare :class:`matplotlib.figure.Figure` (no pyplot, no GUI
-    backend), so it can be saved from any process.
+    Any model the check takes: a UDE design (with ``T``), an interval
+    polynomial, an interval-plant loop, an affine polytope (continuous or
+    discrete time).  Built on a bare :class:`matplotlib.figure.Figure` (no
+    pyplot, no GUI backend), so it can be saved from any process.
 
     Returns
     -------
     matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> import kharitonov_ude as ku
+    >>> loop = ku.IntervalPlantLoop([2, 1], [0, 1], [1], [2], [1, 2, 1], [1.5, 3, 1])
+    >>> fig = check_figure(loop, 200)   # Np = [1, 2] has two Kharitonov polynomials: 2 x 4 vertex plants
+    >>> fig.texts[0].get_text()
+    'ROBUSTLY STABLE: all 8 test vertices are Hurwitz'
     """
     from matplotlib.figure import Figure
 
-    from ..analysis._robust import check_design, check_interval_polynomial
+    from ..analysis._robust import check
 
-    target = family_target(target)
+    model, family = picture_family(target)
     with warnings.catch_warnings():  # the verdict only titles the figure; callers report warnings themselves
         warnings.simplefilter("ignore", KharitonovWarning)
-        verdict = check_design(target) if isinstance(target, UDEDesign) else check_interval_polynomial(target)
+        verdict = check(model)
     fig = Figure(figsize=(13, 6.2), layout="constrained")
     left, right = fig.subplots(1, 2)
-    plot_value_sets(target, omegas, ax=left)
-    plot_root_cloud(target, samples, seed, ax=right)
-    failing = [v.name for v in verdict.vertices if not v.hurwitz]
-    kind = "vertex" if isinstance(target, UDEDesign) else "Kharitonov"
-    fig.suptitle(
-        f"ROBUSTLY STABLE: all four {kind} polynomials are Hurwitz"
-        if verdict.robustly_stable
-        else f"NOT ROBUSTLY STABLE: {kind} polynomial {', '.join(failing)} not Hurwitz",
-        fontsize=12,
-        color="#1e8449" if verdict.robustly_stable else FAIL_COLOUR,
-    )
+    plot_value_sets(model, omegas, ax=left)
+    plot_root_cloud(model, samples, seed, ax=right)
+    fig.suptitle(verdict_title(model, family, verdict), fontsize=12,
+                 color="#1e8449" if verdict.robustly_stable else FAIL_COLOUR)
     return fig
+
+
+def _listing(names: list[str], most: int = 3) -> str:
+    return ", ".join(names[:most]) + (f" and {len(names) - most} more" if len(names) > most else "")
+
+
+def _vector(values) -> str:
+    return "[" + ", ".join(f"{float(v):.4g}" for v in values or ()) + "]"
+
+
+def verdict_title(model, family, verdict) -> str:
+    """One line: the verdict and the test that decided it (the paper's words for the paper's four vertices)."""
+    kind = {"ude": "vertex", "interval": "Kharitonov"}.get(family.kind)
+    stable = "Schur" if family.domain == "discrete" else "Hurwitz"
+    if family.method == "vertices" and kind is not None and len(family.tests) == 4:
+        if verdict.robustly_stable:
+            return f"ROBUSTLY STABLE: all four {kind} polynomials are {stable}"
+        failing = [v.name for v in verdict.vertices if not v.hurwitz]
+        return f"NOT ROBUSTLY STABLE: {kind} polynomial {', '.join(failing)} not {stable}"
+    points = sum(1 for t in family.tests if not t.is_segment)
+    segments = len(family.tests) - points
+    edges = family.method == "edges"
+    parts = ([f"{points} test vertices"] if points else []) + (
+        [f"{segments} {'box edges' if edges else 'test segments'}"] if segments else [])
+    if verdict.robustly_stable:
+        return f"ROBUSTLY STABLE: all {' and '.join(parts)} are {stable}"
+    bad_points = [v.name for v in verdict.vertices if not v.hurwitz]
+    bad_segments = [s.name for s in verdict.segments if not s.hurwitz]
+    if bad_points:
+        where = f"test vertex {_listing(bad_points, 2)} not {stable}"
+    elif bad_segments:
+        what = "box edge" if edges else "test segment"
+        where = f"{what} {_listing(bad_segments, 2)} not {stable} inside"
+    else:  # the discrete-time witness is a corner of the box
+        where = f"the member {_vector(verdict.counterexample_coefficients)} is not {stable}"
+    return f"NOT ROBUSTLY STABLE: {where}"
 
 
 def check_plot_path(path, force: bool = False) -> str:

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._errors import SpecError
-from .._validate import ude_design, real_number
+from .._validate import real_number
 from ..families._model import UDEDesign
 from ..stability._routh import is_hurwitz_batch
 from ._common import (
@@ -31,7 +31,11 @@ from ._common import (
     pc_grid,
     spectral_abscissa,
     strips,
+    ude_only,
 )
+
+#: How the refusal of a model without k and T names this picture.
+PICTURE = "A stability-region map"
 
 
 @dataclass(frozen=True, eq=False)
@@ -154,7 +158,7 @@ def stability_region_data(
     >>> bool(region.nominal.all()), region.T
     (True, 0.1)
     """
-    design = ude_design("design", design)
+    design = ude_only("design", design, PICTURE)
     n = design.n
     x = design_parameter("x", x, n)
     y = design_parameter("y", y, n)

@@ -11,7 +11,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .._validate import ude_design
 from .._errors import SpecError
 from ..families._model import UDEDesign
 from ._common import (
@@ -26,7 +25,11 @@ from ._common import (
     parameter_label,
     round_levels,
     strips,
+    ude_only,
 )
+
+#: How the refusal of a model without k and T names this picture.
+PICTURE = "A T_max map"
 
 
 @dataclass(frozen=True, eq=False)
@@ -120,7 +123,7 @@ def tmax_map_data(
     kharitonov_ude._errors.SpecError: y: the two axes must be different gains, got 'k1' twice
     """
 
-    design = ude_design("design", design)
+    design = ude_only("design", design, PICTURE)
     n = design.n
     x = design_parameter("x", x, n)
     y = design_parameter("y", y, n)
