@@ -49,10 +49,9 @@ def zonotope(centre: np.ndarray, generators: np.ndarray) -> np.ndarray:
     W, G = g.shape
     if G == 0:
         return np.repeat(np.asarray(centre, dtype=complex)[:, None], 2, axis=1)
-    angle = np.angle(g)
-    flip = (angle < 0) | (angle >= np.pi) | ((g.imag == 0) & (g.real < 0))
-    g = np.where(flip, -g, g)
-    order = np.argsort(np.angle(g) % np.pi, axis=1, kind="stable")
+    flip = (g.imag < 0) | ((g.imag == 0) & (g.real < 0))
+    g = np.where(flip, -g, g)  # imag >= 0 now, so the angle of the vector itself is in [0, pi)
+    order = np.argsort(np.arctan2(g.imag, g.real), axis=1, kind="stable")
     g = np.take_along_axis(g, order, axis=1)
     start = centre - g.sum(axis=1)  # the corner where every generator is at its "-1" end
     steps = np.concatenate([2 * g, -2 * g], axis=1)
