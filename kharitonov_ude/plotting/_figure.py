@@ -81,7 +81,8 @@ def verdict_title(model, family, verdict) -> str:
         what = "box edge" if edges else "test segment"
         where = f"{what} {_listing(bad_segments, 2)} not {stable} inside"
     else:  # the discrete-time witness is a corner of the box
-        where = f"the member {_vector(verdict.counterexample_coefficients)} is not {stable}"
+        member = verdict.counterexample_coefficients or verdict.counterexample  # an interval polynomial's: itself
+        where = f"the member {_vector(member)} is not {stable}"
     return f"NOT ROBUSTLY STABLE: {where}"
 
 

@@ -365,8 +365,8 @@ def plot_root_cloud(target, samples: int = 2000, seed: int = 0, *, alpha=None, T
         title = (f"Roots of {data.samples} random members (seed {data.seed}) and {tests}\n"
                  f"of {what}: {unstable} of {data.samples} sampled members unstable")
     else:
-        title = (f"Roots of {data.samples} random members (seed {data.seed}, {unstable} unstable) of {what}\n"
-                 f"and of its {tests[4:]}")
+        title = (f"Roots of {data.samples} random members of {what}\n"
+                 f"and of its {tests[4:]} (seed {data.seed}; {unstable} of {data.samples} unstable)")
     ax.set_title(title, fontsize=10)
     legend_below(ax, handles, ncol=2)
     return ax

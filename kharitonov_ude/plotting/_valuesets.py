@@ -570,7 +570,7 @@ def plot_value_sets(target, omegas=None, *, which: str = "pc", T=None, normalize
         where = f"ω = {fmt(hits[0])}" if hits.size == 1 else f"ω in [{fmt(hits.min())}, {fmt(hits.max())}]"
         verdict = f"0 lies in the value set at {fails.sum()} of {shown}, {where} {unit_w} (red)"
         if band is not None and band[0] == band[1]:
-            verdict += f";\nthe dense sweep finds 0 at ω = {fmt(band[0])} {unit_w} only"
+            verdict += f";\nthe first frequency of a dense sweep with 0 inside, ω = {fmt(band[0])} {unit_w}, is isolated"
         elif band is not None:
             verdict += f";\n0 enters at ω = {fmt(band[0])} and leaves at {fmt(band[1])} {unit_w} (dense sweep)"
     elif band is not None:
