@@ -102,6 +102,15 @@ _PLOTTING = (
     "RootCloud",
     "root_cloud_data",
     "plot_root_cloud",
+    "BodeEnvelope",
+    "bode_envelope_data",
+    "plot_bode_envelope",
+    "NyquistBand",
+    "nyquist_band_data",
+    "plot_nyquist_band",
+    "DisturbanceBand",
+    "disturbance_envelope_data",
+    "plot_disturbance_envelope",
 )
 
 __all__ = [

@@ -7,12 +7,24 @@ function accepts either the data function's arguments or its result, so one comp
 drawn twice.  matplotlib is imported by the drawing functions only; this package is itself
 imported lazily by ``kharitonov_ude.__getattr__``.  Coefficients are lowest power first.
 
-Modules: ``_common`` (shared checks, labels, colours), ``_regions`` (stability region),
-``_tmax`` (T_max map), ``_valuesets`` (value sets), ``_rootcloud`` (root cloud), ``_figure``
-(the CLI's figure, validated atomic saving).  Private: only the names exported by
+Modules: ``_common`` (shared checks, labels, colours), ``_geometry`` (value sets as polygons),
+``_regions`` (stability region), ``_tmax`` (T_max map), ``_valuesets`` (value sets),
+``_rootcloud`` (root cloud), ``_envelopes`` (robust Bode envelope, Nyquist band, disturbance
+envelope), ``_figure`` (the CLI's figure, validated atomic saving).  Private: only the names exported by
 :mod:`kharitonov_ude` are public.
 """
 
+from ._envelopes import (
+    BodeEnvelope,
+    DisturbanceBand,
+    NyquistBand,
+    bode_envelope_data,
+    disturbance_envelope_data,
+    nyquist_band_data,
+    plot_bode_envelope,
+    plot_disturbance_envelope,
+    plot_nyquist_band,
+)
 from ._figure import check_figure, check_plot_path, save_figure
 from ._regions import StabilityRegion, plot_stability_region, stability_region_data
 from ._rootcloud import RootCloud, plot_root_cloud, root_cloud_data
@@ -40,6 +52,15 @@ __all__ = [
     "RootCloud",
     "root_cloud_data",
     "plot_root_cloud",
+    "BodeEnvelope",
+    "bode_envelope_data",
+    "plot_bode_envelope",
+    "NyquistBand",
+    "nyquist_band_data",
+    "plot_nyquist_band",
+    "DisturbanceBand",
+    "disturbance_envelope_data",
+    "plot_disturbance_envelope",
     "check_figure",
     "check_plot_path",
     "save_figure",

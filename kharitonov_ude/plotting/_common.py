@@ -208,15 +208,17 @@ def legend_below(ax, handles, ncol: int = 2, fontsize: float = 8, reserve: float
     from matplotlib.transforms import ScaledTranslation
 
     fig = ax.figure
-    width = ax.get_position().width * fig.get_figwidth() * 72  # points; before layout, a pessimistic guess
+    root = fig if hasattr(fig, "get_figwidth") else fig.figure  # a SubFigure: its Figure's size
+    width = ax.get_position().width * root.get_figwidth() * 72  # points; before layout, a pessimistic guess
     spec = ax.get_subplotspec()
     if spec is not None:  # the Axes' share of the figure, as constrained layout will give it
         ncols = spec.get_gridspec().get_geometry()[1]
-        width = max(width, 0.85 * fig.get_figwidth() * 72 * len(spec.colspan) / ncols - 40 - reserve)
+        share = fig.bbox.width / root.bbox.width if fig is not root else 1.0
+        width = max(width, 0.85 * share * root.get_figwidth() * 72 * len(spec.colspan) / ncols - 40 - reserve)
     ncol = max(1, min(ncol, len(handles)))
     while ncol > 1 and _legend_width(handles, ncol, fontsize) > width:
         ncol -= 1
-    drop = ScaledTranslation(0, -(2.4 * ax.xaxis.label.get_size() + 6) / 72, fig.dpi_scale_trans)
+    drop = ScaledTranslation(0, -(2.4 * ax.xaxis.label.get_size() + 6) / 72, root.dpi_scale_trans)
     return ax.legend(
         handles=handles, loc="upper center", bbox_to_anchor=(0.5, 0.0), bbox_transform=ax.transAxes + drop,
         ncol=ncol, fontsize=fontsize, frameon=False, handlelength=1.6, columnspacing=1.5,
