@@ -3,7 +3,14 @@
 * ``regions.png``: the robust and nominal stability region in (k2, T) and the exact T_max map over
   (k1, k2), for the paper's servo with a spring that may soften (k = 0, T = 20 ms);
 * ``check_soft_servo.png``: what ``kharitonov-check soft50.toml --plot FILE`` writes for the same servo
-  at T = 50 ms (not robustly stable).
+  at T = 50 ms (not robustly stable);
+* ``check_gkt_loop.png``, ``check_schur_interval.png``, ``check_servo_gain_filter.png``: ``--plot`` on
+  ``examples/gkt-loop.toml``, ``schur-interval.toml`` and ``servo-gain-filter.toml`` (docs/families.md);
+* ``loop_envelopes.png``: the robust Bode envelope and the Nyquist band of a PI loop around an interval
+  plant; ``disturbance_envelope.png``: the disturbance-response envelope of ``servo-gain-filter.toml``.
+
+``python docs/images/make_images.py NAME ...`` writes only the named figures (file names without
+``.png``).
 
 Look at both pictures before committing them.
 """
@@ -63,7 +70,44 @@ def check_soft_servo(path: Path) -> None:
     assert status == 1, status  # not robustly stable
 
 
+EXAMPLES = HERE.parents[1] / "examples"
+
+
+def check_example(name: str, status: int):
+    def write(path: Path) -> None:
+        assert main([str(EXAMPLES / f"{name}.toml"), "--plot", str(path), "--force"]) == status
+
+    return write
+
+
+def loop_envelopes(path: Path) -> None:
+    loop = ku.IntervalPlantLoop([2, 1], [0, 1], [1], [2], [1, 2, 1], [1.5, 3, 1])  # as in docs/families.md
+    fig = Figure(figsize=(13, 6.2), layout="constrained")
+    left, right = fig.subfigures(1, 2, width_ratios=[1.1, 1])
+    ku.plot_bode_envelope(loop, ax=left.subplots(2, 1, sharex=True))
+    ku.plot_nyquist_band(loop, ax=right.subplots())
+    fig.savefig(path, dpi=90)
+
+
+def disturbance_envelope(path: Path) -> None:
+    design = ku.load_spec(EXAMPLES / "servo-gain-filter.toml").design
+    fig = Figure(figsize=(7, 5), layout="constrained")
+    ku.plot_disturbance_envelope(design, ax=fig.subplots())
+    fig.savefig(path, dpi=90)
+
+
+FIGURES = {
+    "regions": regions,
+    "check_soft_servo": check_soft_servo,
+    "check_gkt_loop": check_example("gkt-loop", 1),
+    "check_schur_interval": check_example("schur-interval", 1),
+    "check_servo_gain_filter": check_example("servo-gain-filter", 0),
+    "loop_envelopes": loop_envelopes,
+    "disturbance_envelope": disturbance_envelope,
+}
+
+
 if __name__ == "__main__":
-    regions(HERE / "regions.png")
-    check_soft_servo(HERE / "check_soft_servo.png")
-    print("wrote", HERE / "regions.png", "and", HERE / "check_soft_servo.png")
+    for name in sys.argv[1:] or FIGURES:
+        FIGURES[name](HERE / f"{name}.png")
+        print("wrote", HERE / f"{name}.png")

@@ -366,7 +366,7 @@ def plot_root_cloud(target, samples: int = 2000, seed: int = 0, *, alpha=None, T
                  f"of {what}: {unstable} of {data.samples} sampled members unstable")
     else:
         title = (f"Roots of {data.samples} random members of {what}\n"
-                 f"and of its {tests[4:]} (seed {data.seed}; {unstable} of {data.samples} unstable)")
+                 f"and of its {tests[4:]}\n(seed {data.seed}): {unstable} of {data.samples} sampled members unstable")
     ax.set_title(title, fontsize=10)
     legend_below(ax, handles, ncol=2)
     return ax
