@@ -224,7 +224,7 @@ def test_ude_arrays_rebuild_the_family():
     for _ in range(5):
         design = random_ude(rng)
         family = design.family()
-        F0, F2, p_lower, p_upper, r1, r2 = ude_arrays(design)
+        F0, F2, p_lower, _, r1, r2 = ude_arrays(design)
         for q in ku.sample_members(family, 20, seed=2):
             r = family.gain_ratio(q)
             P = np.array(p_lower, dtype=float)
@@ -330,7 +330,7 @@ def test_data_functions_do_not_import_matplotlib():
         "k.disturbance_envelope_data(k.example('servo'), count=20)\n"
         "assert 'matplotlib' not in sys.modules\n"
     )
-    run = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True)
+    run = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, check=False)
     assert run.returncode == 0, run.stderr
 
 

@@ -190,7 +190,6 @@ def test_origin_in_the_value_set_agrees_with_a_linear_program(name):
 def test_uncertain_gain_value_set_is_the_hull_at_the_two_extreme_gains():
     """The frustum {(r, r f)} is convex: no gain between the extremes adds values outside the hull."""
     design = load_spec(EXAMPLES / "servo-gain-filter.toml").target
-    family = design.family()
     w = np.geomspace(0.5, 300, 7)
     data = ku.value_set_data(design, w, normalize=False)
     z = 1j * w

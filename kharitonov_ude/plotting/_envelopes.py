@@ -43,7 +43,7 @@ from ..families._family import kharitonov_choice
 from ..families._interval import KHARITONOV_PATTERN
 from ..families._loop import IntervalPlantLoop
 from ..families._model import UDEDesign
-from ._common import FAIL_COLOUR, ROBUST_COLOUR, array_dict, axes_or_current, describe_kind, fmt, legend_below
+from ._common import FAIL_COLOUR, array_dict, axes_or_current, describe_kind, fmt, legend_below
 from ._geometry import polyval
 
 #: Frequencies of the default grid of an envelope.

@@ -292,7 +292,6 @@ def plot_root_cloud(target, samples: int = 2000, seed: int = 0, *, alpha=None, T
     if xscale not in ("auto", "linear", "symlog"):
         raise SpecError("xscale", f"expected 'auto', 'linear' or 'symlog', got {xscale!r}")
     discrete = data.domain == "discrete"
-    var = "z" if discrete else "s"
     ax = axes_or_current(ax)
     handles = []
     if data.samples:
