@@ -491,6 +491,21 @@ class PolynomialFamily:
         corners = tuple(self.polynomial(q) for q in members)
         return Polytope(corners, tuple(members), np.array(edges, dtype=int).reshape(-1, 2))
 
+    def element_builder(self):
+        """A function ``(name, start_member, end_member=None) -> TestElement`` for this family, which
+        computes each member polynomial once (segments share their ends with vertices)."""
+        memo = {}
+
+        def poly(q):
+            if q not in memo:
+                memo[q] = self.polynomial(q)
+            return memo[q]
+
+        def element(name, a, b=None):
+            return TestElement(name, poly(a), None if b is None else poly(b), a, b)
+
+        return element
+
     def edge_element(self, polytope: Polytope, index: int) -> TestElement:
         """Edge ``index`` of ``polytope`` as a test element."""
         a, b = (int(x) for x in polytope.edges[index])

@@ -25,7 +25,6 @@ from .._validate import MAX_ORDER, real_vector
 from ._family import (
     KHARITONOV_SEGMENTS,
     PolynomialFamily,
-    TestElement,
     check_degree_invariance,
     is_special_multiplier,
     kharitonov_choice,
@@ -166,15 +165,7 @@ class IntervalPlantLoop:
         vn = vertices(self.num_lower, self.num_upper)
         vd = vertices(self.den_lower, self.den_upper)
 
-        memo = {}
-
-        def poly(q):
-            if q not in memo:
-                memo[q] = fam.polynomial(q)
-            return memo[q]
-
-        def element(name, a, b=None):
-            return TestElement(name, poly(a), None if b is None else poly(b), a, b)
+        element = fam.element_builder()
 
         tests = [element(f"Np:{a} Dp:{b}", vn[a] + vd[b]) for a, b in itertools.product(vn, vd)]
         num_special = is_special_multiplier(nc)

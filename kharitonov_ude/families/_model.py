@@ -32,7 +32,6 @@ from ..stability._routh import is_hurwitz
 from ._family import (
     KHARITONOV_SEGMENTS,
     PolynomialFamily,
-    TestElement,
     is_special_multiplier,
     kharitonov_choice,
 )
@@ -457,15 +456,7 @@ class UDEDesign:
         def member(f, b=None):
             return tuple(f) + ((b,) if uncertain else ())
 
-        memo = {}
-
-        def poly(q):
-            if q not in memo:
-                memo[q] = fam.polynomial(q)
-            return memo[q]
-
-        def element(name, ma, mb=None):
-            return TestElement(name, poly(ma), None if mb is None else poly(mb), ma, mb)
+        element = fam.element_builder()
 
         if not uncertain:
             if special:
