@@ -237,469 +237,241 @@ def routh_array(coeffs) -> RouthResult:
 # ----------------------------------------------------------------------------
 # float, batched
 # ----------------------------------------------------------------------------
+#
+# One implementation serves every caller: rows or columns, four polynomials or millions.
+# Polynomials are processed column-wise (``ct[i, k]`` = coefficient of ``s**i`` of polynomial
+# ``k``) a chunk at a time, in work arrays allocated once per call.  tests/test_routh_float.py
+# holds a plain one-polynomial-at-a-time version of the same computation as its oracle.
 
+_U = 1.01 * (np.finfo(float).eps / 2)  # unit roundoff, with room for the rounding of the bounds
+_TINY = 2.0**-1070  # covers the absolute error of a product or quotient that underflows
+_NORMAL = np.finfo(float).tiny
 
-def _normalise(c: np.ndarray) -> np.ndarray:
-    """Scale each row exactly (by powers of two, ``s -> 2^e s``) so that the
-    largest coefficient is near 1 and the constant and leading ones are balanced.
-
-    Such scalings keep the roots' half-plane and are exact in binary floating
-    point, so 1e-150 or 1e150 coefficients give the same verdict as 1.
-    """
-    m = c.shape[1] - 1
-    mant, expo = np.frexp(c)
-    nonzero = mant != 0
-    if m >= 1:
-        lead_e = expo[:, -1]
-        const_e = np.where(nonzero[:, 0], expo[:, 0], lead_e)
-        shift = np.rint((const_e - lead_e) / m).astype(np.int64)
-        expo = expo + shift[:, None] * np.arange(m + 1)[None, :]
-    top = np.max(np.where(nonzero, expo, np.iinfo(np.int64).min // 4), axis=1)
-    expo = expo - top[:, None]
-    return np.ldexp(mant, np.clip(expo, -1100, 10).astype(np.int32))
-
-
-def _float_verdicts_normalised(coeffs, tol: float = FLOAT_CONFIDENCE):
-    """Float Routh test of a batch after exact power-of-two normalisation of each row.
-
-    The careful path, for any input (zero, negative, non-finite or extreme
-    coefficients); :func:`hurwitz_float_verdicts` sends here the rows its
-    fast path does not take.  Parameters and results as there.
-
-    Parameters
-    ----------
-    coeffs : array_like, shape (N, m+1) or (m+1,)
-        Coefficients, lowest power first; the leading ones non-zero.
-    tol : float
-        A first-column entry within ``tol`` (relative to the magnitude of the
-        terms it was computed from) of zero leaves the verdict in doubt.  So
-        does an entry not larger than twice its running rounding-error bound
-        (propagated through the whole array), so a confident verdict is the
-        exact verdict on the rationals the floats represent.
-
-    Returns
-    -------
-    verdict, confident : ndarray of bool, shape (N,)
-        ``verdict[i]`` is the float answer; it is certain where
-        ``confident[i]`` holds.  A coefficient that is zero or of the wrong
-        sign makes ``verdict`` False with certainty (a necessary condition).
-    """
-    c = np.atleast_2d(np.asarray(coeffs, dtype=float))
-    n_rows, width_all = c.shape
-    m = width_all - 1
-    finite = np.all(np.isfinite(c), axis=1)
-    c = np.where(finite[:, None], c, 1.0)
-    lead = c[:, -1]
-    bad_lead = lead == 0
-    c = np.where(bad_lead[:, None], 1.0, c) * np.where(lead < 0, -1.0, 1.0)[:, None]
-    sign_fail = np.any(c <= 0, axis=1)  # exact, and decided before scaling can underflow
-    c = _normalise(c)
-    # Scaling by powers of two is exact unless a coefficient leaves the normal range.
-    finite &= ~np.any((c != 0) & (np.abs(c) < np.finfo(float).tiny), axis=1)
-    if m == 0:
-        verdict = ~sign_fail
-        confident = finite & ~bad_lead
-        return verdict & confident, confident
-    d = c[:, ::-1]
-    width = m // 2 + 1
-    prev = np.zeros((n_rows, width))
-    cur = np.zeros((n_rows, width))
-    prev[:, : (m + 2) // 2] = d[:, 0::2]
-    cur[:, : (m + 1) // 2] = d[:, 1::2]
-    # Running absolute error bounds of prev/cur (the first two rows are exact).  A local
-    # cancellation test alone is not enough: errors made in other columns reach the first
-    # column rows later (degree-20 products of near-axis quadratics fooled it).
-    err_prev = np.zeros_like(prev)
-    err_cur = np.zeros_like(cur)
-    u = np.finfo(float).eps / 2
-    tiny = 2.0**-1070  # covers underflow in a step (absolute error of subnormal results)
-    clearly_positive = np.ones(n_rows, dtype=bool)
-    decided_negative = np.zeros(n_rows, dtype=bool)
-    in_doubt = np.zeros(n_rows, dtype=bool)
-    with np.errstate(all="ignore"):
-        for _ in range(m - 1):
-            pivot = cur[:, 0]
-            ratio = prev[:, 0] / pivot
-            terms = ratio[:, None] * cur[:, 1:]
-            nxt = prev[:, 1:] - terms
-            # |ratio - exact| <= r |ratio|: pivots are decided with |x| > 2 err, so 1/(1 - err/|x|) <= 2;
-            # |ratio * cur - exact| <= |ratio| (1 + r) err_cur + r |terms| (1 + 2u), plus roundings.
-            r = 2.01 * (err_prev[:, 0] / prev[:, 0] + err_cur[:, 0] / pivot) + 1.01 * u
-            abs_terms = np.abs(terms)
-            err_nxt = (np.abs(ratio) * (1.0 + r))[:, None] * err_cur[:, 1:]
-            err_nxt += err_prev[:, 1:]
-            err_nxt += abs_terms * (r + 1.01 * u)[:, None]
-            err_nxt += 1.01 * u * np.abs(nxt) + tiny
-            scale = np.abs(prev[:, 1]) + abs_terms[:, 0]
-            entry = nxt[:, 0]
-            margin = np.maximum(tol * scale, 2.0 * err_nxt[:, 0])
-            positive = entry > margin
-            negative = entry < -margin
-            undecided = clearly_positive & ~decided_negative
-            decided_negative |= undecided & negative
-            in_doubt |= undecided & ~positive & ~negative
-            clearly_positive &= positive
-            prev, err_prev = cur, err_cur
-            cur = np.zeros_like(cur)
-            cur[:, : width - 1] = nxt
-            err_cur = np.zeros_like(err_prev)
-            err_cur[:, : width - 1] = err_nxt
-    verdict = clearly_positive & ~sign_fail
-    confident = finite & ~bad_lead & (sign_fail | clearly_positive | (decided_negative & ~in_doubt))
-    return verdict & confident, confident
-
-
-#: Rows whose coefficients all lie in ``[2**-TAME_EXPONENT, 2**TAME_EXPONENT]`` take the fast path.
+#: Rows whose coefficients all lie in ``[2**-TAME_EXPONENT, 2**TAME_EXPONENT]`` need no other
+#: check: they are finite and positive, and their scaling cannot leave the normal range.
 TAME_EXPONENT = 100
 _TAME_LOW, _TAME_HIGH = 2.0**-TAME_EXPONENT, 2.0**TAME_EXPONENT
+_TAME_DEGREE = 400
 
-#: Doubles per chunk in the main work arrays of the fast path (4 MiB; of 2^16 .. 2^21 the fastest
-#: on a 2-core Xeon with 2 MiB of L2 per core: larger chunks spend less time in numpy's calls).
+#: Doubles per chunk in the work arrays (4 MiB: the chunk stays in the 2 MiB L2 caches of a
+#: 2-core Xeon in the parts each step touches, and numpy's per-call cost is spread thin).
 CHUNK_DOUBLES = 1 << 19
-
-# The constants of the rounding-error bounds of _float_verdicts_normalised (same values).
-_U101 = 1.01 * (np.finfo(float).eps / 2)
-_TINY = 2.0**-1070
-#: The per-row bounds use a larger (normal) stand-in for _TINY: still upper bounds, and no
-#: arithmetic on subnormal numbers, which is slow; far below any margin they are tested against.
-_TINY_BOUND = 2.0**-900
 
 
 def chunk_rows(m: int) -> int:
-    """Rows per chunk of the fast float path for degree ``m``."""
-    return max(256, CHUNK_DOUBLES // (8 * (m // 2 + 1) + 2 * (m + 1) + 8))
+    """Polynomials per chunk of the float test for degree ``m``."""
+    return max(256, CHUNK_DOUBLES // (10 * (m // 2 + 1) + 2 * (m + 1) + 16))
 
 
 class _Workspace:
-    """Work arrays of the fast path, allocated once per call and reused by every chunk."""
+    """Work arrays of the float test, allocated once per call and reused by every chunk."""
 
     def __init__(self, m: int, rows: int) -> None:
         width = m // 2 + 1
-        self.coef = np.empty((m + 1, rows))
-        self.scaled = np.empty((m + 1, rows))
-        self.exponents = np.empty((m + 1, rows), dtype=np.int32)
-        self.rows = [np.empty((width, rows)) for _ in range(3)]
-        self.errs = [np.empty((width, rows)) for _ in range(3)]
-        self.terms = np.empty((width, rows))
-        self.abs_terms = np.empty((width, rows))
-        self.vectors = np.empty((16, rows))
-        self.flags = np.empty((7, rows), dtype=bool)
-        self.bounds = np.empty((3, 4, rows))
-        self.scalar = True  # try the per-row bounds first (see SCALAR_BOUNDS_GIVE_UP)
+        self.coef = np.empty((m + 1, rows))  # a chunk of rows, transposed
+        self.power = np.empty((m + 1, rows))  # the scaling factors 2^(i shift - e_0)
+        self.table = np.empty((10, width, rows))  # Routh rows, twice their error bounds, magnitudes; scratch
+        self.vec = np.empty((16, rows))
+        self.expo = np.empty((2, rows), dtype=np.intc)
+        self.flags = np.empty((6, rows), dtype=bool)
+        self._views: dict = {}
+
+    def views(self, b: int):
+        """The work arrays cut to the first ``b`` polynomials (made once per ``b``)."""
+        if b not in self._views:
+            t = [self.table[i, :, :b] for i in range(10)]
+            self._views[b] = (t[0:3], t[3:6], [t[0], t[1]] + t[6:9], t[9], list(self.vec[:, :b]), list(self.flags[:, :b]))
+        return self._views[b]
 
 
-def _routh_columns(ct: np.ndarray, tol: float, ws: _Workspace, scalar: bool = True):
-    """The float Routh test of :func:`_float_verdicts_normalised` on polynomials stored column-wise.
+def _scale(ct: np.ndarray, ws: _Workspace) -> None:
+    """``z_i = c_i 2^(i shift - e_0)`` into the first two Routh rows (``z_m, z_(m-2), ...``
+    and ``z_(m-1), z_(m-3), ...``, zero-padded).
 
-    ``ct[i]`` holds ``c_i`` of every polynomial (shape ``(m+1, b)``), all in
-    the tame range.  The same operations in the same order as the reference
-    (which works row-wise on a whole batch), on work arrays reused in place,
-    so the same results bit for bit:
-
-    * the normalisation (:func:`_normalise_tame`);
-    * the Routh recursion with its running rounding-error bounds
-      (:func:`_routh_steps`), or first with three bounds per row
-      (:func:`_routh_values`, when ``scalar``), the full bounds then only for
-      the rows where those do not settle every decision.
-
-    Returns ``(verdict, doubt, unsettled)``: views into the workspace and
-    the fraction of rows the per-row bounds left to the full ones.
+    ``s -> 2^shift s`` with ``shift`` the nearest integer to ``(e_0 - e_m) / m`` balances the
+    constant and leading coefficients (``e_i`` is the binary exponent of ``c_i``); dividing
+    by ``2^e_0`` brings ``z_0`` to ``[1/2, 1)``.  Both keep the roots' half-plane and are exact
+    while the factors and products stay in the normal range (always for tame rows), so
+    ``c``, ``2^j c`` and, up to the rounding of the inputs, ``10^j c`` give the same
+    verdict.  The factors are built by repeated multiplication (exact for powers of two).
     """
     m, b = ct.shape[0] - 1, ct.shape[1]
-    ok, doubt = ws.flags[0, :b], ws.flags[1, :b]
-    ok.fill(True)
-    doubt.fill(False)
-    if m < 2:  # no step: positive coefficients are necessary and sufficient
-        return ok, doubt, 0.0
-    with np.errstate(all="ignore"):  # rows already decided may divide by zero: harmless, as there
-        _normalise_tame(ct, ws)
-        if not scalar or m < SCALAR_BOUNDS_FROM:
-            _routh_steps(m, b, tol, ws)
-            return ok, doubt, 0.0
-        sure = _routh_values(m, b, tol, ws)
-        redo = np.flatnonzero(~sure)
-        if redo.size:
-            sub = ct[:, redo]
-            ws2 = _Workspace(m, redo.size)
-            ok2, doubt2 = ws2.flags[0], ws2.flags[1]
-            ok2.fill(True)
-            doubt2.fill(False)
-            _normalise_tame(sub, ws2)
-            _routh_steps(m, redo.size, tol, ws2)
-            ok[redo], doubt[redo] = ok2, doubt2
-    return ok, doubt, redo.size / b
+    X, _, _, _, vec, _ = ws.views(b)
+    g, e0, shift = vec[14], ws.expo[0, :b], ws.expo[1, :b]
+    np.frexp(ct[0], out=(g, e0))
+    np.frexp(ct[m], out=(g, shift))
+    np.subtract(e0, shift, out=shift)
+    shift += m // 2
+    np.floor_divide(shift, m, out=shift)
+    np.negative(e0, out=e0)
+    p = ws.power[:, :b]
+    np.ldexp(1.0, e0, out=p[0])
+    np.ldexp(1.0, shift, out=g)
+    for i in range(1, m + 1):
+        np.multiply(p[i - 1], g, out=p[i])
+    k0, k1 = (m + 2) // 2, (m + 1) // 2
+    np.multiply(ct[m::-2], p[m::-2], out=X[0][:k0])
+    X[0][k0:] = 0.0
+    np.multiply(ct[m - 1 :: -2], p[m - 1 :: -2], out=X[1][:k1])
+    X[1][k1:] = 0.0
 
 
-def _normalise_tame(ct, ws) -> None:
-    """The normalised ``s^m`` and ``s^(m-1)`` rows (highest power first, zero-padded) of tame
-    polynomials into ``ws.rows[0]``, ``ws.rows[1]``; see :func:`_normalise`."""
-    m, b = ct.shape[0] - 1, ct.shape[1]
-    shift = np.rint((np.frexp(ct[0])[1] - np.frexp(ct[m])[1]) / m).astype(np.int32)
-    expo = ws.exponents[:, :b]
-    np.multiply(np.arange(m + 1, dtype=np.int32)[:, None], shift, out=expo)
-    y = np.ldexp(ct, expo, out=ws.scaled[:, :b])
-    top = np.frexp(np.maximum.reduce(y, axis=0, out=ws.vectors[0, :b]))[1]
-    np.negative(top, out=top)
-    prev, cur = ws.rows[0][:, :b], ws.rows[1][:, :b]
-    np.ldexp(y[m::-2], top, out=prev[: (m + 2) // 2])
-    prev[(m + 2) // 2 :] = 0.0
-    np.ldexp(y[m - 1 :: -2], top, out=cur[: (m + 1) // 2])
-    cur[(m + 1) // 2 :] = 0.0
+def _slot(row: int) -> int:
+    """Index into ``mag`` of the magnitudes of Routh row ``row`` (see :func:`_recursion`)."""
+    return row if row < 2 else 2 + (row - 2) % 3
 
 
-#: From this degree on, the running error bounds are first replaced by three bounds per row
-#: (:func:`_routh_values`); only rows where they do not settle a decision get the full bounds.
-SCALAR_BOUNDS_FROM = 6
-#: ... unless more than this fraction of a chunk's rows needed the full bounds: then the
-#: rest of the batch gets them at once (near-boundary or high-degree batches).
-SCALAR_BOUNDS_GIVE_UP = 0.2
+def _recursion(m: int, b: int, tol: float, ws: _Workspace) -> None:
+    """The Routh recursion with running rounding-error bounds on the two scaled rows of :func:`_scale`.
 
+    Updates flag 0 (still clearly positive: the verdict) and flag 1 (in doubt) of ``ws``
+    for the ``b`` polynomials of the chunk.  Row ``k + 1`` comes from rows ``k - 1`` and ``k``:
+    ``n_j = p_(j+1) - t_j``, ``t_j = ratio c_(j+1)``, ``ratio = p_0 / c_0``.  With ``E`` the
+    error bound of an entry (0 for the first two rows, which are exact):
 
-def _routh_values(m: int, b: int, tol: float, ws: _Workspace, record=None) -> np.ndarray:
-    """The reference's Routh decisions with its error bounds replaced by three per row.
+    * ``|ratio - exact| <= r ratio``, ``r = 2.01 (E(p_0) / p_0 + E(c_0) / c_0) + 1.01 u``,
+      valid because every pivot was decided with ``x > 2 E(x)``;
+    * ``E(n_j) = ratio (1 + r) E(c_(j+1)) + E(p_(j+1)) + (r + 1.01 u) |t_j| + 1.01 u |n_j|
+      + tiny``.
 
-    The entries are computed as there (only the real columns; the padding
-    stays zero).  Instead of the bound of every entry, ``F`` bounds that of
-    the first column, ``G`` of the second and ``H`` of all others: the
-    reference's formulas (an entry's bound comes from those of the next
-    column one and two rows up) fed with upper bounds of their inputs, which
-    by the monotonicity of rounded addition and multiplication of non-negative
-    numbers (and of division by a positive pivot) gives at least the bounds
-    the reference computes.  Where ``2 F <= tol * scale`` the reference's
-    margin ``max(tol * scale, 2 err)`` is ``tol * scale`` exactly, so its
-    decision is the one made here.  Fills ``ws.flags[0]`` (verdict) and
-    ``[1]`` (doubt); returns the rows (``ws.flags[5]``) for which every
-    decision was so settled.  (The absolute term ``tiny`` is replaced by the
-    larger ``_TINY_BOUND``.)  ``record`` (tests): a list that receives, each
-    step, the rows still undecided and copies of their new ``(F, G, H)``.
+    A first-column entry is clearly positive (negative) when it exceeds ``max(tol (|p_1| +
+    |t_0|), 2 E)`` (is below minus that); anything else leaves the polynomial in doubt, so a
+    confident verdict is the exact verdict on the rationals the floats represent.  Twice the
+    bounds are carried (so the margin needs no doubling); their ``tiny`` parts are the same in
+    every column of a row and are carried per polynomial (``tau``).  Only rows still clearly
+    positive matter, and their ratios are positive, so ``|ratio| = ratio``.  The last row,
+    ``s^0``, is ``z_0`` exactly (its chain of entries subtracts ``ratio * 0``), positive by
+    the sign condition: it is not computed.  Padding entries are exact zeros.
     """
-    width = m // 2 + 1
-    ok, doubt, pos, neg, fail, sure, bnd = ws.flags[:, :b]
-    sure.fill(True)
-    vec = ws.vectors[:, :b]
-    ratio, ar, r, a, s1, s2, sc = vec[:7]
-    K = [vec[7], vec[8], vec[9]]  # largest |entry| from the fourth column on: prev, cur, next
-    Z = vec[10:13]  # |terms_0|, |terms_1|, a bound of the other |terms|
-    S = [buf[:, :b] for buf in ws.bounds]  # (F, G, H, H) of prev, cur, next
-    A = ws.abs_terms[:, :b]
-    rows = [buf[:, :b] for buf in ws.rows]
-    S[0].fill(0.0)  # the first two rows are exact
-    S[1].fill(0.0)
-    if width > 3:
-        np.maximum.reduce(rows[1][3:], axis=0, out=K[1])  # positive
-    else:
-        K[1].fill(0.0)
-    for step in range(m - 1):
-        (prev, cur, nxt), (sp, sc_, sn), (kp, kc, kn) = rows, S, K
-        real = (m - 2 - step) // 2 + 1
-        np.divide(prev[0], cur[0], out=ratio)
-        t = ws.terms[:real, :b]
-        np.multiply(cur[1 : real + 1], ratio, out=t)
-        np.subtract(prev[1 : real + 1], t, out=nxt[:real])
-        if real < width:
-            nxt[real] = 0.0  # read by the next step
-        # magnitudes: |next_0|, |next_1|, max_(j >= 2) |next_j| in A[:3]; max_(j >= 3) in kn
-        np.abs(nxt[:real], out=A[:real])
-        if real < 3:
-            A[real:3] = 0.0
-        if real > 3:
-            np.maximum.reduce(A[3:real], axis=0, out=kn)
-        else:
-            kn.fill(0.0)
-        np.maximum(A[2], kn, out=A[2])
-        np.abs(ratio, out=ar)
-        np.abs(t[: min(real, 2)], out=Z[: min(real, 2)])
-        if real < 2:
-            Z[1] = 0.0
-        np.multiply(ar, kc, out=Z[2])  # >= |terms_j|, j >= 2
-        # margin tol (|prev_1| + |terms_0|)
-        np.abs(prev[1], out=sc)
-        sc += Z[0]
-        sc *= tol
-        # r = 2.01 (F_prev / prev_0 + F_cur / cur_0) + 1.01 u, a = |ratio| (1 + r)
-        np.divide(sp[0], prev[0], out=r)
-        np.divide(sc_[0], cur[0], out=s1)
-        r += s1
-        r *= 2.01
-        r += _U101
-        np.add(r, 1.0, out=a)
-        a *= ar
-        np.add(r, _U101, out=s1)
-        # (F, G, H) <- (((G, H, H)_cur a + (G, H, H)_prev) + Z (r + 1.01 u)) + (A 1.01 u + tiny)
-        new = sn[:3]
-        np.multiply(sc_[1:], a, out=new)
-        new += sp[1:]
-        Z *= s1
-        new += Z
-        A[:3] *= _U101
-        A[:3] += _TINY_BOUND
-        new += A[:3]
-        sn[3] = sn[2]
-        if record is not None:
-            record.append((ok.copy(), sn[:3].copy()))
-        # the margin is tol * scale where 2 F <= it
-        np.multiply(sn[0], 2.0, out=s2)
-        np.less_equal(s2, sc, out=bnd)  # NaN: not settled
-        np.less(bnd, ok, out=bnd)
-        np.greater(sure, bnd, out=sure)
-        np.greater(nxt[0], sc, out=pos)
-        rows, S, K = [cur, nxt, prev], [sc_, sn, sp], [kc, kn, kp]
-        if pos.all():
-            continue
-        np.negative(sc, out=s1)
-        np.less(nxt[0], s1, out=neg)
-        np.greater(ok, pos, out=fail)
-        np.greater(fail, neg, out=neg)
-        doubt |= neg
-        ok &= pos
-        if not ok.any():
-            break
-    return sure
-
-
-def _routh_steps(m: int, b: int, tol: float, ws: _Workspace):
-    """The reference's Routh recursion with its running error bounds on the normalised rows
-    in ``ws.rows[0:2]``, column-wise; fills and returns ``ws.flags[0]`` (verdict), ``[1]`` (doubt)."""
-    width, last = m // 2 + 1, m // 2
-    ok, doubt = ws.flags[0, :b], ws.flags[1, :b]
-    ratio, r, a, s1, sc = ws.vectors[:5, :b]
-    rows = [buf[:, :b] for buf in ws.rows]  # prev, cur, next (rotating)
-    errs = [buf[:, :b] for buf in ws.errs]
-    errs[0].fill(0.0)  # the first two rows are exact
-    errs[1].fill(0.0)
-    terms, abs_terms = ws.terms[:, :b], ws.abs_terms[:, :b]
-    pos, neg, fail = ws.flags[2, :b], ws.flags[3, :b], ws.flags[4, :b]
-    for step in range(m - 1):
-        (prev, cur, nxt), (ep, ec, en) = rows, errs
-        np.divide(prev[0], cur[0], out=ratio)
-        # r = 2.01 (ep_0 / prev_0 + ec_0 / cur_0) + 1.01 u; ep = 0 in steps 0 and 1, ec = 0 in step 0
-        if step == 0:
-            r.fill(_U101)
-        else:
-            np.divide(ec[0], cur[0], out=r)
-            if step > 1:
-                np.divide(ep[0], prev[0], out=s1)
-                np.add(s1, r, out=r)
-            r *= 2.01
-            r += _U101
-        np.add(r, 1.0, out=a)
-        np.abs(ratio, out=s1)
-        np.multiply(s1, a, out=a)  # |ratio| (1 + r)
-        # Columns past the end of the new row hold zeros; with a finite factor a their bound
-        # is ec a + ep + tiny (the other terms vanish), as the reference computes it.  Column j
-        # of row s^k only reaches the first column of rows s^(k-j) and below: columns from
-        # k + 1 on would not change any decision and are left out.
-        real = (m - 2 - step) // 2 + 1
-        need = min(last, m - 1 - step)
-        if real < need and not np.max(a, where=ok, initial=0.0) < np.inf:
-            real = need
-        t, at = terms[:real], abs_terms[:real]
-        np.multiply(cur[1 : real + 1], ratio, out=t)
-        np.subtract(prev[1 : real + 1], t, out=nxt[:real])
-        np.abs(t, out=at)
-        # en = |ratio| (1 + r) ec_(1:) + ep_(1:) + |terms| (r + 1.01 u) + (1.01 u |nxt| + tiny)
+    X, E, mag, tmp, vec, flags = ws.views(b)  # mag: the first two rows are positive, their own magnitudes
+    ok, doubt, pos, neg, fail = flags[:5]
+    width, last = m // 2 + 1, m - 3
+    tau, rho = vec[0:3], vec[3:6]
+    ratio, q, a, k, sc, et = vec[6:12]
+    one_u, four_u, u2, tiny2 = 1.0 + _U, 4.0 * _U, 2.0 * _U, 2.0 * _TINY
+    for step in range(m - 2):
+        ip, ic, i_n = step % 3, (step + 1) % 3, (step + 2) % 3
+        q = vec[7]
+        xp, xc, xn = X[ip], X[ic], X[i_n]
+        ep, ec, en = E[ip], E[ic], E[i_n]
+        ap, ac, an = mag[_slot(step)], mag[_slot(step + 1)], mag[_slot(step + 2)]
+        real = (m - step) // 2  # entries of the new row
+        np.divide(xp[0], xc[0], out=ratio)
+        t = tmp[:real]
+        np.multiply(xc[1 : real + 1], ratio, out=t)
+        np.subtract(xp[1 : real + 1], t, out=xn[:real])
+        np.abs(xn[:real], out=an[:real])
+        # with q = (2E(p_0) / p_0 + 2E(c_0) / c_0) (0 for the exact first two rows):
+        # a = ratio (1 + r) = ratio (1.005 q + 1 + 1.01 u), k = 2 ratio (r + 1.01 u) = ratio (2.01 q + 4.04 u)
         e = en[:real]
-        np.add(r, _U101, out=s1)
         if step == 0:
-            np.multiply(at, s1, out=e)
+            np.multiply(ratio, one_u, out=a)
+            np.multiply(ratio, four_u, out=k)
+        else:
+            if step > 1:
+                np.add(rho[ip], rho[ic], out=q)
+            else:
+                q = rho[ic]
+            np.multiply(q, 1.005, out=a)
+            a += one_u
+            a *= ratio
+            np.multiply(q, 2.01, out=k)
+            k += four_u
+            k *= ratio
+        # 2 E(n) = ((a 2E(c) + 2E(p)) + k |c|) + 2.02 u |n|, plus 2 tau(n) = (a 2 tau(c) + 2 tau(p)) + 2 tiny
+        if step == 0:
+            np.multiply(ac[1 : real + 1], k, out=e)
+            tau[i_n].fill(tiny2)
         else:
             np.multiply(ec[1 : real + 1], a, out=e)
             if step > 1:
                 e += ep[1 : real + 1]
-            np.multiply(at, s1, out=t)
+            np.multiply(ac[1 : real + 1], k, out=t)
             e += t
-        np.abs(nxt[:real], out=t)
-        t *= _U101
-        t += _TINY
-        e += t
-        if real < need:
-            pad = en[real:need]
-            np.multiply(ec[real + 1 : need + 1], a, out=pad)
+            np.multiply(tau[ic], a, out=tau[i_n])
             if step > 1:
-                pad += ep[real + 1 : need + 1]
-            pad += _TINY
-            nxt[real:need] = 0.0
-        nxt[last] = 0.0
-        en[last] = 0.0
-        # margin = max(tol (|prev_1| + |terms_0|), 2 en_0)
-        np.abs(prev[1], out=sc)
-        sc += at[0]
+                tau[i_n] += tau[ip]
+            tau[i_n] += tiny2
+        np.multiply(an[:real], u2, out=t)
+        e += t
+        if real < width and step < last:
+            xn[real] = 0.0
+            en[real] = 0.0
+            an[real] = 0.0
+        # margin = max(tol (|p_1| + |t_0|), 2 E(n_0))
+        np.add(en[0], tau[i_n], out=et)
+        np.multiply(ac[1], ratio, out=sc)
+        sc += ap[1]
         sc *= tol
-        np.multiply(en[0], 2.0, out=s1)
-        np.maximum(sc, s1, out=sc)
-        np.greater(nxt[0], sc, out=pos)
-        rows, errs = [cur, nxt, prev], [ec, en, ep]
+        np.maximum(sc, et, out=sc)  # NaN if either is: in doubt
+        if step < last:
+            np.divide(et, xn[0], out=rho[i_n])
+        np.greater(xn[0], sc, out=pos)
         if pos.all():
             continue
-        np.negative(sc, out=s1)
-        np.less(nxt[0], s1, out=neg)
+        np.negative(sc, out=sc)
+        np.less(xn[0], sc, out=neg)
         np.greater(ok, pos, out=fail)  # the first entry that is not clearly positive ...
-        np.greater(fail, neg, out=neg)  # ... and not clearly negative either
-        doubt |= neg
+        np.greater(fail, neg, out=fail)  # ... and not clearly negative either
+        doubt |= fail
         ok &= pos
         if not ok.any():
             break
-    return ok, doubt
 
 
-def hurwitz_float_verdicts(coeffs, tol: float = FLOAT_CONFIDENCE):
-    """Float Routh test of a batch, with a confidence flag per row.
-
-    Parameters
-    ----------
-    coeffs : array_like, shape (N, m+1) or (m+1,)
-        Coefficients, lowest power first; the leading ones non-zero.
-    tol : float
-        A first-column entry within ``tol`` (relative to the magnitude of the
-        terms it was computed from) of zero leaves the verdict in doubt, and
-        so does one not larger than twice its running rounding-error bound.
-
-    Returns
-    -------
-    verdict, confident : ndarray of bool, shape (N,)
-        ``verdict[i]`` is the float answer; it is certain where
-        ``confident[i]`` holds.  A coefficient that is zero or of the wrong
-        sign makes ``verdict`` False with certainty (a necessary condition).
-
-    Notes
-    -----
-    The results are those of the reference implementation
-    (``_float_verdicts_normalised``), computed faster: rows are copied a
-    chunk of :func:`chunk_rows` at a time, column-wise, into work arrays
-    allocated once per call; rows with all coefficients in
-    ``[2**-100, 2**100]`` take the fast path (:func:`_routh_columns`); a
-    positive leading coefficient with a zero or negative one, all moderate,
-    is decided at once; every other row goes through the reference.  Batches
-    of at most :data:`SMALL_BATCH` rows are done in Python floats.
-    """
-    c = np.atleast_2d(np.asarray(coeffs, dtype=float))
-    if c.ndim != 2 or c.shape[1] < 2 or c.shape[0] == 0:
-        return _float_verdicts_normalised(c, tol)
-    if c.shape[0] <= SMALL_BATCH:
-        small = _small_float_verdicts(c.tolist(), tol)
-        if small is not None:
-            return np.array(small[0], dtype=bool), np.array(small[1], dtype=bool)
-    return _verdicts(c, tol, columns=False)
-
-
-def float_verdicts_columns(columns: np.ndarray, tol: float = FLOAT_CONFIDENCE):
-    """:func:`hurwitz_float_verdicts` of polynomials stored column-wise.
-
-    ``columns[i, k]`` is the coefficient of ``s**i`` of polynomial ``k``
-    (shape ``(m+1, N)``); the batched Monte Carlo builds its samples this way,
-    and they are read in place, without a copy.
-    """
-    ct = np.asarray(columns, dtype=float)
-    if ct.ndim != 2 or ct.shape[0] < 2 or ct.shape[1] == 0:
-        return _float_verdicts_normalised(ct.T, tol)
-    return _verdicts(ct, tol, columns=True)
+def _chunk(ct: np.ndarray, tol: float, ws: _Workspace, verdict: np.ndarray, confident: np.ndarray) -> None:
+    """Verdicts of the ``b`` polynomials held column-wise in ``ct`` (shape ``(m+1, b)``)."""
+    m, b = ct.shape[0] - 1, ct.shape[1]
+    X, _, _, _, vec, flags = ws.views(b)
+    ok, doubt, tame = flags[0], flags[1], flags[5]
+    low = np.minimum.reduce(ct, axis=0, out=vec[12])  # NaN propagates
+    high = np.maximum.reduce(ct, axis=0, out=vec[13])
+    np.greater_equal(low, _TAME_LOW, out=tame)
+    tame &= high <= _TAME_HIGH
+    if m > _TAME_DEGREE:
+        tame.fill(False)  # the scaling of tame rows could leave the normal range
+    np.copyto(ok, tame)
+    doubt.fill(False)
+    bad = cand = None
+    if not tame.all():
+        # Non-finite rows and zero leading coefficients are left to the caller (in doubt);
+        # a positive leading coefficient with a zero or negative one (or the mirror image)
+        # breaks the sign condition: not Hurwitz, certainly.  The rest are scaled like tame rows.
+        rest = np.flatnonzero(~tame)
+        sub = ct[:, rest]
+        finite = np.isfinite(sub).all(axis=0)
+        lead, lo, hi = sub[m], low[rest], high[rest]
+        bad = rest[~finite | (lead == 0)]
+        cand = rest[finite & (((lead > 0) & (lo > 0)) | ((lead < 0) & (hi < 0)))]
+    if m >= 3:
+        with np.errstate(all="ignore"):  # rows already decided may divide by zero: harmless
+            _scale(ct, ws)
+            if cand is not None and cand.size:
+                flip = cand[ct[m, cand] < 0]
+                X[0][:, flip] *= -1.0
+                X[1][:, flip] *= -1.0
+                z = np.concatenate([X[0][: (m + 2) // 2, cand], X[1][: (m + 1) // 2, cand]])
+                exact = (z.min(axis=0) >= _NORMAL) & (z.max(axis=0) < np.inf)
+                ok[cand[exact]] = True
+                bad = np.concatenate([bad, cand[~exact]])
+            _recursion(m, b, tol, ws)
+    elif cand is not None:
+        ok[cand] = True  # degree <= 2: positive coefficients are necessary and sufficient
+    verdict[:] = ok
+    np.logical_not(doubt, out=confident)
+    if bad is not None:
+        confident[bad] = False
 
 
 def _verdicts(c: np.ndarray, tol: float, columns: bool):
-    n_rows = c.shape[1] if columns else c.shape[0]
-    m = (c.shape[0] if columns else c.shape[1]) - 1
-    verdict = np.empty(n_rows, dtype=bool)
-    confident = np.empty(n_rows, dtype=bool)
+    """Verdicts of polynomials stored as rows (``c``, shape ``(N, m+1)``) or column-wise."""
+    if c.ndim != 2:
+        raise SpecError("coefficients", f"expected a 2-d array of coefficients, got shape {c.shape}")
+    n_rows, m = (c.shape[1], c.shape[0] - 1) if columns else (c.shape[0], c.shape[1] - 1)
+    verdict = np.zeros(n_rows, dtype=bool)
+    confident = np.zeros(n_rows, dtype=bool)
+    if n_rows == 0 or m < 0:  # no coefficients: the zero polynomial, left to the caller
+        return verdict, confident
     step = chunk_rows(m)
     ws = _Workspace(m, min(step, n_rows))
     for start in range(0, n_rows, step):
@@ -709,105 +481,62 @@ def _verdicts(c: np.ndarray, tol: float, columns: bool):
         else:
             ct = ws.coef[:, : stop - start]
             np.copyto(ct, c[start:stop].T)
-        _verdicts_chunk(ct, tol, ws, verdict[start:stop], confident[start:stop])
+        _chunk(ct, tol, ws, verdict[start:stop], confident[start:stop])
     return verdict, confident
 
 
-def _fast(ct, tol, ws, verdict, confident) -> None:
-    ok, doubt, unsettled = _routh_columns(ct, tol, ws, ws.scalar)
-    if unsettled > SCALAR_BOUNDS_GIVE_UP:
-        ws.scalar = False
-    verdict[:] = ok
-    np.logical_not(doubt, out=confident)
+def hurwitz_float_verdicts(coeffs, tol: float = FLOAT_CONFIDENCE):
+    """Float Routh test of a batch, with a confidence flag per polynomial.
+
+    Parameters
+    ----------
+    coeffs : array_like, shape (N, m+1) or (m+1,)
+        Coefficients, lowest power first.
+    tol : float
+        A first-column entry within ``tol`` (relative to the magnitude of the
+        terms it was computed from) of zero leaves the verdict in doubt, and
+        so does one not larger than twice its running rounding-error bound.
+
+    Returns
+    -------
+    verdict, confident : ndarray of bool, shape (N,)
+        ``verdict[i]`` is the float answer; where ``confident[i]`` holds it is
+        the exact answer for the rationals the floats represent.  A zero or
+        wrong-signed coefficient makes ``verdict`` False with certainty (a
+        necessary condition); non-finite coefficients or a zero leading one
+        leave the row in doubt.
+
+    Notes
+    -----
+    Each polynomial is scaled exactly by powers of two (``s -> 2^k s`` and an
+    overall factor), so ``c`` and ``2^j c`` get the same verdict; then the
+    Routh first column is computed with a running rounding-error bound for
+    every entry (:func:`_recursion`).
+
+    Examples
+    --------
+    >>> from kharitonov_ude.stability._routh import hurwitz_float_verdicts
+    >>> hurwitz_float_verdicts([[6, 11, 6, 1], [1, 1, 1, 1], [1, -1, 1, 1]])   # (s+1)(s+2)(s+3); (s+1)(s^2+1)
+    (array([ True, False, False]), array([ True, False,  True]))
+    """
+    return _verdicts(np.atleast_2d(np.asarray(coeffs, dtype=float)), tol, columns=False)
 
 
-def _verdicts_chunk(ct: np.ndarray, tol: float, ws: _Workspace, verdict: np.ndarray, confident: np.ndarray) -> None:
-    """Verdicts of the ``b`` polynomials held column-wise in ``ct`` (shape ``(m+1, b)``)."""
-    m = ct.shape[0] - 1
-    low = np.minimum.reduce(ct, axis=0)
-    high = np.maximum.reduce(ct, axis=0)
-    tame = (low >= _TAME_LOW) & (high <= _TAME_HIGH)  # NaN compares False
-    if tame.all():
-        _fast(ct, tol, ws, verdict, confident)
-        return
-    # A positive leading and a zero or negative coefficient, all moderate: the reference
-    # finds the sign condition broken (with certainty: its scaling stays in the normal range).
-    rest = np.flatnonzero(~tame)
-    sub = ct[:, rest]
-    size = np.abs(sub)
-    moderate = np.all((size <= _TAME_HIGH) & ((size == 0) | (size >= _TAME_LOW)), axis=0)
-    sign_fail = moderate & (sub[m] > 0) & (low[rest] <= 0)
-    verdict[rest[sign_fail]] = False
-    confident[rest[sign_fail]] = True
-    careful = rest[~sign_fail]
-    if careful.size:
-        verdict[careful], confident[careful] = _float_verdicts_normalised(ct[:, careful].T, tol)
-    fast = np.flatnonzero(tame)
-    if fast.size:
-        v, k = np.empty(fast.size, dtype=bool), np.empty(fast.size, dtype=bool)
-        _fast(ct[:, fast], tol, ws, v, k)
-        verdict[fast], confident[fast] = v, k
+def float_verdicts_columns(columns: np.ndarray, tol: float = FLOAT_CONFIDENCE):
+    """:func:`hurwitz_float_verdicts` of polynomials stored column-wise.
 
+    ``columns[i, k]`` is the coefficient of ``s**i`` of polynomial ``k``
+    (shape ``(m+1, N)``); the batched Monte Carlo builds its samples this way,
+    and they are read in place, without a copy.
 
-#: Batches of at most this many rows are tried in plain Python floats first (numpy's per-call
-#: overhead dominates there: the four vertex polynomials of one design).
-SMALL_BATCH = 16
-
-
-def _maximum(x: float, y: float) -> float:
-    """``np.maximum`` on two floats (NaN if either is NaN)."""
-    if x != x or y != y:
-        return math.nan
-    return x if x >= y else y
-
-
-def _small_float_verdicts(rows: list, tol: float):
-    """:func:`_routh_columns` for a few rows, in Python floats: the same IEEE operations in
-    the same order, so the same results.  Returns None (use the numpy path) unless every row
-    is tame, or moderate with a positive leading and a zero or negative coefficient."""
-    verdicts, confident = [], []
-    for c in rows:
-        if not all(map(math.isfinite, c)):
-            return None
-        m = len(c) - 1
-        low, high = min(c), max(c)
-        if not (low >= _TAME_LOW and high <= _TAME_HIGH):
-            if c[-1] > 0 and low <= 0 and all(v == 0 or _TAME_LOW <= abs(v) <= _TAME_HIGH for v in c):
-                verdicts.append(False)
-                confident.append(True)
-                continue
-            return None
-        verdict, sure = True, True
-        if m >= 2:
-            shift = round((math.frexp(c[0])[1] - math.frexp(c[m])[1]) / m)  # np.rint: half to even
-            y = [math.ldexp(v, shift * i) for i, v in enumerate(c)]
-            top = math.frexp(max(y))[1]
-            z = [math.ldexp(v, -top) for v in y]
-            width = m // 2 + 1
-            prev = z[m::-2] + [0.0] * (width - (m + 2) // 2)
-            cur = z[m - 1 :: -2] + [0.0] * (width - (m + 1) // 2)
-            ep, ec = [0.0] * width, [0.0] * width
-            for _ in range(m - 1):
-                ratio = prev[0] / cur[0]
-                terms = [x * ratio for x in cur[1:]]
-                nxt = [p - t for p, t in zip(prev[1:], terms)] + [0.0]
-                r = (ep[0] / prev[0] + ec[0] / cur[0]) * 2.01 + _U101
-                abs_terms = [abs(t) for t in terms]
-                a = abs(ratio) * (r + 1.0)
-                b = r + _U101
-                en = [
-                    ((e * a + f) + t * b) + (abs(x) * _U101 + _TINY)
-                    for e, f, t, x in zip(ec[1:], ep[1:], abs_terms, nxt)
-                ] + [0.0]
-                margin = _maximum((abs(prev[1]) + abs_terms[0]) * tol, en[0] * 2.0)
-                entry = nxt[0]
-                if not entry > margin:
-                    verdict, sure = False, entry < -margin
-                    break
-                prev, ep, cur, ec = cur, ec, nxt, en
-        verdicts.append(verdict)
-        confident.append(sure)
-    return verdicts, confident
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from kharitonov_ude.stability._routh import float_verdicts_columns
+    >>> float_verdicts_columns(np.array([[6, 11, 6, 1], [1, 1, 1, 1]]).T)
+    (array([ True, False]), array([ True, False]))
+    """
+    return _verdicts(np.asarray(columns, dtype=float), tol, columns=True)
 
 
 def hurwitz_exact(c) -> bool:
