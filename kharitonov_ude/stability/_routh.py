@@ -12,6 +12,7 @@ rational numbers the floats represent, so the overall verdict is exact.
 from __future__ import annotations
 
 import math
+import threading
 from dataclasses import dataclass
 from fractions import Fraction
 
@@ -275,13 +276,35 @@ class _Workspace:
         self.expo = np.empty((2, rows), dtype=np.intc)
         self.flags = np.empty((6, rows), dtype=bool)
         self._views: dict = {}
+        self._plans: dict = {}
 
     def views(self, b: int):
         """The work arrays cut to the first ``b`` polynomials (made once per ``b``)."""
         if b not in self._views:
             t = [self.table[i, :, :b] for i in range(10)]
-            self._views[b] = (t[0:3], t[3:6], [t[0], t[1]] + t[6:9], t[9], list(self.vec[:, :b]), list(self.flags[:, :b]))
+            self._views[b] = (t[0:3], t[3:6], t[6:9], t[9], list(self.vec[:, :b]), list(self.flags[:, :b]))
         return self._views[b]
+
+    def plans(self, m: int, b: int) -> list:
+        """:func:`_plan` for the first ``b`` polynomials (made once per ``b``)."""
+        if b not in self._plans:
+            self._plans[b] = _plan(m, b, self)
+        return self._plans[b]
+
+
+#: Calls with at most this many polynomials (the vertices of one design, say) reuse a small
+#: workspace kept per thread and degree: numpy's fixed costs dominate there.
+SMALL_BATCH = 64
+_small = threading.local()
+
+
+def _workspace(m: int, rows: int) -> _Workspace:
+    if rows > SMALL_BATCH or m > 64:
+        return _Workspace(m, rows)
+    kept = _small.__dict__.setdefault("workspaces", {})
+    if m not in kept:
+        kept[m] = _Workspace(m, SMALL_BATCH)
+    return kept[m]
 
 
 def _scale(ct: np.ndarray, ws: _Workspace) -> None:
@@ -316,9 +339,28 @@ def _scale(ct: np.ndarray, ws: _Workspace) -> None:
     X[1][k1:] = 0.0
 
 
-def _slot(row: int) -> int:
-    """Index into ``mag`` of the magnitudes of Routh row ``row`` (see :func:`_recursion`)."""
-    return row if row < 2 else 2 + (row - 2) % 3
+def _plan(m: int, b: int, ws: _Workspace) -> list:
+    """The views each step of :func:`_recursion` works on, for the first ``b`` polynomials.
+
+    Rows ``k`` of the Routh array (``k = 0`` for ``s^m``) rotate through three buffers for the
+    entries (``X``), twice their error bounds (``E``) and their magnitudes (``A``; rows 0 and 1
+    are positive, their own magnitudes); ``tau`` and ``rho`` (per polynomial) likewise.
+    """
+    X, E, A, tmp, vec, _ = ws.views(b)
+    mag = [X[0], X[1]] + A
+    last, steps = m - 3, []
+    for step in range(m - 2):
+        ip, ic, i_n = step % 3, (step + 1) % 3, (step + 2) % 3
+        ap, ac, an = (mag[k if k < 2 else 2 + (k - 2) % 3] for k in (step, step + 1, step + 2))
+        real = (m - step) // 2  # entries of the new row
+        s1 = slice(1, real + 1)
+        padding = (X[i_n][real], E[i_n][real], an[real]) if step < last else ()  # read by the next step
+        steps.append((
+            step, X[ip][0], X[ic][0], X[ip][s1], X[ic][s1], X[i_n][:real], X[i_n][0], E[ip][s1], E[ic][s1],
+            E[i_n][:real], E[i_n][0], ap[1], ac[1], ac[s1], an[:real], tmp[:real], vec[ip], vec[ic], vec[i_n],
+            vec[3 + ip], vec[3 + ic], vec[3 + i_n], padding, step < last,
+        ))
+    return steps
 
 
 def _recursion(m: int, b: int, tol: float, ws: _Workspace) -> None:
@@ -343,74 +385,62 @@ def _recursion(m: int, b: int, tol: float, ws: _Workspace) -> None:
     ``s^0``, is ``z_0`` exactly (its chain of entries subtracts ``ratio * 0``), positive by
     the sign condition: it is not computed.  Padding entries are exact zeros.
     """
-    X, E, mag, tmp, vec, flags = ws.views(b)  # mag: the first two rows are positive, their own magnitudes
+    *_, vec, flags = ws.views(b)
     ok, doubt, pos, neg, fail = flags[:5]
-    width, last = m // 2 + 1, m - 3
-    tau, rho = vec[0:3], vec[3:6]
     ratio, q, a, k, sc, et = vec[6:12]
     one_u, four_u, u2, tiny2 = 1.0 + _U, 4.0 * _U, 2.0 * _U, 2.0 * _TINY
-    for step in range(m - 2):
-        ip, ic, i_n = step % 3, (step + 1) % 3, (step + 2) % 3
-        q = vec[7]
-        xp, xc, xn = X[ip], X[ic], X[i_n]
-        ep, ec, en = E[ip], E[ic], E[i_n]
-        ap, ac, an = mag[_slot(step)], mag[_slot(step + 1)], mag[_slot(step + 2)]
-        real = (m - step) // 2  # entries of the new row
-        np.divide(xp[0], xc[0], out=ratio)
-        t = tmp[:real]
-        np.multiply(xc[1 : real + 1], ratio, out=t)
-        np.subtract(xp[1 : real + 1], t, out=xn[:real])
-        np.abs(xn[:real], out=an[:real])
-        # with q = (2E(p_0) / p_0 + 2E(c_0) / c_0) (0 for the exact first two rows):
+    for plan in ws.plans(m, b):
+        (step, p0, c0, p_s, c_s, n_r, n0, ep_s, ec_s, e, e0, ap1, ac1, ac_s, an_r, t,
+         tau_p, tau_c, tau_n, rho_p, rho_c, rho_n, padding, more) = plan
+        np.divide(p0, c0, out=ratio)
+        np.multiply(c_s, ratio, out=t)
+        np.subtract(p_s, t, out=n_r)
+        np.abs(n_r, out=an_r)
+        # with q = 2E(p_0) / p_0 + 2E(c_0) / c_0 (0 for the exact first two rows):
         # a = ratio (1 + r) = ratio (1.005 q + 1 + 1.01 u), k = 2 ratio (r + 1.01 u) = ratio (2.01 q + 4.04 u)
-        e = en[:real]
         if step == 0:
             np.multiply(ratio, one_u, out=a)
             np.multiply(ratio, four_u, out=k)
         else:
             if step > 1:
-                np.add(rho[ip], rho[ic], out=q)
-            else:
-                q = rho[ic]
-            np.multiply(q, 1.005, out=a)
+                np.add(rho_p, rho_c, out=q)
+            np.multiply(rho_c if step == 1 else q, 1.005, out=a)
             a += one_u
             a *= ratio
-            np.multiply(q, 2.01, out=k)
+            np.multiply(rho_c if step == 1 else q, 2.01, out=k)
             k += four_u
             k *= ratio
         # 2 E(n) = ((a 2E(c) + 2E(p)) + k |c|) + 2.02 u |n|, plus 2 tau(n) = (a 2 tau(c) + 2 tau(p)) + 2 tiny
         if step == 0:
-            np.multiply(ac[1 : real + 1], k, out=e)
-            tau[i_n].fill(tiny2)
+            np.multiply(ac_s, k, out=e)
+            tau_n.fill(tiny2)
         else:
-            np.multiply(ec[1 : real + 1], a, out=e)
+            np.multiply(ec_s, a, out=e)
             if step > 1:
-                e += ep[1 : real + 1]
-            np.multiply(ac[1 : real + 1], k, out=t)
+                e += ep_s
+            np.multiply(ac_s, k, out=t)
             e += t
-            np.multiply(tau[ic], a, out=tau[i_n])
+            np.multiply(tau_c, a, out=tau_n)
             if step > 1:
-                tau[i_n] += tau[ip]
-            tau[i_n] += tiny2
-        np.multiply(an[:real], u2, out=t)
+                tau_n += tau_p
+            tau_n += tiny2
+        np.multiply(an_r, u2, out=t)
         e += t
-        if real < width and step < last:
-            xn[real] = 0.0
-            en[real] = 0.0
-            an[real] = 0.0
+        for v in padding:
+            v.fill(0.0)
         # margin = max(tol (|p_1| + |t_0|), 2 E(n_0))
-        np.add(en[0], tau[i_n], out=et)
-        np.multiply(ac[1], ratio, out=sc)
-        sc += ap[1]
+        np.add(e0, tau_n, out=et)
+        np.multiply(ac1, ratio, out=sc)
+        sc += ap1
         sc *= tol
         np.maximum(sc, et, out=sc)  # NaN if either is: in doubt
-        if step < last:
-            np.divide(et, xn[0], out=rho[i_n])
-        np.greater(xn[0], sc, out=pos)
+        if more:
+            np.divide(et, n0, out=rho_n)
+        np.greater(n0, sc, out=pos)
         if pos.all():
             continue
         np.negative(sc, out=sc)
-        np.less(xn[0], sc, out=neg)
+        np.less(n0, sc, out=neg)
         np.greater(ok, pos, out=fail)  # the first entry that is not clearly positive ...
         np.greater(fail, neg, out=fail)  # ... and not clearly negative either
         doubt |= fail
@@ -420,7 +450,7 @@ def _recursion(m: int, b: int, tol: float, ws: _Workspace) -> None:
 
 
 def _chunk(ct: np.ndarray, tol: float, ws: _Workspace, verdict: np.ndarray, confident: np.ndarray) -> None:
-    """Verdicts of the ``b`` polynomials held column-wise in ``ct`` (shape ``(m+1, b)``)."""
+    """Verdicts of the ``b`` polynomials held column-wise in ``ct`` (shape ``(m+1, b)``, ``m >= 3``)."""
     m, b = ct.shape[0] - 1, ct.shape[1]
     X, _, _, _, vec, flags = ws.views(b)
     ok, doubt, tame = flags[0], flags[1], flags[5]
@@ -443,24 +473,30 @@ def _chunk(ct: np.ndarray, tol: float, ws: _Workspace, verdict: np.ndarray, conf
         lead, lo, hi = sub[m], low[rest], high[rest]
         bad = rest[~finite | (lead == 0)]
         cand = rest[finite & (((lead > 0) & (lo > 0)) | ((lead < 0) & (hi < 0)))]
-    if m >= 3:
-        with np.errstate(all="ignore"):  # rows already decided may divide by zero: harmless
-            _scale(ct, ws)
-            if cand is not None and cand.size:
-                flip = cand[ct[m, cand] < 0]
-                X[0][:, flip] *= -1.0
-                X[1][:, flip] *= -1.0
-                z = np.concatenate([X[0][: (m + 2) // 2, cand], X[1][: (m + 1) // 2, cand]])
-                exact = (z.min(axis=0) >= _NORMAL) & (z.max(axis=0) < np.inf)
-                ok[cand[exact]] = True
-                bad = np.concatenate([bad, cand[~exact]])
-            _recursion(m, b, tol, ws)
-    elif cand is not None:
-        ok[cand] = True  # degree <= 2: positive coefficients are necessary and sufficient
+    with np.errstate(all="ignore"):  # rows already decided may divide by zero: harmless
+        _scale(ct, ws)
+        if cand is not None and cand.size:
+            flip = cand[ct[m, cand] < 0]
+            X[0][:, flip] *= -1.0
+            X[1][:, flip] *= -1.0
+            z = np.concatenate([X[0][: (m + 2) // 2, cand], X[1][: (m + 1) // 2, cand]])
+            exact = (z.min(axis=0) >= _NORMAL) & (z.max(axis=0) < np.inf)
+            ok[cand[exact]] = True
+            bad = np.concatenate([bad, cand[~exact]])
+        _recursion(m, b, tol, ws)
     verdict[:] = ok
     np.logical_not(doubt, out=confident)
     if bad is not None:
         confident[bad] = False
+
+
+def _low_degree(c: np.ndarray, axis: int):
+    """Degree 0, 1, 2 (no Routh step): Hurwitz iff the coefficients are finite, non-zero and of
+    one sign; a non-finite coefficient or a zero leading one leaves the row in doubt."""
+    with np.errstate(invalid="ignore"):
+        finite = np.isfinite(c).all(axis=axis)
+        verdict = finite & ((c > 0).all(axis=axis) | (c < 0).all(axis=axis))
+        return verdict, finite & (c.take(-1, axis=axis) != 0)
 
 
 def _verdicts(c: np.ndarray, tol: float, columns: bool):
@@ -472,8 +508,11 @@ def _verdicts(c: np.ndarray, tol: float, columns: bool):
     confident = np.zeros(n_rows, dtype=bool)
     if n_rows == 0 or m < 0:  # no coefficients: the zero polynomial, left to the caller
         return verdict, confident
+    if m < 3:
+        verdict[:], confident[:] = _low_degree(c, axis=0 if columns else 1)
+        return verdict, confident
     step = chunk_rows(m)
-    ws = _Workspace(m, min(step, n_rows))
+    ws = _workspace(m, min(step, n_rows))
     for start in range(0, n_rows, step):
         stop = min(start + step, n_rows)
         if columns:
