@@ -32,6 +32,7 @@ P = np.polynomial.polynomial
 
 U = 1.01 * 2.0**-53  # unit roundoff, with room for the rounding of the bounds
 TINY = 2.0**-1070  # absolute error of a product that underflows
+NORMAL = 2.0**-1022  # the smallest normal float
 
 
 def _pow2(k: int) -> float:
@@ -69,7 +70,7 @@ def reference_verdict(coeffs, tol: float = FLOAT_CONFIDENCE) -> tuple[bool, bool
     for x in c:
         z.append(x * factor)
         factor *= step_factor
-    if not all(np.finfo(float).tiny <= v < math.inf for v in z):
+    if not all(NORMAL <= v < math.inf for v in z):
         return False, False  # the scaling would not be exact
 
     def entry(row, j):
@@ -84,8 +85,9 @@ def reference_verdict(coeffs, tol: float = FLOAT_CONFIDENCE) -> tuple[bool, bool
         terms = [entry(cur, j + 1) * ratio for j in range(real)]
         nxt = [prev[j + 1] - terms[j] for j in range(real)]
         q = rho_prev + rho_cur
-        a = (q * 1.005 + (1.0 + U)) * ratio  # ratio (1 + r), r = 1.005 q + 1.01 u
-        k = (q * 2.01 + 4.0 * U) * ratio  # 2 ratio (r + 1.01 u)
+        ratio_b = max(ratio, NORMAL)  # a quotient that underflows is off by up to 2^-1075
+        a = (q * 1.005 + (1.0 + U)) * ratio_b  # ratio (1 + r), r = 1.005 q + 1.01 u
+        k = (q * 2.01 + 4.0 * U) * ratio_b  # 2 ratio (r + 1.01 u)
         e_nxt = [
             ((a * entry(e_cur, j + 1) + entry(e_prev, j + 1)) + k * abs(entry(cur, j + 1))) + 2.0 * U * abs(nxt[j])
             for j in range(real)

@@ -320,7 +320,7 @@ def _scale(ct: np.ndarray, ws: _Workspace) -> None:
     """
     m, b = ct.shape[0] - 1, ct.shape[1]
     X, _, _, _, vec, _ = ws.views(b)
-    g, e0, shift = vec[14], ws.expo[0, :b], ws.expo[1, :b]
+    g, e0, shift = vec[15], ws.expo[0, :b], ws.expo[1, :b]
     np.frexp(ct[0], out=(g, e0))
     np.frexp(ct[m], out=(g, shift))
     np.subtract(e0, shift, out=shift)
@@ -372,7 +372,8 @@ def _recursion(m: int, b: int, tol: float, ws: _Workspace) -> None:
     error bound of an entry (0 for the first two rows, which are exact):
 
     * ``|ratio - exact| <= r ratio``, ``r = 2.01 (E(p_0) / p_0 + E(c_0) / c_0) + 1.01 u``,
-      valid because every pivot was decided with ``x > 2 E(x)``;
+      valid because every pivot was decided with ``x > 2 E(x)`` (in the bounds ``ratio`` is at
+      least the smallest normal number, which covers a quotient that underflows);
     * ``E(n_j) = ratio (1 + r) E(c_(j+1)) + E(p_(j+1)) + (r + 1.01 u) |t_j| + 1.01 u |n_j|
       + tiny``.
 
@@ -387,7 +388,7 @@ def _recursion(m: int, b: int, tol: float, ws: _Workspace) -> None:
     """
     *_, vec, flags = ws.views(b)
     ok, doubt, pos, neg, fail = flags[:5]
-    ratio, q, a, k, sc, et = vec[6:12]
+    ratio, q, a, k, sc, et, ratio_b = vec[6:13]
     one_u, four_u, u2, tiny2 = 1.0 + _U, 4.0 * _U, 2.0 * _U, 2.0 * _TINY
     for plan in ws.plans(m, b):
         (step, p0, c0, p_s, c_s, n_r, n0, ep_s, ec_s, e, e0, ap1, ac1, ac_s, an_r, t,
@@ -398,18 +399,20 @@ def _recursion(m: int, b: int, tol: float, ws: _Workspace) -> None:
         np.abs(n_r, out=an_r)
         # with q = 2E(p_0) / p_0 + 2E(c_0) / c_0 (0 for the exact first two rows):
         # a = ratio (1 + r) = ratio (1.005 q + 1 + 1.01 u), k = 2 ratio (r + 1.01 u) = ratio (2.01 q + 4.04 u)
+        # (ratio_b = max(ratio, smallest normal): a quotient that underflows is off by 2^-1075)
+        np.maximum(ratio, _NORMAL, out=ratio_b)
         if step == 0:
-            np.multiply(ratio, one_u, out=a)
-            np.multiply(ratio, four_u, out=k)
+            np.multiply(ratio_b, one_u, out=a)
+            np.multiply(ratio_b, four_u, out=k)
         else:
             if step > 1:
                 np.add(rho_p, rho_c, out=q)
             np.multiply(rho_c if step == 1 else q, 1.005, out=a)
             a += one_u
-            a *= ratio
+            a *= ratio_b
             np.multiply(rho_c if step == 1 else q, 2.01, out=k)
             k += four_u
-            k *= ratio
+            k *= ratio_b
         # 2 E(n) = ((a 2E(c) + 2E(p)) + k |c|) + 2.02 u |n|, plus 2 tau(n) = (a 2 tau(c) + 2 tau(p)) + 2 tiny
         if step == 0:
             np.multiply(ac_s, k, out=e)
@@ -454,8 +457,8 @@ def _chunk(ct: np.ndarray, tol: float, ws: _Workspace, verdict: np.ndarray, conf
     m, b = ct.shape[0] - 1, ct.shape[1]
     X, _, _, _, vec, flags = ws.views(b)
     ok, doubt, tame = flags[0], flags[1], flags[5]
-    low = np.minimum.reduce(ct, axis=0, out=vec[12])  # NaN propagates
-    high = np.maximum.reduce(ct, axis=0, out=vec[13])
+    low = np.minimum.reduce(ct, axis=0, out=vec[13])  # NaN propagates
+    high = np.maximum.reduce(ct, axis=0, out=vec[14])
     np.greater_equal(low, _TAME_LOW, out=tame)
     tame &= high <= _TAME_HIGH
     if m > _TAME_DEGREE:
