@@ -31,7 +31,7 @@ P = np.polynomial.polynomial
 # ----------------------------------------------------------------------------
 
 U = 1.01 * 2.0**-53  # unit roundoff, with room for the rounding of the bounds
-TINY = 2.0**-1070  # absolute error of a product that underflows
+TINY = 2.0**-900  # covers the absolute error of a product that underflows (2^-1075)
 NORMAL = 2.0**-1022  # the smallest normal float
 
 
@@ -85,7 +85,7 @@ def reference_verdict(coeffs, tol: float = FLOAT_CONFIDENCE) -> tuple[bool, bool
         terms = [entry(cur, j + 1) * ratio for j in range(real)]
         nxt = [prev[j + 1] - terms[j] for j in range(real)]
         q = rho_prev + rho_cur
-        ratio_b = max(ratio, NORMAL)  # a quotient that underflows is off by up to 2^-1075
+        ratio_b = max(ratio, TINY)  # a quotient that underflows is off by up to 2^-1075
         a = (q * 1.005 + (1.0 + U)) * ratio_b  # ratio (1 + r), r = 1.005 q + 1.01 u
         k = (q * 2.01 + 4.0 * U) * ratio_b  # 2 ratio (r + 1.01 u)
         e_nxt = [

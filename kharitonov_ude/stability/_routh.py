@@ -245,7 +245,9 @@ def routh_array(coeffs) -> RouthResult:
 # holds a plain one-polynomial-at-a-time version of the same computation as its oracle.
 
 _U = 1.01 * (np.finfo(float).eps / 2)  # unit roundoff, with room for the rounding of the bounds
-_TINY = 2.0**-1070  # covers the absolute error of a product or quotient that underflows
+#: Covers the absolute error of a product or quotient that underflows (at most 2^-1075): far
+#: above it, but a normal number, because arithmetic on subnormal numbers is slow.
+_TINY = 2.0**-900
 _NORMAL = np.finfo(float).tiny
 
 #: Rows whose coefficients all lie in ``[2**-TAME_EXPONENT, 2**TAME_EXPONENT]`` need no other
@@ -373,7 +375,7 @@ def _recursion(m: int, b: int, tol: float, ws: _Workspace) -> None:
 
     * ``|ratio - exact| <= r ratio``, ``r = 2.01 (E(p_0) / p_0 + E(c_0) / c_0) + 1.01 u``,
       valid because every pivot was decided with ``x > 2 E(x)`` (in the bounds ``ratio`` is at
-      least the smallest normal number, which covers a quotient that underflows);
+      least ``tiny``, which covers a quotient that underflows);
     * ``E(n_j) = ratio (1 + r) E(c_(j+1)) + E(p_(j+1)) + (r + 1.01 u) |t_j| + 1.01 u |n_j|
       + tiny``.
 
@@ -399,8 +401,8 @@ def _recursion(m: int, b: int, tol: float, ws: _Workspace) -> None:
         np.abs(n_r, out=an_r)
         # with q = 2E(p_0) / p_0 + 2E(c_0) / c_0 (0 for the exact first two rows):
         # a = ratio (1 + r) = ratio (1.005 q + 1 + 1.01 u), k = 2 ratio (r + 1.01 u) = ratio (2.01 q + 4.04 u)
-        # (ratio_b = max(ratio, smallest normal): a quotient that underflows is off by 2^-1075)
-        np.maximum(ratio, _NORMAL, out=ratio_b)
+        # ratio_b = max(ratio, 2^-900): a quotient that underflows is off by up to 2^-1075
+        np.maximum(ratio, _TINY, out=ratio_b)
         if step == 0:
             np.multiply(ratio_b, one_u, out=a)
             np.multiply(ratio_b, four_u, out=k)
