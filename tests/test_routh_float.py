@@ -319,7 +319,8 @@ def test_verdicts_equal_numpy_roots_away_from_the_axis(factors, gain):
 def test_power_of_two_scalings_give_identical_answers(coeffs, j, k):
     # c -> 2^j c (overall) and s -> 2^k s: the scaled floats are exact, the answers identical.
     c = np.array(coeffs)
-    scaled = np.ldexp(c, j + k * np.arange(c.size))
+    with np.errstate(over="ignore"):
+        scaled = np.ldexp(c, j + k * np.arange(c.size))
     if not (np.all(np.isfinite(scaled)) and np.all(np.abs(scaled) >= np.finfo(float).tiny)):
         return
     assert same(hurwitz_float_verdicts(scaled), hurwitz_float_verdicts(c))
