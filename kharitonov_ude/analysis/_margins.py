@@ -222,9 +222,18 @@ def _decay(family: PolynomialFamily) -> DecayRate:
 
 
 def _margin_family(target) -> PolynomialFamily:
-    if isinstance(target, UDEDesign) and target.T is None:
+    from ..families._parametric_family import ParametricFamily
+    from ..families._parametric_models import ParametricUDEDesign
+
+    if isinstance(target, (UDEDesign, ParametricUDEDesign)) and target.T is None:
         raise SpecError("controller.T", "missing required key (the margins need the filter time constant)")
-    return family_of(target)
+    family = family_of(target)
+    if isinstance(family, ParametricFamily):
+        free = [n for n, lo, hi in zip(family.names, family.lower, family.upper) if lo != hi]
+        raise SpecError("parameters", f"the coefficients are {family.dependence} in the parameters "
+                        f"({', '.join(free)}): the decay rate, damping and box scaling are computed by the edge "
+                        "theorem, for families affine in their parameters")
+    return family
 
 
 def decays_faster_than(target, alpha) -> bool:
@@ -498,8 +507,11 @@ def margins(target, exact: bool = False) -> Margins:
     (10.279128, ('P11',))
     """
     family = _margin_family(target)
-    T = target.T if isinstance(target, UDEDesign) else None
-    k = tuple(target.k) if isinstance(target, UDEDesign) else ()
+    from ..families._parametric_models import ParametricUDEDesign
+
+    ude = isinstance(target, (UDEDesign, ParametricUDEDesign))  # canonical or in named parameters
+    T = target.T if ude else None
+    k = tuple(target.k) if ude else ()
     bs = _box_scaling(family, exact)
     if family.domain == "discrete":
         radius, where = _extreme(family, "spectral_radius")

@@ -79,7 +79,9 @@ def family_of(target) -> PolynomialFamily:
     >>> family_of(example("servo")).kind
     'ude'
     """
-    if isinstance(target, PolynomialFamily):
+    from ..families._parametric_family import ParametricFamily
+
+    if isinstance(target, (PolynomialFamily, ParametricFamily)):  # a ParametricFamily samples like a PolynomialFamily
         return target
     if isinstance(target, (UDEDesign, IntervalPolynomial)) or (
         hasattr(target, "family") and callable(target.family) and not hasattr(target, "design")
@@ -186,11 +188,12 @@ def monte_carlo(
 
     Parameters
     ----------
-    target : UDEDesign, IntervalPolynomial, IntervalPlantLoop, AffinePolynomial or PolynomialFamily
+    target : UDEDesign, IntervalPolynomial, IntervalPlantLoop, AffinePolynomial, a model in named parameters, PolynomialFamily or ParametricFamily
         Sampled uniformly in its parameter box: a UDE design (with ``T``
         set) in ``f`` (and ``b`` when uncertain), an interval polynomial in
         its coefficient box, an interval-plant loop in the plant's
-        coefficients, a polytope in its parameters.
+        coefficients, a polytope or a model in named parameters
+        (``ParametricUDEDesign``...) in its parameters.
     samples : int
         Random draws, uniform in the box; memory stays bounded (one block of
         ``BLOCK`` draws at a time per worker) for any count.

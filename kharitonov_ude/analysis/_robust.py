@@ -113,9 +113,10 @@ class RobustVerdict:
 
     Attributes
     ----------
-    robustly_stable : bool
+    robustly_stable : bool or None
         Every member of the family is Hurwitz (Schur, for a family with
-        ``domain = "discrete"``).
+        ``domain = "discrete"``); None only when the mapping test ran out of
+        its budget before deciding.
     vertices : tuple of VertexVerdict
         The points of the test set (the four vertex polynomials of the
         paper's theorem, Kharitonov's four, the 16 GKT vertices...).
@@ -138,7 +139,16 @@ class RobustVerdict:
     counterexample_coefficients : tuple of float or None
         The unstable member's characteristic polynomial.
     counterexample_member : dict or None
-        The member as the JSON shows it (``f``/``b``, ``num``/``den`` or ``q``).
+        The member as the JSON shows it (``f``/``b``, ``num``/``den``, ``q``,
+        or ``parameters`` for a family in named parameters).
+    dependence : str or None
+        For a family in named parameters: how its coefficients depend on them
+        (``"box"``, ``"affine"``, ``"multilinear"``, ``"polynomial"``), which chose
+        the method.
+    mapping : dict or None
+        For the mapping theorem (``method = "mapping"``): ``certified_fraction``
+        (share of the box certified), ``boxes`` (examined), ``budget``,
+        ``open_boxes``; ``robustly_stable`` is then None when the budget ran out.
 
     Examples
     --------
@@ -164,14 +174,20 @@ class RobustVerdict:
     segments: tuple[SegmentVerdict, ...] = ()
     counterexample_coefficients: tuple[float, ...] | None = None
     counterexample_member: dict | None = None
+    dependence: str | None = None
+    mapping: dict | None = None
 
     def to_dict(self) -> dict:
         out = {
             "kind": self.kind,
             "robustly_stable": self.robustly_stable,
             "method": self.method,
-            "vertices": [v.to_dict() for v in self.vertices],
         }
+        if self.dependence is not None:
+            out["dependence"] = self.dependence
+        if self.mapping is not None:
+            out.update(self.mapping)
+        out["vertices"] = [v.to_dict() for v in self.vertices]
         if self.segments:
             out["segments"] = [s.to_dict() for s in self.segments]
         if self.counterexample is None:
@@ -183,6 +199,10 @@ class RobustVerdict:
             out["counterexample"] = {"coefficients": list(coeffs), **(self.counterexample_member or {})}
         out["warnings"] = list(self.warnings)
         return out
+
+
+#: Segments per dask task in :func:`check_family`.
+SEGMENT_CHUNK = 256
 
 
 def _floats(p) -> np.ndarray:
@@ -275,12 +295,14 @@ def unstable_point_on_segment(p0, p1) -> Fraction:
     return Fraction(1, 2)  # pragma: no cover - a failing segment always has a failing point
 
 
-def check_family(family: PolynomialFamily) -> RobustVerdict:
+def check_family(family: PolynomialFamily, dask=None) -> RobustVerdict:
     """Robust stability of any family (the exact test set of its :class:`PolynomialFamily`).
 
     Points are decided by the float Routh test where it leaves no doubt and
     exactly otherwise; segments by a float Bialas test where it leaves no
-    doubt and by the exact segment test otherwise.
+    doubt and by the exact segment test otherwise.  With ``dask``
+    (``"local"``, an address or a Client) the segments are decided in chunks
+    on dask workers: the same exact verdicts.
 
     Examples
     --------
@@ -306,7 +328,14 @@ def check_family(family: PolynomialFamily) -> RobustVerdict:
     end_ok = dict(zip(ends, verdict[len(points):]))
     pending = [i for i, t in enumerate(segs) if end_ok[t.start] and end_ok[t.end]]
     seg_ok = np.zeros(len(segs), dtype=bool)
-    seg_ok[pending] = segment_verdicts([(segs[i].start, segs[i].end) for i in pending])
+    pairs = [(segs[i].start, segs[i].end) for i in pending]
+    if dask is None or not pairs:
+        seg_ok[pending] = segment_verdicts(pairs)
+    else:  # a long edge sweep: chunks of segments on dask workers (each verdict is exact: same answer)
+        from .._parallel import map_chunks
+
+        chunks = [(pairs[i : i + SEGMENT_CHUNK],) for i in range(0, len(pairs), SEGMENT_CHUNK)]
+        seg_ok[pending] = np.concatenate(map_chunks(segment_verdicts, chunks, dask=dask))
     floats = [tuple(_floats(t.start).tolist()) for t in points]
     real_parts = max_real_parts(floats) if floats else []
     vertices = tuple(
@@ -428,9 +457,22 @@ def check_interval_polynomial(family: IntervalPolynomial) -> RobustVerdict:
     return replace(verdict, counterexample_coefficients=None, counterexample_member=None)
 
 
-def check(target) -> RobustVerdict:
+def check(target, *, budget: int | None = None, dask=None) -> RobustVerdict:
     """Robust stability of any model: a UDE design, an interval polynomial, an
-    interval-plant loop or an affine polytope (anything with ``.family()``).
+    interval-plant loop, an affine polytope, a model in named parameters
+    (anything with ``.family()``) or a family model.
+
+    Parameters
+    ----------
+    target
+    budget : int, optional
+        Most sub-boxes the mapping test examines (families multilinear or
+        polynomial in their parameters; default
+        :data:`kharitonov_ude.analysis._mapping.MAPPING_BUDGET`).  When it runs
+        out the verdict's ``robustly_stable`` is None.
+    dask : None, str or distributed.Client
+        Run the mapping test's sub-boxes, or a long list of segments (edges),
+        on dask (``"local"`` or a scheduler address); same answer.
 
     Examples
     --------
@@ -438,13 +480,20 @@ def check(target) -> RobustVerdict:
     >>> check(example("servo")).method
     'vertices'
     """
+    from ..families._parametric_family import ParametricFamily
+    from ..families._parametric_models import is_parametric_model
+
+    if isinstance(target, ParametricFamily) or is_parametric_model(target):
+        from ._parametric_check import check_parametric
+
+        return check_parametric(target, budget=budget, dask=dask)
     if isinstance(target, UDEDesign):
         return check_design(target)
     if isinstance(target, IntervalPolynomial):
         return check_interval_polynomial(target)
     if isinstance(target, PolynomialFamily):
-        return check_family(target)
+        return check_family(target, dask=dask)
     if hasattr(target, "family") and callable(target.family) and not hasattr(target, "design"):
-        return check_family(target.family())
+        return check_family(target.family(), dask=dask)
     raise SpecError("design", f"expected a UDEDesign, IntervalPolynomial, IntervalPlantLoop or AffinePolynomial, got "
                     f"{describe(target)}" + ("; did you mean spec.design?" if hasattr(target, "design") else ""))

@@ -164,9 +164,14 @@ def admissible_T(design: UDEDesign, exact: bool = False) -> AdmissibleT:
     >>> r.T_max, r.T_max_exact
     (1.0, 1)
     """
-    if not isinstance(design, UDEDesign):
+    from ..families._parametric_models import ParametricUDEDesign
+
+    if isinstance(design, ParametricUDEDesign):  # a plant in physical parameters: its own test set in (s, T)
+        elements = design.element_polynomials_in_T()
+    elif not isinstance(design, UDEDesign):
         raise SpecError("design", f"expected a UDEDesign, got {type(design).__name__}")
-    elements = element_polynomials_in_T(design)
+    else:
+        elements = element_polynomials_in_T(design)
     if any(end is not None for _, _, end in elements):
         return _admissible_T_segments(design, elements, exact)
     names = [name for name, _, _ in elements]
@@ -189,8 +194,40 @@ def admissible_T(design: UDEDesign, exact: bool = False) -> AdmissibleT:
     return AdmissibleT(intervals, T_max, per_vertex, limiting, common.exact_intervals, T_max_exact, tuple(design.k))
 
 
-def _admissible_T_segments(design: UDEDesign, elements, exact: bool) -> AdmissibleT:
-    raise SpecError("controller.filter_den", "the admissible T of a test set with segments needs the segment engine")
+def _admissible_T_segments(design, elements, exact: bool) -> AdmissibleT:
+    """The exact set of ``T > 0`` where every element (points and segments) of the test set is
+    Hurwitz: :func:`kharitonov_ude.stability._segment_range.segment_parameter_range` with ``k = T``
+    (a point is a segment of length zero)."""
+    from ..stability._segment_range import segment_family, segment_parameter_range
+
+    names = [name for name, _, _ in elements]
+
+    def rows(start, end):
+        A = [list(r) for r in start]
+        if end is None:
+            return A, [[Fraction(0)]]
+        w = max(len(r) for r in list(start) + list(end))
+        m = max(len(start), len(end))
+        pad = lambda X: [list(r) + [Fraction(0)] * (w - len(r)) for r in X] + [[Fraction(0)] * w] * (m - len(X))  # noqa: E731
+        S, E = pad(start), pad(end)
+        return A, [[y - x for x, y in zip(rs, re)] for rs, re in zip(S, E)]
+
+    fams = [segment_family(*rows(start, end), name) for name, start, end in elements]
+    common = segment_parameter_range(fams, positive=True, exact=exact)
+    per_vertex = {name: segment_parameter_range([f], positive=True) for name, f in zip(names, fams)}
+    T_max, T_max_exact, limiting = 0.0, None, ()
+    if common.intervals and common.intervals[0][0] == 0.0:
+        T_max = common.intervals[0][1]
+        if exact:
+            T_max_exact = common.exact_intervals[0][1]
+        if T_max is not None:
+            limiting = tuple(names[i] for i in sorted(common.sources[0][1]))
+    elif exact:
+        import sympy as sp
+
+        T_max_exact = sp.Integer(0)
+    intervals = tuple((0.0 if lo is None else lo, hi) for lo, hi in common.intervals)
+    return AdmissibleT(intervals, T_max, per_vertex, limiting, common.exact_intervals, T_max_exact, tuple(design.k))
 
 
 assert set(VERTEX_NAMES) == {"P11", "P12", "P21", "P22"}

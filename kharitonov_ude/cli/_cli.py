@@ -2,7 +2,9 @@
 
 Exit status: 0 robustly stable (or the requested answer was computed, as
 with ``--t-range`` and ``--margins``), 1 not robustly stable (with
-``--synthesize``: no design found), 2 bad input or usage (one line on stderr).
+``--synthesize``: no design found), 2 bad input or usage (one line on stderr),
+3 undecided (the mapping test of a spec in named parameters ran out of its
+budget of sub-boxes, ``--budget``).
 """
 
 from __future__ import annotations
@@ -16,7 +18,7 @@ import numpy as np
 
 from .._errors import KharitonovError, KharitonovWarning, SpecError
 
-EXIT_STABLE, EXIT_UNSTABLE, EXIT_BAD_INPUT = 0, 1, 2
+EXIT_STABLE, EXIT_UNSTABLE, EXIT_BAD_INPUT, EXIT_UNDECIDED = 0, 1, 2, 3
 PROG = "kharitonov-check"
 #: Sampled members in the root cloud of ``--plot`` when ``--samples`` is not given.
 PLOT_SAMPLES = 1000
@@ -35,7 +37,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(
         prog=PROG,
         description="Robust stability of a UDE-controlled interval plant, or of an interval polynomial.",
-        epilog="Exit status: 0 robustly stable, 1 not robustly stable, 2 bad input or usage.",
+        epilog="Exit status: 0 robustly stable, 1 not robustly stable, 2 bad input or usage, 3 undecided (the "
+               "mapping test ran out of its --budget of sub-boxes).",
     )
     parser.add_argument("spec", nargs="?", help="TOML spec file (see README: 'Spec format')")
     parser.add_argument("--example", metavar="NAME", help="check a built-in example instead of a file")
@@ -65,7 +68,18 @@ def build_parser() -> argparse.ArgumentParser:
                         help="decay rate and box scaling of the design at its T")
     parser.add_argument("--exact", action="store_true",
                         help="with --t-range/--margins: also give the ends as exact algebraic numbers (sympy)")
+    parser.add_argument("--budget", type=_positive_int, metavar="N",
+                        help="most sub-boxes the mapping test examines for a spec whose coefficients are "
+                             "multilinear in its [parameters] (default 20000); when they run out the verdict is "
+                             "undecided, exit 3")
     return parser
+
+
+def _positive_int(text: str) -> int:
+    value = _nonnegative_int(text)
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected a number >= 1, got {value}")
+    return value
 
 
 def _finite_float(text: str) -> float:
@@ -137,6 +151,13 @@ def _vec(values) -> str:
     return "[" + ", ".join(_fmt(c) for c in values) + "]"
 
 
+def _poly(coeffs) -> str:
+    """A polynomial (coefficients lowest power first) in textbook notation, 6 significant digits."""
+    from ..families._parametric import format_polynomial
+
+    return format_polynomial([float(c) for c in coeffs], digits=6)
+
+
 def _member_text(verdict) -> str:
     member = verdict.counterexample_member or {}
     if verdict.kind == "ude":
@@ -173,22 +194,22 @@ def _table(spec, verdict, mc) -> str:
     lines = _header(spec)
     if verdict.vertices:
         if spec.kind == "ude" and verdict.method == "vertices":
-            lines.append("the theorem's four polynomials Pm + Pk + T s P_pq (coefficients lowest power first):")
+            lines.append("the theorem's four polynomials Pm + Pk + T s P_pq:")
         elif spec.kind == "interval":
-            lines.append("Kharitonov's four polynomials (coefficients lowest power first):")
+            lines.append("Kharitonov's four polynomials:")
         else:
-            lines.append("vertex polynomials (coefficients lowest power first):")
+            lines.append("vertex polynomials:")
         width = max(7, max(len(v.name) for v in verdict.vertices) + 1)
-        lines.append(f"  {'vertex':<{width}}{'Hurwitz':<9}{'max Re(root)':>14}   coefficients")
+        lines.append(f"  {'vertex':<{width}}{'Hurwitz':<9}{'max Re(root)':>14}   polynomial")
         for v in verdict.vertices:
             lines.append(f"  {v.name:<{width}}{'yes' if v.hurwitz else 'NO':<9}{v.max_real_part:>14.6g}   "
-                         f"{_vec(v.coefficients)}")
+                         f"{_poly(v.coefficients)}")
     if verdict.segments:
         failing = [sg for sg in verdict.segments if not sg.hurwitz]
         lines.append(f"{len(verdict.segments)} segments tested exactly, {len(failing)} not Hurwitz"
                      + (":" if failing else ""))
         for sg in failing[:10]:
-            lines.append(f"  {sg.name}: {_vec(sg.start)} -- {_vec(sg.end)}")
+            lines.append(f"  {sg.name}: {_poly(sg.start)} -- {_poly(sg.end)}")
         if len(failing) > 10:
             lines.append(f"  ... and {len(failing) - 10} more")
     lines.append(f"method: {verdict.method}: {verdict.reason}")
@@ -208,7 +229,7 @@ def _table(spec, verdict, mc) -> str:
         else:
             lines.append(f"verdict: NOT ROBUSTLY STABLE; unstable member: {_member_text(verdict)}")
         if verdict.counterexample_coefficients is not None and spec.kind != "interval":
-            lines.append(f"  its characteristic polynomial: {_vec(verdict.counterexample_coefficients)}")
+            lines.append(f"  its characteristic polynomial: {_poly(verdict.counterexample_coefficients)}")
     if mc is not None:
         line = f"monte carlo: {mc.samples} members tested ({mc.corners} corners, seed {mc.seed}), {mc.unstable} unstable"
         if mc.unstable_sample is not None:
@@ -264,6 +285,10 @@ def _write_plot(target, args) -> None:
 def _run_synthesis(spec, args) -> int:
     from ..synthesis._synthesis import synthesize
 
+    if spec.kind == "parametric":  # the canonical design it is exactly, or a clear refusal
+        from ._cli_parametric import synthesis_spec
+
+        spec = synthesis_spec(spec)
     if spec.kind != "ude":
         raise SpecError("--synthesize", "needs a UDE design ([plant] and [reference]), not an [interval_polynomial]")
     try:
@@ -304,11 +329,11 @@ def main(argv=None) -> int:
                 first = example_text(name).splitlines()[0].lstrip("# ").strip()
                 print(f"{name:<14}{first}")
             return EXIT_STABLE
-        if args.dask is not None and not args.samples:
-            raise _UsageError("--dask runs the Monte Carlo: give --samples N as well")
         if not args.synthesize and (args.k_bound is not None or args.alpha is not None):
             raise _UsageError("--k-bound and --alpha need --synthesize")
         spec = _load(args)
+        if args.dask is not None and not args.samples and spec.kind != "parametric":
+            raise _UsageError("--dask runs the Monte Carlo: give --samples N as well")
         if args.synthesize:
             if args.samples:
                 raise _UsageError("--samples does not combine with --synthesize")
@@ -322,12 +347,19 @@ def main(argv=None) -> int:
                 raise _UsageError("--samples applies to the robustness check, not to --t-range or --margins")
             if args.plot or args.force:
                 raise _UsageError("--plot applies to the robustness check, not to --t-range or --margins")
-            from ._cli_margins import run
+            if spec.kind == "parametric":  # a spec in named parameters: its own reports
+                from ._cli_parametric import run_margins as run
+            else:
+                from ._cli_margins import run
 
             return run(spec, args, PROG)
         if args.exact:
             raise _UsageError("--exact applies to --t-range and --margins")
         _check_plot_target(args)
+        if spec.kind == "parametric":
+            from ._cli_parametric import run_check
+
+            return run_check(spec, args, PROG)
         return _run_check(spec, args)
     except _UsageError as exc:
         print(f"{PROG}: usage error: {exc}", file=sys.stderr)

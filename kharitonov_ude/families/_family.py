@@ -285,11 +285,12 @@ class PolynomialFamily:
     Attributes
     ----------
     kind : str
-        ``"ude"``, ``"interval"``, ``"interval_plant"`` or ``"affine_polynomial"``.
+        ``"ude"``, ``"interval"``, ``"interval_plant"``, ``"affine_polynomial"``
+        or ``"parametric"`` (a polynomial in named physical parameters).
     names : tuple of str
         Parameter names (``f1..fn`` and ``b`` for a UDE loop, ``num0..``,
-        ``den0..`` for an interval plant, the parameter names of a polytope,
-        ``c0..`` for an interval polynomial).
+        ``den0..`` for an interval plant, the parameter names of a polytope
+        or of a parametric family, ``c0..`` for an interval polynomial).
     lower, upper : tuple of float
         The box.
     A, B : tuple of Fraction
@@ -435,6 +436,8 @@ class PolynomialFamily:
             return {"num": q[:k], "den": q[k:]}
         if self.kind == "affine_polynomial":
             return {"q": dict(zip(self.names, q))}
+        if self.kind == "parametric":
+            return {"parameters": dict(zip(self.names, q))}
         return {}
 
     # -- the polytope ------------------------------------------------------------

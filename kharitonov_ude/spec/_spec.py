@@ -21,19 +21,39 @@ from .._validate import describe, quote, real_number
 __all__ = ["Spec", "parse_spec", "load_spec", "example", "example_names", "example_spec"]
 
 _UDE_TABLES = {
-    "plant": {"a": True, "f_lower": True, "f_upper": True, "b": False},
-    "reference": {"am": True, "bm": False},
-    "controller": {"k": False, "T": False, "filter_num": False, "filter_den": False, "b_nominal": False},
+    "plant": {"a": True, "f_lower": True, "f_upper": True, "b": False, "den": False, "num": False},
+    "reference": {"am": True, "bm": False, "pm": False},
+    "controller": {"k": False, "T": False, "filter_num": False, "filter_den": False, "b_nominal": False,
+                   "a": False},
 }
 _INTERVAL_TABLES = {"interval_polynomial": {"lower": True, "upper": True, "domain": False}}
 _LOOP_TABLES = {
-    "interval_plant": {"num_lower": True, "num_upper": True, "den_lower": True, "den_upper": True},
+    "interval_plant": {"num_lower": True, "num_upper": True, "den_lower": True, "den_upper": True, "num": False,
+                       "den": False},
     "fixed_controller": {"num": True, "den": True},
 }
 _AFFINE_TABLES = {"affine_polynomial": {"constant": True, "parameters": False, "domain": False}}
+_POLYNOMIAL_TABLES = {"polynomial": {"p": True}}
+#: ``[parameters]`` holds ``NAME = [lo, hi]`` for any names; it goes with any kind that takes expressions.
+_PARAMETER_TABLES = {"parameters": {}}
 #: The kinds of spec, each a group of tables that belong together.
 _KINDS = {"ude": _UDE_TABLES, "interval": _INTERVAL_TABLES, "interval_plant": _LOOP_TABLES,
-          "affine_polynomial": _AFFINE_TABLES}
+          "affine_polynomial": _AFFINE_TABLES, "polynomial": _POLYNOMIAL_TABLES}
+#: Keys that replace others: with ``(table, key)`` present, the listed keys are neither required nor allowed.
+_ALTERNATIVES = {
+    ("plant", "den"): ("a", "f_lower", "f_upper", "b"),
+    ("reference", "pm"): ("am",),
+    ("interval_plant", "num"): ("num_lower", "num_upper", "den_lower", "den_upper"),
+    ("interval_plant", "den"): ("num_lower", "num_upper", "den_lower", "den_upper"),
+}
+_ALTERNATIVE_TEXT = {
+    ("plant", "den"): "[plant] holds either den (and num), the plant in named parameters, or a, f_lower, f_upper "
+                      "and b, the canonical box, not both",
+    ("reference", "pm"): "[reference] takes either pm (the polynomial) or am (its coefficients), not both",
+    ("interval_plant", "num"): "[interval_plant] takes either num and den (polynomials in named parameters) or "
+                               "num_lower, num_upper, den_lower and den_upper, not both",
+}
+_ALTERNATIVE_TEXT[("interval_plant", "den")] = _ALTERNATIVE_TEXT[("interval_plant", "num")]
 
 
 @dataclass(frozen=True)
@@ -48,6 +68,8 @@ class Spec:
     family : IntervalPolynomial or None
     loop : IntervalPlantLoop or None
     polytope : AffinePolynomial or None
+    parametric : ParametricUDEDesign, ParametricPlantLoop or UncertainPolynomial, or None
+        A model in named parameters (``[parameters]`` and polynomial expressions).
         Exactly one of them is set.
 
     Examples
@@ -65,27 +87,30 @@ class Spec:
     family: IntervalPolynomial | None = None
     loop: IntervalPlantLoop | None = None
     polytope: AffinePolynomial | None = None
+    parametric: object = None
 
     @property
     def kind(self) -> str:
-        """``"ude"``, ``"interval"``, ``"interval_plant"`` or ``"affine_polynomial"``."""
+        """``"ude"``, ``"interval"``, ``"interval_plant"``, ``"affine_polynomial"`` or ``"parametric"``."""
         if self.design is not None:
             return "ude"
         if self.family is not None:
             return "interval"
+        if self.parametric is not None:
+            return "parametric"
         return "interval_plant" if self.loop is not None else "affine_polynomial"
 
     @property
     def target(self):
-        """The model the spec holds (whichever of ``design``, ``family``, ``loop``, ``polytope`` is set)."""
-        for t in (self.design, self.family, self.loop, self.polytope):
+        """The model the spec holds (whichever of ``design``, ``family``, ``loop``, ``polytope``, ``parametric`` is set)."""
+        for t in (self.design, self.family, self.loop, self.polytope, self.parametric):
             if t is not None:
                 return t
         raise AssertionError("empty spec")  # pragma: no cover
 
 
 def _check_keys(data: dict) -> None:
-    allowed = _UDE_TABLES | _INTERVAL_TABLES | _LOOP_TABLES | _AFFINE_TABLES
+    allowed = _UDE_TABLES | _INTERVAL_TABLES | _LOOP_TABLES | _AFFINE_TABLES | _POLYNOMIAL_TABLES | _PARAMETER_TABLES
     tables = ", ".join(f"[{t}]" for t in sorted(allowed))
     for table, content in data.items():
         if table not in allowed:
@@ -94,12 +119,21 @@ def _check_keys(data: dict) -> None:
             raise SpecError(quote(table), f"unknown top-level key; a spec holds only the tables {tables}")
         if not isinstance(content, dict):
             raise SpecError(table, f"expected a table [{table}], got {describe(content)}")
+        if table in _PARAMETER_TABLES:  # any names: checked with their ranges
+            continue
         for key, value in content.items():
             if key not in allowed[table]:
                 what = "unknown table" if isinstance(value, dict) else "unknown key"
                 raise SpecError(f"{table}.{quote(key)}", f"{what}; [{table}] takes {', '.join(allowed[table])}")
+        replaced: set[str] = set()
+        for (t, key), others in _ALTERNATIVES.items():
+            if t == table and key in content:
+                clash = next((k for k in others if k in content), None)
+                if clash is not None:
+                    raise SpecError(f"{table}.{clash}", _ALTERNATIVE_TEXT[(t, key)])
+                replaced |= set(others)
         for key, required in allowed[table].items():
-            if required and key not in content:
+            if required and key not in content and key not in replaced:
                 raise SpecError(f"{table}.{key}", "missing required key")
 
 
@@ -111,8 +145,8 @@ def _kind_of(data: dict) -> str | None:
     if len(kinds) > 1:
         first, second = (next(t for t in data if t in _KINDS[k]) for k in kinds[:2])
         raise SpecError(second, f"a spec holds one model: [{first}] and [{second}] belong to different kinds "
-                        "(a UDE design, [interval_polynomial], [interval_plant] with [fixed_controller], or "
-                        "[affine_polynomial])")
+                        "(a UDE design, [interval_polynomial], [interval_plant] with [fixed_controller], "
+                        "[affine_polynomial], or [polynomial])")
     return kinds[0] if kinds else None
 
 
@@ -152,8 +186,21 @@ def _affine_from_table(table: dict) -> AffinePolynomial:
 
 def spec_from_dict(data: dict, name: str = "spec") -> Spec:
     """Validate an already-parsed TOML document (a dict of tables)."""
+    from ._spec_parametric import expressions_to_lists, parametric_target
+
     kind = _kind_of(data)
     _check_keys(data)
+    data = expressions_to_lists(data)
+    model = parametric_target(data)
+    if model is not None:
+        return Spec(name, parametric=model)
+    names = list(data.get("parameters", {}))
+    if names:
+        raise SpecError(f"parameters.{quote(names[0])}", "declared but used in no polynomial (parameters enter "
+                        "[plant] den and num, [interval_plant] num and den, or [polynomial] p)")
+    if "a" in data.get("controller", {}):
+        raise SpecError("controller.a", "the controller's known part Pa goes with a plant in named parameters "
+                        "([plant] den); for the canonical plant it is plant.a")
     if kind == "interval_plant":
         for table in ("interval_plant", "fixed_controller"):
             if table not in data:
@@ -177,12 +224,9 @@ def spec_from_dict(data: dict, name: str = "spec") -> Spec:
     plant_t, ref_t = data["plant"], data["reference"]
     ctrl_t = data.get("controller", {})
     plant = IntervalPlant(plant_t["a"], plant_t["f_lower"], plant_t["f_upper"], plant_t.get("b", 1.0))
-    am = ref_t["am"]
-    if "bm" in ref_t:
-        bm = ref_t["bm"]
-    else:  # unity steady-state gain
-        bm = real_number("reference.am[0]", am[0]) if isinstance(am, list) and am else 1.0
-    reference = ReferenceModel(am, bm)
+    from ._spec_parametric import reference_from_table
+
+    reference = reference_from_table(ref_t)
     filter_t = {key: ctrl_t[key] for key in ("filter_num", "filter_den", "b_nominal") if key in ctrl_t}
     design = UDEDesign(plant, reference, ctrl_t.get("k"), ctrl_t.get("T"), **filter_t)
     return Spec(name, design=design)

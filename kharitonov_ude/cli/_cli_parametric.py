@@ -1,0 +1,280 @@
+"""``kharitonov-check`` on specs in named parameters (``[parameters]`` and polynomial expressions).
+
+The check (text and JSON, exit 3 when the mapping test runs out of its
+``--budget``), ``--samples``, ``--plot``, ``--t-range``, ``--margins`` and
+``--synthesize``, kept apart from :mod:`kharitonov_ude.cli._cli` so that each
+file stays small; the shared formatting lives there.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import warnings
+
+from .._errors import KharitonovWarning, SpecError
+
+EXIT_STABLE, EXIT_UNSTABLE, EXIT_UNDECIDED = 0, 1, 3
+
+
+def _fmt(x) -> str:
+    return f"{float(x):.6g}"
+
+
+def _poly(coeffs) -> str:
+    from ..families._parametric import format_polynomial
+
+    return format_polynomial([float(c) for c in coeffs], digits=6)
+
+
+def _members(names, values) -> str:
+    return ", ".join(f"{n} = {_fmt(v)}" for n, v in zip(names, values))
+
+
+def _box(model) -> str:
+    parts = []
+    for name, (lo, hi) in model.parameters.items():
+        parts.append(f"{name} = {_fmt(lo)}" if lo == hi else f"{name} in [{_fmt(lo)}, {_fmt(hi)}]")
+    return ", ".join(parts) or "none"
+
+
+def _model_kind(model) -> str:
+    from ..families._parametric_models import ParametricPlantLoop, ParametricUDEDesign
+
+    if isinstance(model, ParametricUDEDesign):
+        return "ude"
+    return "interval_plant" if isinstance(model, ParametricPlantLoop) else "polynomial"
+
+
+def header(spec) -> list[str]:
+    """The first lines of the report: what the spec holds, its parameters, the controller's model."""
+    from ..families._parametric_models import ParametricPlantLoop, ParametricUDEDesign
+
+    model = spec.parametric
+    if isinstance(model, ParametricUDEDesign):
+        num = model.num.to_text(6)
+        plant = f"den(s) y = {'' if num == '1' else num + ' '}u + d with den = {model.den.to_text(6)}"
+        lines = [f"{spec.name}: UDE design around the plant {plant}; controller order n = {model.n}, "
+                 f"T = {_fmt(model.T)}, k = {list(model.k)}"]
+        if not model.default_filter:
+            lines[0] += f", filter {list(model.filter_num)}/{list(model.filter_den)} in T s"
+        lines.append(f"  parameters: {_box(model)}")
+        pa = _poly(tuple(model.a) + (1.0,))
+        lines.append(f"  the controller's model: Pa = {pa}, b0 = {_fmt(model.b_nominal)}")
+        lines.append(f"  Pc = {model.characteristic().to_text(6)}")
+        return lines
+    if isinstance(model, ParametricPlantLoop):
+        lines = [f"{spec.name}: fixed controller ({_poly(model.controller_num)})/({_poly(model.controller_den)}) "
+                 f"around the plant ({model.plant_num.to_text(6)})/({model.plant_den.to_text(6)}), unity feedback"]
+        lines.append(f"  parameters: {_box(model)}")
+        lines.append(f"  Nc Np + Dc Dp = {model.characteristic().to_text(6)}")
+        return lines
+    return [f"{spec.name}: polynomial {model.polynomial.to_text(6)}", f"  parameters: {_box(model)}"]
+
+
+def _verdict_lines(verdict, family) -> list[str]:
+    lines = []
+    names = family.names
+    members = {t.name: t.start_member for t in getattr(family, "tests", ()) if not t.is_segment}
+    if verdict.vertices:
+        lines.append("vertex polynomials (at corners of the parameter box):")
+        width = max(7, max(len(v.name) for v in verdict.vertices) + 1)
+        rows = [(v, _poly(v.coefficients)) for v in verdict.vertices]
+        pw = max(len(p) for _, p in rows)
+        lines.append(f"  {'vertex':<{width}}{'Hurwitz':<9}{'max Re(root)':>14}   {'polynomial':<{pw}}   parameters")
+        for v, p in rows:
+            lines.append(f"  {v.name:<{width}}{'yes' if v.hurwitz else 'NO':<9}{v.max_real_part:>14.6g}   "
+                         f"{p:<{pw}}   {_members(names, members.get(v.name, ()))}")
+    if verdict.segments:
+        failing = [sg for sg in verdict.segments if not sg.hurwitz]
+        lines.append(f"{len(verdict.segments)} segments tested exactly, {len(failing)} not Hurwitz"
+                     + (":" if failing else ""))
+        for sg in failing[:10]:
+            lines.append(f"  {sg.name}: {_members(names, sg.start_member)} -- {_members(names, sg.end_member)}")
+        if len(failing) > 10:
+            lines.append(f"  ... and {len(failing) - 10} more")
+    lines.append(f"method: {verdict.method} (dependence: {verdict.dependence}): {verdict.reason}")
+    if verdict.robustly_stable:
+        what = {"vertices": "all vertex polynomials are Hurwitz", "segments": "every segment is Hurwitz",
+                "edges": "every edge is Hurwitz"}.get(verdict.method)
+        if verdict.method == "mapping":
+            boxes = verdict.mapping["boxes"]
+            what = f"all {boxes} sub-box{'es' if boxes != 1 else ''} certified by the mapping theorem"
+        lines.append(f"verdict: ROBUSTLY STABLE ({what})")
+    elif verdict.robustly_stable is None:
+        m = verdict.mapping
+        lines.append(f"verdict: UNDECIDED: the budget of {m['budget']} sub-boxes ran out with "
+                     f"{100 * m['certified_fraction']:.4g} % of the box certified and no unstable member found "
+                     "(raise it with --budget N)")
+    else:
+        member = verdict.counterexample_member["parameters"]
+        lines.append(f"verdict: NOT ROBUSTLY STABLE; unstable member: {_members(member, member.values())}")
+        lines.append(f"  its characteristic polynomial: {_poly(verdict.counterexample_coefficients)}")
+    return lines
+
+
+def run_check(spec, args, prog: str) -> int:
+    """The robustness check of a spec in named parameters: 0 stable, 1 not, 3 undecided."""
+    from ..analysis._robust import check
+
+    model = spec.parametric
+    with warnings.catch_warnings():  # printed below as one line each
+        warnings.simplefilter("ignore", KharitonovWarning)
+        try:
+            verdict = check(model, budget=args.budget, dask=args.dask)
+        except SpecError as exc:
+            if exc.field == "budget":
+                raise SpecError("--budget", exc.problem) from None
+            raise
+    family = model.family()
+    for message in verdict.warnings:
+        print(f"{prog}: warning: {message}", file=sys.stderr)
+    mc = None
+    if args.samples:
+        from ._cli import _monte_carlo  # the shared Monte-Carlo run (progress bar, dask)
+
+        mc = _monte_carlo(model, args)
+    if args.json:
+        out = verdict.to_dict()
+        out["model"] = _model_kind(model)
+        out["parameters"] = {n: [lo, hi] for n, (lo, hi) in model.parameters.items()}
+        members = {t.name: t.start_member for t in getattr(family, "tests", ()) if not t.is_segment}
+        for v in out["vertices"]:
+            v["parameters"] = dict(zip(family.names, members.get(v["name"], ())))
+        if mc is not None:
+            out["monte_carlo"] = mc.to_dict()
+        print(json.dumps(out, indent=2))
+    else:
+        lines = header(spec) + _verdict_lines(verdict, family)
+        if mc is not None:
+            line = (f"monte carlo: {mc.samples} members tested ({mc.corners} corners, seed {mc.seed}), "
+                    f"{mc.unstable} unstable")
+            if mc.unstable_sample is not None:
+                line += ", e.g. " + _members(family.names, mc.unstable_sample)
+            lines.append(line)
+        print("\n".join(lines))
+    if args.plot:
+        from ._cli import _write_plot
+
+        _write_plot(model, args)
+    if verdict.robustly_stable is None:
+        return EXIT_UNDECIDED
+    return EXIT_STABLE if verdict.robustly_stable else EXIT_UNSTABLE
+
+
+def _require_ude(spec, option: str):
+    from ..families._parametric_models import ParametricUDEDesign
+
+    model = spec.parametric
+    if not isinstance(model, ParametricUDEDesign):
+        what = "a fixed controller around a plant" if _model_kind(model) == "interval_plant" else "a polynomial"
+        raise SpecError(option, f"needs a UDE design ([plant] den, [reference], [controller]); this spec holds {what}, "
+                        "which has no filter time constant T")
+    return model
+
+
+def t_range_report(spec, exact: bool):
+    """``(dict for JSON, text)`` of the admissible ``T`` of a UDE loop in named parameters."""
+    from ..analysis._trange import admissible_T
+    from ._cli_margins import _intervals, _exact_intervals, _fmt as fmt10
+
+    model = _require_ude(spec, "--t-range")
+    result = admissible_T(model, exact=exact)
+    out = result.to_dict()
+    if exact:
+        out["admissible_T_exact"] = [[str(a), None if b is None else str(b)] for a, b in result.exact_intervals]
+        out["T_max_exact"] = None if result.T_max_exact is None else str(result.T_max_exact)
+    ignored = "" if model.T is None else f"; the spec's T = {model.T:g} is ignored"
+    lines = [f"{spec.name}: admissible filter time constants T > 0 (k = {list(model.k)}{ignored})"]
+    width = max(8, max(len(n) for n in result.per_vertex) + 2)
+    lines.append(f"  {'element':<{width}}Hurwitz for T in")
+    for name, r in result.per_vertex.items():
+        lines.append(f"  {name:<{width}}{_intervals(r.intervals)}")
+    lines.append(f"  {'all':<{width}}{_intervals(result.intervals)}")
+    if exact:
+        lines.append(f"  {'exact':<{width}}{_exact_intervals(result.exact_intervals)}")
+    if result.T_max is None:
+        lines.append("T_max: none (every small T works and the interval from 0 is unbounded)")
+    elif result.T_max == 0.0:
+        lines.append("T_max = 0: no small T works")
+    else:
+        exact_text = f" = {result.T_max_exact}" if exact and str(result.T_max_exact) != fmt10(result.T_max) else ""
+        lines.append(f"T_max = {fmt10(result.T_max)}{exact_text} (set by {', '.join(result.limiting)})")
+    if len(result.intervals) > 1:
+        lines.append(f"note: the admissible set has {len(result.intervals)} separate intervals")
+    return out, "\n".join(lines)
+
+
+def margins_report(spec, exact: bool):
+    """``(dict for JSON, text)`` of the margins of a family in named parameters (affine families)."""
+    from ..analysis._margins import margins
+    from ..families._parametric_models import ParametricUDEDesign
+
+    model = spec.parametric
+    if isinstance(model, ParametricUDEDesign) and model.T is None:
+        raise SpecError("controller.T", "missing required key (--margins needs the filter time constant)")
+    result = margins(model, exact=exact)
+    out = result.to_dict()
+    if exact and result.box_scaling_exact is not None:
+        out["box_scaling_exact"] = str(result.box_scaling_exact)
+    names = model.names
+    where_t = f" at T = {model.T:g}, k = {list(model.k)}" if isinstance(model, ParametricUDEDesign) else ""
+    lines = [f"{spec.name}: robustness margins{where_t}"]
+    if result.decay_limit_kind == "vertex":
+        where = "the corner " + " and ".join(_members(names, q) for q in result.decay_limits)
+    else:
+        where = "the edge " + "; ".join(f"{_members(names, a)} -- {_members(names, b)}" for a, b in result.decay_limits)
+    a = result.decay_rate
+    lines.append(f"  decay rate   {a:.7g}: every root of every member has Re <= {-a:.7g}; set by {where}")
+    if result.damping_ratio is not None:
+        z = result.damping_ratio
+        member = (result.damping_limit or {}).get("member", {}).get("parameters", {})
+        place = f"the {result.damping_limit['kind']} member {_members(member, member.values())}"
+        if z > 0:
+            lines.append(f"  damping      {z:.7g}: every root of every member has damping ratio -Re/|s| >= {z:.6g}; "
+                         f"least damped at {place}")
+        else:
+            lines.append(f"  damping      {z:.7g}: some member has a root in the closed right half-plane ({place})")
+    if result.box_scaling is None:
+        lines.append("  box scaling  unbounded: the box scaled about its centre by any rho stays robustly stable")
+    elif result.box_scaling == 0.0:
+        lines.append("  box scaling  0: the centre of the box is not stable")
+    else:
+        exact_text = f" = {result.box_scaling_exact}" if exact and result.box_scaling_exact is not None else ""
+        lines.append(f"  box scaling  {result.box_scaling:.10g}{exact_text}: the parameter box scaled about its centre "
+                     f"by rho < {result.box_scaling:.6g} stays robustly stable"
+                     + (f"; set by {', '.join(result.box_limiting)}" if result.box_limiting else ""))
+    return out, "\n".join(lines)
+
+
+def run_margins(spec, args, prog: str) -> int:
+    """``--t-range`` and/or ``--margins`` of a spec in named parameters; 0 when computed."""
+    from ..families._parametric_models import ParametricUDEDesign
+
+    if isinstance(spec.parametric, ParametricUDEDesign):
+        for message in spec.parametric.design_warnings():
+            print(f"{prog}: warning: {message}", file=sys.stderr)
+    outs, texts = {}, []
+    if args.t_range:
+        out, text = t_range_report(spec, args.exact)
+        outs.update(out)
+        texts.append(text)
+    if args.margins:
+        out, text = margins_report(spec, args.exact)
+        outs.update(out)
+        texts.append(text)
+    print(json.dumps(outs, indent=2) if args.json else "\n".join(texts))
+    return 0
+
+
+def synthesis_spec(spec):
+    """The canonical spec that a UDE loop in named parameters is exactly, for ``--synthesize``."""
+    from ..spec._spec import Spec
+
+    model = _require_ude(spec, "--synthesize")
+    if not model.coefficient_box_is_exact:
+        raise SpecError("--synthesize", "the gain synthesis works on a box of plant coefficients with a known "
+                        "leading coefficient and input gain (the canonical plant); this plant's leading coefficient "
+                        "or gain is uncertain, or a parameter enters two coefficients, so its coefficient box would "
+                        "be a different (larger) family")
+    return Spec(spec.name, design=model.coefficient_box())
