@@ -23,6 +23,8 @@ from .analysis._margins import Margins, box_scaling, damping_ratio, decay_rate, 
 from .stability._segments import segment_is_stable
 from .families._model import IntervalPlant, ReferenceModel, UDEDesign
 from .families._parametric import ParametricPolynomial, format_polynomial
+from .families._parametric_family import ParametricFamily
+from .families._parametric_models import ParametricPlantLoop, ParametricUDEDesign, UncertainPolynomial
 from .analysis._mapping import MappingResult, check_multilinear
 from .spec._expr import parse_polynomial
 from .simulation._paper import (
@@ -120,6 +122,10 @@ __all__ = [
     "ParametricPolynomial",
     "parse_polynomial",
     "format_polynomial",
+    "UncertainPolynomial",
+    "ParametricPlantLoop",
+    "ParametricUDEDesign",
+    "ParametricFamily",
     "MappingResult",
     "check_multilinear",
     "MonteCarloResult",

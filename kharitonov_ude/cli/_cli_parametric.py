@@ -99,7 +99,8 @@ def _verdict_lines(verdict, family) -> list[str]:
                 "edges": "every edge is Hurwitz"}.get(verdict.method)
         if verdict.method == "mapping":
             boxes = verdict.mapping["boxes"]
-            what = f"all {boxes} sub-box{'es' if boxes != 1 else ''} certified by the mapping theorem"
+            what = ("the mapping theorem certifies the whole box at once" if boxes == 1 else
+                    f"the mapping theorem certifies all {boxes} sub-boxes examined")
         lines.append(f"verdict: ROBUSTLY STABLE ({what})")
     elif verdict.robustly_stable is None:
         m = verdict.mapping

@@ -403,6 +403,7 @@ def classify_family(characteristic: ParametricPolynomial, names, lower, upper, g
     dependence = free_dependence(characteristic, lower, upper)
     structure = _gkt_structure(groups, lower, upper) if dependence in ("box", "affine") else None
     if dependence not in ("box", "affine"):
+        _lead_sign(field, characteristic, lower, upper, what)
         free = [names[j] for j, (a, b) in enumerate(zip(lower, upper)) if a != b]
         return ParametricFamily(
             "parametric", names, lower, upper, characteristic, dependence, "mapping",
@@ -528,6 +529,29 @@ def _edges(fam: PolynomialFamily) -> PolynomialFamily:
         "the coefficients are affine in the parameters, some of which enter several coefficients: a polytope of "
         "polynomials, so by the edge theorem (Bartlett, Hollot & Lin 1988) its "
         f"{len(poly.edges)} box edges decide"))
+
+
+def _lead_sign(field: str, poly: ParametricPolynomial, lower, upper, what: str) -> None:
+    """Refuse a leading coefficient that vanishes or changes sign over the box (degree invariance).
+
+    Exact when it is multilinear in the parameters (its extremes are at vertices of the box);
+    a polynomial one is left to the mapping test, which subdivides to decide it."""
+    m = poly.degree
+    lead = substitute_fixed(from_terms(poly.names, {(0, e): c for (k, e), c in poly.terms().items() if k == m}),
+                            lower, upper)
+    if lead.dependence == "polynomial":
+        return
+    used = [j for j, e in enumerate(lead.parameter_degrees()) if e]
+    values = []
+    for bits in itertools.product((0, 1), repeat=len(used)):
+        q = [Fraction(x) for x in lower]
+        for b, j in zip(bits, used):
+            q[j] = Fraction(upper[j]) if b else Fraction(lower[j])
+        values.append(lead.evaluate(q)[0])
+    lo, hi = min(values), max(values)
+    if lo <= 0 <= hi:
+        raise SpecError(field, f"the leading coefficient (of s^{m}) of {what} ranges over [{float(lo):.6g}, "
+                        f"{float(hi):.6g}], which holds 0: the degree must be the same for every member")
 
 
 def exact_number(field: str, value) -> Fraction:

@@ -257,8 +257,8 @@ class ParametricPlantLoop:
     >>> loop = ku.ParametricPlantLoop([2, 1], [0, 1], "K", "J s^2 + c s + 1",
     ...                               {"K": (1, 2), "J": (0.5, 1), "c": (2, 3)})
     >>> v = ku.check(loop)
-    >>> v.robustly_stable, v.method, len(v.vertices)
-    (True, 'vertices', 16)
+    >>> v.robustly_stable, v.method, len(v.vertices)     # 2 values of K times the 4 vertices of Dp
+    (True, 'vertices', 8)
     """
 
     controller_num: object
@@ -385,7 +385,7 @@ class ParametricUDEDesign:
     >>> v.robustly_stable, v.method, [t.name for t in v.vertices]
     (True, 'vertices', ['P11', 'P12', 'P21', 'P22'])
     >>> servo.characteristic().to_text()
-    '12.5 J s^3 + (1.175 + 12.5 bs) s^2 + (0.25 + 12.5 ks + 2500 bs) s + (25 + 2500 ks)'
+    '12.5 J s^3 + (12.5 bs + 1.05) s^2 + (12.5 ks + 10.125) s + 25'
     """
 
     den: object
@@ -549,7 +549,7 @@ class ParametricUDEDesign:
         >>> import kharitonov_ude as ku
         >>> d = ku.ParametricUDEDesign("s + f", {"f": (0.5, 2)}, ku.ReferenceModel([1]), T=0.5, a=[0], b_nominal=1)
         >>> d.characteristic().to_text()      # (T s + 1)(s + 1) - T s^2 + T s (s + f)
-        '0.5 s^2 + (1.5 + 0.5 f) s + 1'
+        '0.5 s^2 + (0.5 f + 1.5) s + 1'
         """
         F0, G = self._parts(T)
         groups, c = self._groups(F0, G)

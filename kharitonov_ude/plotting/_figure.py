@@ -6,6 +6,8 @@ from __future__ import annotations
 import os
 import warnings
 
+import numpy as np
+
 from .._errors import KharitonovWarning, SpecError
 from ..families._model import UDEDesign
 from ._common import FAIL_COLOUR, family_target
@@ -26,7 +28,10 @@ def check_figure(target, samples: int = 1000, seed: int = 0, omegas=None):
     from matplotlib.figure import Figure
 
     from ..analysis._robust import check_design, check_interval_polynomial
+    from ..families._interval import IntervalPolynomial
 
+    if not isinstance(target, (UDEDesign, IntervalPolynomial)):
+        return _family_figure(target, samples, seed)
     target = family_target(target)
     with warnings.catch_warnings():  # the verdict only titles the figure; callers report warnings themselves
         warnings.simplefilter("ignore", KharitonovWarning)
@@ -45,6 +50,85 @@ def check_figure(target, samples: int = 1000, seed: int = 0, omegas=None):
         color="#1e8449" if verdict.robustly_stable else FAIL_COLOUR,
     )
     return fig
+
+
+#: Frequencies and sampled members of the sampled value sets in the figure of a general family.
+CLOUD_FREQUENCIES = 6
+CLOUD_MEMBERS = 400
+
+
+def _family_figure(target, samples: int, seed: int):
+    """The check's figure for any family model: sampled value sets (left) and the root cloud (right)."""
+    from matplotlib.figure import Figure
+
+    from ..analysis._robust import check
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", KharitonovWarning)
+        verdict = check(target)
+    fig = Figure(figsize=(13, 6.2), layout="constrained")
+    left, right = fig.subplots(1, 2)
+    plot_sampled_value_sets(target, min(samples, CLOUD_MEMBERS), seed, ax=left)
+    plot_root_cloud(target, samples, seed, ax=right)
+    if verdict.robustly_stable:
+        title, colour = f"ROBUSTLY STABLE ({verdict.method})", "#1e8449"
+    elif verdict.robustly_stable is None:
+        share = 100 * verdict.mapping["certified_fraction"]
+        title, colour = f"UNDECIDED: {share:.4g} % of the box certified (mapping)", "#b9770e"
+    else:
+        member = verdict.counterexample_member or {}
+        q = member.get("parameters") or member.get("q") or {}
+        where = ", ".join(f"{k} = {v:.4g}" for k, v in q.items())
+        title, colour = f"NOT ROBUSTLY STABLE ({verdict.method})" + (f": unstable member {where}" if where else ""), FAIL_COLOUR
+    fig.suptitle(title, fontsize=12, color=colour)
+    return fig
+
+
+def plot_sampled_value_sets(target, samples: int = 400, seed: int = 0, ax=None):
+    """Draw the values ``p(jw, q)`` of sampled members at a few frequencies (any family), each
+    divided by ``|p(jw, q_c)|`` of the box centre, with the test-set points and the origin.
+
+    A picture of the zero-exclusion principle for families whose value sets are no rectangles
+    (a polytope, a multilinear family): the family of fixed degree is robustly stable iff no value
+    set holds 0.  Samples show, they do not prove.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+    """
+    from ..analysis._montecarlo import family_of, sample_members
+    from ._common import axes_or_current
+
+    family = family_of(target)
+    ax = axes_or_current(ax)
+    members = sample_members(family, samples, seed)
+    polys = family.polynomials(members) if samples else np.empty((0, family.degree + 1))
+    points = [t for t in family.tests if not t.is_segment]
+    tested = np.array([[float(c) for c in t.start] for t in points]) if points else np.empty((0, family.degree + 1))
+    centre = family.polynomials([family.centre()])[0]
+    roots = np.abs(np.roots(centre[::-1]))
+    roots = roots[roots > 1e-12 * max(1.0, roots.max(initial=0.0))]
+    lo, hi = (roots.min() / 3, roots.max() * 3) if roots.size else (0.1, 10.0)
+    omegas = np.geomspace(lo, hi, CLOUD_FREQUENCIES)
+    colours = ["#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd", "#8c564b", "#17becf"]
+    pv = np.polynomial.polynomial.polyval
+    for w, colour in zip(omegas, colours):
+        scale = abs(pv(1j * w, centre)) or 1.0
+        v = pv(1j * w, polys.T) / scale if samples else np.empty(0, dtype=complex)
+        ax.scatter(v.real, v.imag, s=5, color=colour, alpha=0.45, lw=0, label=f"w = {w:.3g} rad/s")
+        if tested.size:
+            t = pv(1j * w, tested.T) / scale
+            ax.plot(t.real, t.imag, ls="none", marker="o", ms=4, mfc="none", mec="black", mew=0.8)
+    ax.plot([0], [0], marker="+", ms=14, mew=2, color=FAIL_COLOUR, ls="none", label="origin")
+    ax.axhline(0, color="0.7", lw=0.6)
+    ax.axvline(0, color="0.7", lw=0.6)
+    ax.set_xlabel("Re p(jw, q) / |p(jw, centre)|")
+    ax.set_ylabel("Im p(jw, q) / |p(jw, centre)|")
+    circles = " (circles: the test set)" if tested.size else ""
+    ax.set_title(f"Values of {samples} sampled members at {len(omegas)} frequencies{circles}\n"
+                 "robustly stable iff no value set holds the origin", fontsize=10)
+    ax.legend(fontsize=8, loc="best")
+    return ax
 
 
 def check_plot_path(path, force: bool = False) -> str:

@@ -14,6 +14,8 @@ import numpy as np
 from .._errors import SpecError
 from .._validate import real_number
 from ..analysis._montecarlo import companion_roots, sample_members
+from ..families._family import PolynomialFamily
+from ..families._interval import IntervalPolynomial
 from ..families._model import UDEDesign
 from ..stability._routh import is_hurwitz_batch
 from ._common import (
@@ -79,7 +81,12 @@ def root_cloud_data(target, samples: int = 2000, seed: int = 0, *, alpha=None, T
 
     Parameters
     ----------
-    target : UDEDesign or IntervalPolynomial
+    target : UDEDesign, IntervalPolynomial, or any model with a family (a model in named parameters, a loop...)
+        For a family other than a UDE design or an interval polynomial the
+        marked polynomials are the points of its test set (at most 16; none
+        for the mapping test), the members are sampled uniformly in its
+        parameter box, and the default ``alpha`` is its exact decay rate when
+        it is affine in its parameters, else the sampled one.
     samples : int
         Random members (the draws of :func:`sample_members` for this seed).
     seed : int
@@ -106,9 +113,11 @@ def root_cloud_data(target, samples: int = 2000, seed: int = 0, *, alpha=None, T
     >>> ku.root_cloud_data(ku.example("bck-6.1"), 100).alpha_source   # sampled, for an interval polynomial
     'sampled'
     """
-    target = family_target(target)
     if isinstance(samples, bool) or not isinstance(samples, int) or samples < 0:
         raise SpecError("samples", f"expected a whole number >= 0, got {samples!r}")
+    if not isinstance(target, (UDEDesign, IntervalPolynomial)):
+        return _family_cloud(target, samples, seed, alpha, T)
+    target = family_target(target)
     if isinstance(target, UDEDesign):
         if T is not None:
             target = target.with_T(real_number("T", T))
@@ -138,6 +147,47 @@ def root_cloud_data(target, samples: int = 2000, seed: int = 0, *, alpha=None, T
     else:
         alpha, source = real_number("alpha", alpha), "given"
     return RootCloud(roots, stable, vertex_roots, alpha, source, samples, seed, kind)
+
+
+#: Test-set points drawn in the root cloud of a family other than a UDE design or an interval polynomial.
+MAX_CLOUD_VERTICES = 16
+_MARKER_CYCLE = ("o", "s", "^", "D", "v", "<", ">", "p", "h", "*", "P", "X", "d", "8", "H", "+")
+
+
+def _family_cloud(target, samples: int, seed: int, alpha, T) -> RootCloud:
+    """The root cloud of any family model (a model in named parameters, a loop, a polytope...):
+    sampled members, and the points of its test set (at most :data:`MAX_CLOUD_VERTICES`)."""
+    from ..analysis._montecarlo import family_of
+
+    if T is not None:
+        if not hasattr(target, "with_T"):
+            raise SpecError("T", "only a UDE design has a filter time constant")
+        target = target.with_T(real_number("T", T))
+    family = family_of(target)
+    points = [t for t in family.tests if not t.is_segment][:MAX_CLOUD_VERTICES]
+    vertices = {t.name: np.array([float(c) for c in t.start]) for t in points}
+    members = sample_members(family, samples, seed)
+    polys = family.polynomials(members) if samples else np.empty((0, family.degree + 1))
+    m = family.degree
+    roots = companion_roots(polys) if samples else np.empty((0, m), dtype=complex)
+    stable = is_hurwitz_batch(polys) if samples else np.empty(0, dtype=bool)
+    vertex_roots = dict(zip(vertices, companion_roots(np.array(list(vertices.values()), dtype=float)))) if vertices else {}
+    exact_possible = isinstance(family, PolynomialFamily) and family.domain == "continuous"
+    if alpha is None:
+        alpha = "exact" if exact_possible else "sampled"
+    if alpha == "exact":
+        if not exact_possible:
+            raise SpecError("alpha", "the exact decay rate needs a family affine in its parameters (edge theorem); "
+                            "use 'sampled' or a number")
+        from ..analysis._margins import decay_rate
+
+        alpha, source = float(decay_rate(family)), "exact"
+    elif alpha == "sampled":
+        everything = np.concatenate([roots.ravel(), *vertex_roots.values()]) if (samples or vertex_roots) else np.zeros(1)
+        alpha, source = float(-everything.real.max()), "sampled"
+    else:
+        alpha, source = real_number("alpha", alpha), "given"
+    return RootCloud(roots, stable, vertex_roots, alpha, source, samples, seed, family.kind)
 
 
 def plot_root_cloud(target, samples: int = 2000, seed: int = 0, *, alpha=None, T=None, xscale="auto", ax=None):
@@ -183,9 +233,10 @@ def plot_root_cloud(target, samples: int = 2000, seed: int = 0, *, alpha=None, T
             ax.scatter(bad.real, bad.imag, s=9, color=FAIL_COLOUR, alpha=0.7, lw=0, rasterized=True, zorder=3)
             handles.append(Line2D([], [], ls="none", marker=".", color=FAIL_COLOUR,
                                   label=f"roots of {int((~data.stable).sum())} unstable members"))  # fmt: skip
-    for name, r in data.vertex_roots.items():
-        ax.plot(r.real, r.imag, ls="none", marker=VERTEX_MARKERS[name], ms=7, mfc="none", mec="black", mew=1.2)
-        handles.append(Line2D([], [], ls="none", marker=VERTEX_MARKERS[name], mfc="none", mec="black",
+    for i, (name, r) in enumerate(data.vertex_roots.items()):
+        marker = VERTEX_MARKERS.get(name, _MARKER_CYCLE[i % len(_MARKER_CYCLE)])
+        ax.plot(r.real, r.imag, ls="none", marker=marker, ms=7, mfc="none", mec="black", mew=1.2)
+        handles.append(Line2D([], [], ls="none", marker=marker, mfc="none", mec="black",
                               label=f"roots of {name}"))  # fmt: skip
     ax.axvline(0, color="black", lw=1.2)
     handles.append(Line2D([], [], color="black", lw=1.2, label="imaginary axis"))
@@ -210,10 +261,12 @@ def plot_root_cloud(target, samples: int = 2000, seed: int = 0, *, alpha=None, T
     ax.set_xlabel(rf"Re $s$ (1/s{scale_note})")
     ax.set_ylabel(r"Im $s$ (rad/s)")
     unstable = int((~data.stable).sum())
-    what = r"$P_c$ (the closed loop)" if data.kind == "ude" else "the interval polynomial"
-    vertices = "vertex" if data.kind == "ude" else "Kharitonov"
+    what = {"ude": r"$P_c$ (the closed loop)", "interval": "the interval polynomial"}.get(data.kind, "the family")
+    vertices = {"ude": "vertex", "interval": "Kharitonov"}.get(data.kind, "test-set")
+    count = len(data.vertex_roots)
+    marked = f" and the {count} {vertices} polynomials" if count else ""
     ax.set_title(
-        f"Roots of {data.samples} random members (seed {data.seed}) and the 4 {vertices} polynomials\n"
+        f"Roots of {data.samples} random members (seed {data.seed}){marked}\n"
         f"of {what}: {unstable} of {data.samples} sampled members unstable",
         fontsize=10,
     )
