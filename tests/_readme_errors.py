@@ -8,6 +8,8 @@ The Example column is one of:
 * ``args: ...`` -- command-line arguments (split on spaces);
 * ``path: NAME`` -- a spec path that is given as it is (e.g. a file that does not exist);
 * ``file: TEXT`` -- the whole spec file; ``\\n`` is a newline and ``\\xNN`` a raw byte;
+* ``file: TEXT ++ ARGS`` (or an edit followed by `` ++ ARGS``) -- the spec, then more arguments
+  (``--t-range``...), split on spaces;
 * edits of a built-in example, separated by ``; ``: ``[table] key = value`` sets a key
   (replacing it if present), ``[table] -key`` deletes it, ``-[table]`` deletes a table,
   ``[table.sub] key = value`` adds a new table, ``key = value`` adds a top-level key.
@@ -112,6 +114,9 @@ def cli_arguments(example: str, folder: Path) -> list[str]:
         return example[len("args: ") :].split(" ")
     if example.startswith("path: "):
         return [example[len("path: ") :]]
+    if " ++ " in example:
+        spec, more = example.split(" ++ ", 1)
+        return cli_arguments(spec, folder) + more.split(" ")
     if example.startswith("file: "):
         raw = example[len("file: ") :].encode("ascii").decode("unicode_escape").encode("latin-1")
     else:

@@ -72,7 +72,8 @@ def test_readme_error_table_covers_every_kind_of_bad_input():
 
 
 def _spec_rows():
-    return [r for r in ROWS if r.exit_code == 2 and r.stderr.startswith(ERROR_PREFIX) and not r.example.startswith("args:")]
+    return [r for r in ROWS if r.exit_code == 2 and r.stderr.startswith(ERROR_PREFIX) and not r.example.startswith("args:")
+            and " ++ " not in r.example]  # a mode's refusal (file ++ --t-range) is no error of the spec itself
 
 
 @pytest.mark.parametrize("row", _spec_rows(), ids=[r.bad_input for r in _spec_rows()])
