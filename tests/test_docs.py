@@ -258,7 +258,7 @@ def test_shell_block(block, folder):
 @pytest.mark.parametrize("block", _params({"toml"}))
 def test_toml_block_is_a_spec(block):
     spec = ku.parse_spec(block.text, name=block.id)
-    assert spec.kind in ("ude", "interval")
+    assert spec.kind in ("ude", "interval", "interval_plant", "affine_polynomial", "parametric")
 
 
 # ----------------------------------------------------------------------------
