@@ -410,21 +410,11 @@ def classify_family(characteristic: ParametricPolynomial, names, lower, upper, g
             f"the coefficients are {dependence} in the parameters ({', '.join(free)}): the mapping theorem (the "
             "value set lies in the convex hull of the vertex images; de Gaston & Safonov 1988) on sub-boxes, "
             "refined until every sub-box is certified or an unstable member is found and checked exactly")
-    # affine: p = A + sum_j q_j C_j, exactly
-    A, C = characteristic.affine_parts()
+    # affine in the uncertain parameters: p = A + sum_j q_j C_j, exactly, the fixed ones inside A
+    A, C = substitute_fixed(characteristic, lower, upper).affine_parts()
     top = check_degree_invariance(field, A, C, lower, upper, what)
     A = A[: top + 1] + (Fraction(0),) * max(0, top + 1 - len(A))
     C = tuple(tuple(c[: top + 1]) + (Fraction(0),) * max(0, top + 1 - len(c)) for c in C)
-    # fixed parameters fold into A: their direction never moves
-    fixed = [j for j, (a, b) in enumerate(zip(lower, upper)) if a == b]
-    if fixed:
-        A = list(A)
-        for j in fixed:
-            v = Fraction(lower[j])
-            A = [a + v * c for a, c in zip(A, C[j])]
-        A = tuple(A)
-        zero = (Fraction(0),) * len(A)
-        C = tuple(zero if j in fixed else c for j, c in enumerate(C))
     zero = (Fraction(0),) * len(A)
     fam = PolynomialFamily("parametric", names, lower, upper, A, zero, C, None, None, "vertices", "", ())
     if structure is not None and len([g for g, place in structure if place]) <= MAX_GKT_GROUPS:
