@@ -36,7 +36,7 @@ ROUND_OFF = 1e-9
 def test_the_notebooks_are_there():
     names = {p.name for p in NOTEBOOKS}
     expected = {"stability_regions.ipynb", "value_sets.ipynb", "gain_design.ipynb", "paper_examples.ipynb",
-                "third_order_plant.ipynb"}  # fmt: skip
+                "third_order_plant.ipynb", "physical_servo.ipynb"}  # fmt: skip
     assert expected <= names, names
 
 

@@ -128,7 +128,8 @@ def root_cloud_data(target, samples: int = 2000, seed: int = 0, *, alpha=None, T
         vertices = target.kharitonov()
         kind = "interval"
     members = sample_members(target, samples, seed)
-    polys = target.pc_batch(members) if kind == "ude" else members
+    # members of the family model (for a UDE loop with an uncertain gain: f and b)
+    polys = target.family().polynomials(members) if kind == "ude" else members
     m = len(next(iter(vertices.values()))) - 1
     roots = companion_roots(polys) if samples else np.empty((0, m), dtype=complex)
     stable = is_hurwitz_batch(polys) if samples else np.empty(0, dtype=bool)
