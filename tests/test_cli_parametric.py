@@ -137,7 +137,6 @@ def test_every_other_mode(capsys, tmp_path):
     "args, field",
     [
         (["examples/servo-lag.toml", "--t-range"], "plant.den"),
-        (["examples/servo-lag.toml", "--margins"], "parameters"),
         (["examples/servo-physical.toml", "--synthesize"], "--synthesize"),
         (["examples/marginal-polynomial.toml", "--t-range"], "--t-range"),
     ],

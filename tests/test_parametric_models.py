@@ -398,12 +398,25 @@ def test_bad_gains():
         ku.ParametricUDEDesign("s^2 + s + c", {"c": (0, 1)}, SERVO, T=0.01, a="2 s^2")
 
 
-def test_margins_and_t_range_refuse_multilinear_families():
+def test_t_range_refuses_multilinear_families_and_margins_bisect():
     d = ku.ParametricUDEDesign("(s^2 + b*s + 1)*(tau*s + 1)", {"b": (1, 2), "tau": (0.01, 0.02)}, SERVO, T=0.01,
                                a=[1, 1.5], b_nominal=1)
-    with pytest.raises(SpecError, match="edge theorem"):
-        ku.margins(d)
     with pytest.raises(SpecError, match="admissible T needs a family affine"):
         ku.admissible_T(d)
     assert ku.monte_carlo(d, 500).samples == 504  # sampling works for every class
     assert ku.sample_roots(d, 10).shape == (10, 4)
+    m = ku.margins(d)
+    fam = d.family()
+    worst = grid_worst(fam.characteristic, fam.lower, fam.upper, n=9)
+    # certified on the safe side, and within the bisection's resolution of the grid's slowest member
+    assert m.decay_rate <= -worst + 1e-9
+    assert m.decay_rate >= -worst - 1e-5 * abs(worst)
+    assert m.damping_ratio is None and m.decay_limit_kind == "member" and m.T == 0.01
+
+
+def test_mapping_box_scaling_by_hand():
+    # (s + a)(s + b)(s + 1) with a in [1, 2], b in [3, 4]: the box about (1.5, 3.5) scaled by rho reaches a = 0
+    # (a root at s = 0) at rho = 3.
+    m = ku.margins(ku.UncertainPolynomial("(s + a)(s + b)(s + 1)", {"a": (1, 2), "b": (3, 4)}))
+    assert m.box_scaling == pytest.approx(3.0, rel=2e-6) and m.box_scaling <= 3.0
+    assert m.decay_rate == pytest.approx(1.0, rel=2e-6) and m.decay_rate <= 1.0

@@ -484,7 +484,11 @@ def margins(target, exact: bool = False) -> Margins:
 
     Parameters
     ----------
-    target : UDEDesign, IntervalPolynomial, IntervalPlantLoop, AffinePolynomial or PolynomialFamily
+    target : UDEDesign, IntervalPolynomial, IntervalPlantLoop, AffinePolynomial, a model in named parameters, or PolynomialFamily
+        A family multilinear in its parameters gets the decay rate and box
+        scaling by bisection on exact mapping verdicts, to 1e-6 relative and
+        on the safe side, and no damping ratio
+        (:func:`kharitonov_ude.analysis._parametric_check.mapping_margins`).
     exact : bool
         Also give ``box_scaling`` as a sympy algebraic number (when the test
         set holds points only).
@@ -506,12 +510,22 @@ def margins(target, exact: bool = False) -> Margins:
     >>> round(m.box_scaling, 6), m.box_limiting
     (10.279128, ('P11',))
     """
-    family = _margin_family(target)
+    from dataclasses import replace
+
+    from ..families._parametric_family import ParametricFamily
     from ..families._parametric_models import ParametricUDEDesign
 
     ude = isinstance(target, (UDEDesign, ParametricUDEDesign))  # canonical or in named parameters
     T = target.T if ude else None
     k = tuple(target.k) if ude else ()
+    if ude and T is None:
+        raise SpecError("controller.T", "missing required key (the margins need the filter time constant)")
+    family = family_of(target)
+    if isinstance(family, ParametricFamily):  # multilinear: bisection on exact mapping verdicts
+        from ._parametric_check import mapping_margins
+
+        return replace(mapping_margins(family), T=T, k=k)
+    family = _margin_family(target)
     bs = _box_scaling(family, exact)
     if family.domain == "discrete":
         radius, where = _extreme(family, "spectral_radius")

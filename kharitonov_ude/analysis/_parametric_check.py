@@ -85,3 +85,132 @@ def check_parametric(target, *, budget: int | None = None, dask=None) -> RobustV
                "open_boxes": result.open_boxes}
     return RobustVerdict(result.robustly_stable, (), counterexample, family.kind, messages, "mapping", family.reason,
                          (), coeffs, member, dependence, mapping)
+
+
+# ----------------------------------------------------------------------------
+# margins of a multilinear family: bisection on exact mapping verdicts
+# ----------------------------------------------------------------------------
+
+#: Relative resolution of the decay rate and the box scaling of a multilinear family.
+MAPPING_MARGIN_RTOL = 1e-6
+
+
+def shifted(poly, alpha):
+    """``p(s - alpha, q)``, exactly: its roots are those of ``p`` moved right by ``alpha``.
+
+    Examples
+    --------
+    >>> from kharitonov_ude import parse_polynomial
+    >>> shifted(parse_polynomial("s^2 + a s + 1", ("a",)), 1).to_text()
+    's^2 + (a - 2) s + (2 - a)'
+    """
+    from fractions import Fraction
+
+    from ..families._parametric import from_terms
+
+    alpha = Fraction(alpha)
+    terms: dict = {}
+    import math
+
+    for (k, e), c in poly.terms().items():
+        for i in range(k + 1):  # (s - alpha)^k = sum_i C(k, i) s^i (-alpha)^(k - i)
+            v = c * math.comb(k, i) * (-alpha) ** (k - i)
+            if v:
+                terms[(i, e)] = terms.get((i, e), Fraction(0)) + v
+    return from_terms(poly.names, terms)
+
+
+def _verdict(poly, box, budget):
+    """True / False / None (budget) for a box, a degree drop counted as not stable."""
+    try:
+        return check_multilinear(poly, box, budget)
+    except SpecError as exc:
+        if "leading coefficient" in exc.problem:
+            return None
+        raise
+
+
+def mapping_margins(family: ParametricFamily, budget: int | None = None):
+    """Decay rate and box scaling of a multilinear family, by bisection on exact mapping verdicts.
+
+    The decay rate is the largest ``alpha`` such that ``p(s - alpha, q)`` is robustly Hurwitz (every
+    root of every member at ``Re s < -alpha``); the box scaling the largest ``rho`` such that the
+    box scaled by ``rho`` about its centre is robustly stable.  Both are monotone, so bisection to
+    :data:`MAPPING_MARGIN_RTOL` finds them; each step is an exact verdict of
+    :func:`check_multilinear`, and a step that runs out of its budget counts as a failure, so both
+    values are certified (on the safe side).  The damping ratio is not computed (None).
+
+    Returns
+    -------
+    Margins
+        ``decay_limit_kind = "member"`` with the unstable member found just beyond the decay rate.
+
+    Examples
+    --------
+    >>> import kharitonov_ude as ku
+    >>> fam = ku.UncertainPolynomial("(s + a)(s + b)", {"a": (1, 2), "b": (3, 4)}).family()
+    >>> m = mapping_margins(fam)
+    >>> round(m.decay_rate, 5), round(m.box_scaling, 5)      # the slowest root is -a = -1; a reaches 0 at rho = 3
+    (1.0, 3.0)
+    """
+    from fractions import Fraction
+
+    from ._margins import Margins
+
+    budget = MAPPING_BUDGET if budget is None else budget
+    poly = family.characteristic
+    box = family.box()
+    centre = family.polynomials([family.centre()])[0]
+    import numpy as np
+
+    slowest = float(np.roots(centre[::-1]).real.max())
+    # decay rate: hi from the centre member (no member decays faster than it), lo searched downwards
+    hi = -slowest
+    lo, step, limit = hi - max(1.0, abs(hi)), max(1.0, abs(hi)), None
+    while True:
+        r = _verdict(shifted(poly, Fraction(lo)), box, budget)
+        if r is not None and r.robustly_stable:
+            break
+        if r is not None and r.counterexample is not None:
+            limit = r.counterexample
+        hi, lo, step = lo, lo - 2 * step, 2 * step
+    while hi - lo > MAPPING_MARGIN_RTOL * max(abs(lo), abs(hi), 1e-12):
+        mid = (lo + hi) / 2
+        r = _verdict(shifted(poly, Fraction(mid)), box, budget)
+        if r is not None and r.robustly_stable:
+            lo = mid
+        else:
+            hi = mid
+            if r is not None and r.counterexample is not None:
+                limit = r.counterexample
+    decay = lo
+    # box scaling about the centre
+    c = [(a + b) / 2 for a, b in box]
+    w = [(b - a) / 2 for a, b in box]
+
+    def scaled(rho):
+        rho = Fraction(rho)
+        return [(ci - rho * wi, ci + rho * wi) for ci, wi in zip(c, w)]
+
+    def ok(rho):
+        r = _verdict(poly, scaled(rho), budget)
+        return r is not None and r.robustly_stable
+
+    if not ok(0):
+        rho = 0.0
+    else:
+        lo_r, hi_r = 0.0, 1.0
+        while ok(hi_r):
+            lo_r, hi_r = hi_r, 2 * hi_r
+            if hi_r > 2.0**40:
+                lo_r = None
+                break
+        if lo_r is None:
+            rho = None
+        else:
+            while hi_r - lo_r > MAPPING_MARGIN_RTOL * hi_r:
+                mid = (lo_r + hi_r) / 2
+                lo_r, hi_r = (mid, hi_r) if ok(mid) else (lo_r, mid)
+            rho = lo_r
+    member = () if limit is None else (tuple(float(limit[n]) for n in family.names),)
+    return Margins(float(decay), rho, "member", member, ())

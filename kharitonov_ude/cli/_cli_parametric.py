@@ -221,7 +221,11 @@ def margins_report(spec, exact: bool):
     names = model.names
     where_t = f" at T = {model.T:g}, k = {list(model.k)}" if isinstance(model, ParametricUDEDesign) else ""
     lines = [f"{spec.name}: robustness margins{where_t}"]
-    if result.decay_limit_kind == "vertex":
+    if result.decay_limit_kind == "member":  # a multilinear family: bisection on exact mapping verdicts
+        lines[0] += " (multilinear: bisection on exact mapping verdicts, certified values)"
+        where = (f"the member {_members(names, result.decay_limits[0])} (found slower just beyond it)"
+                 if result.decay_limits else "the bisection")
+    elif result.decay_limit_kind == "vertex":
         where = "the corner " + " and ".join(_members(names, q) for q in result.decay_limits)
     else:
         where = "the edge " + "; ".join(f"{_members(names, a)} -- {_members(names, b)}" for a, b in result.decay_limits)
