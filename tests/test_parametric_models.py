@@ -420,3 +420,37 @@ def test_mapping_box_scaling_by_hand():
     m = ku.margins(ku.UncertainPolynomial("(s + a)(s + b)(s + 1)", {"a": (1, 2), "b": (3, 4)}))
     assert m.box_scaling == pytest.approx(3.0, rel=2e-6) and m.box_scaling <= 3.0
     assert m.decay_rate == pytest.approx(1.0, rel=2e-6) and m.decay_rate <= 1.0
+
+
+# ----------------------------------------------------------------------------
+# dask: the same verdicts
+# ----------------------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def client():
+    distributed = pytest.importorskip("distributed")
+    from kharitonov_ude import _parallel
+
+    cluster = distributed.LocalCluster(**_parallel.local_cluster_options(processes=False))
+    c = distributed.Client(cluster)
+    yield c
+    c.close()
+    cluster.close()
+
+
+@pytest.mark.slow
+def test_dask_gives_the_same_verdicts(client):
+    # an edge sweep (8 parameters sharing coefficients: 1024 edges) and a mapping subdivision
+    names = tuple(f"q{j}" for j in range(8))
+    text = "s^4 + 3 s^3 + 5 s^2 + 4 s + 2 + " + " + ".join(f"0.05 {n} (s^{j % 4} + s^{(j + 1) % 4})"
+                                                           for j, n in enumerate(names))
+    edges = ku.UncertainPolynomial(text, {n: (0.0, 1.0) for n in names})
+    C = [[4.2, -1.9, -0.2, -1.4], [3, 2.1, 2.1, -1.6], [5.8, -1.4, 1, -0.1], [3.2, 4.6, 2.5, -1.2]]
+    mapping = ku.UncertainPolynomial(
+        " + ".join(f"({c[0]} + {c[1]} q1 + {c[2]} q2 + {c[3]} q1 q2) s^{k}" for k, c in enumerate(C)) + " + s^4",
+        {"q1": (0, 1), "q2": (0, 1)})
+    for model in (edges, mapping):
+        here, there = ku.check(model), ku.check(model, dask=client)
+        assert here.to_dict() == there.to_dict()
+    assert ku.check(edges).method == "edges" and len(ku.check(edges).segments) == 1024

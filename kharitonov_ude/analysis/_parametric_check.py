@@ -102,7 +102,7 @@ def shifted(poly, alpha):
     --------
     >>> from kharitonov_ude import parse_polynomial
     >>> shifted(parse_polynomial("s^2 + a s + 1", ("a",)), 1).to_text()
-    's^2 + (a - 2) s + (2 - a)'
+    's^2 + (a - 2) s - a + 2'
     """
     from fractions import Fraction
 
