@@ -155,12 +155,22 @@ def run_check(spec, args, prog: str) -> int:
             lines.append(line)
         print("\n".join(lines))
     if args.plot:
-        from ._cli import _write_plot
-
-        _write_plot(model, args)
+        _write_plot(model, verdict, args)
     if verdict.robustly_stable is None:
         return EXIT_UNDECIDED
     return EXIT_STABLE if verdict.robustly_stable else EXIT_UNSTABLE
+
+
+def _write_plot(model, verdict, args) -> None:
+    """The check's figure, titled by the verdict already computed (the mapping test is not run twice)."""
+    from ..plotting._figure import check_figure, save_figure  # matplotlib only when a picture is asked for
+    from ._cli import PLOT_SAMPLES
+
+    fig = check_figure(model, args.samples or PLOT_SAMPLES, args.seed, verdict=verdict)
+    try:
+        save_figure(fig, args.plot, force=args.force)
+    except OSError as exc:
+        raise SpecError("--plot", f"cannot write {args.plot}: {exc.strerror or exc}") from None
 
 
 def _require_ude(spec, option: str):

@@ -15,11 +15,14 @@ from ._rootcloud import plot_root_cloud
 from ._valuesets import plot_value_sets
 
 
-def check_figure(target, samples: int = 1000, seed: int = 0, omegas=None):
+def check_figure(target, samples: int = 1000, seed: int = 0, omegas=None, verdict=None):
     """The figure of a check: value sets (left) and root cloud (right).
 
     Built on a bare :class:`matplotlib.figure.Figure` (no pyplot, no GUI
-    backend), so it can be saved from any process.
+    backend), so it can be saved from any process.  For a family other than a
+    UDE design or an interval polynomial: the values of sampled members at a
+    few frequencies (left) and the root cloud, titled by ``verdict`` (default:
+    :func:`kharitonov_ude.check` of ``target``).
 
     Returns
     -------
@@ -31,7 +34,7 @@ def check_figure(target, samples: int = 1000, seed: int = 0, omegas=None):
     from ..families._interval import IntervalPolynomial
 
     if not isinstance(target, (UDEDesign, IntervalPolynomial)):
-        return _family_figure(target, samples, seed)
+        return _family_figure(target, samples, seed, verdict)
     target = family_target(target)
     with warnings.catch_warnings():  # the verdict only titles the figure; callers report warnings themselves
         warnings.simplefilter("ignore", KharitonovWarning)
@@ -57,15 +60,17 @@ CLOUD_FREQUENCIES = 6
 CLOUD_MEMBERS = 400
 
 
-def _family_figure(target, samples: int, seed: int):
-    """The check's figure for any family model: sampled value sets (left) and the root cloud (right)."""
+def _family_figure(target, samples: int, seed: int, verdict=None):
+    """The check's figure for any family model: sampled value sets (left) and the root cloud (right);
+    ``verdict`` (default: computed) titles it."""
     from matplotlib.figure import Figure
 
     from ..analysis._robust import check
 
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", KharitonovWarning)
-        verdict = check(target)
+    if verdict is None:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", KharitonovWarning)
+            verdict = check(target)
     fig = Figure(figsize=(13, 6.2), layout="constrained")
     left, right = fig.subplots(1, 2)
     plot_sampled_value_sets(target, min(samples, CLOUD_MEMBERS), seed, ax=left)
