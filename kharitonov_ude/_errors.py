@@ -6,7 +6,7 @@ and from the built-in exception it refines, so callers may catch either.
 
 from __future__ import annotations
 
-__all__ = ["KharitonovError", "SpecError", "OutputError", "KharitonovWarning"]
+__all__ = ["KharitonovError", "SpecError", "SpecTypeError", "OutputError", "KharitonovWarning"]
 
 
 class KharitonovError(Exception):
@@ -19,7 +19,7 @@ class KharitonovError(Exception):
     ...     ku.example("no-such-example")
     ... except ku.KharitonovError as exc:
     ...     print(type(exc).__name__, "|", exc)
-    SpecError | --example: unknown example 'no-such-example'; expected one of bck-6.1, first-order, servo
+    SpecError | name: unknown example 'no-such-example'; expected one of bck-6.1, first-order, servo
     """
 
 
@@ -49,6 +49,26 @@ class SpecError(KharitonovError, ValueError):
         self.field = field
         self.problem = problem
         super().__init__(f"{field}: {problem}" if field else problem)
+
+
+class SpecTypeError(SpecError, TypeError):
+    """The wrong kind of object for an argument (a :class:`Spec` where a
+    :class:`UDEDesign` is expected, a file name where a design is expected, ...).
+
+    A :class:`TypeError`, and also a :class:`SpecError` so that code catching
+    the package's input errors sees it too.  The message names the argument,
+    what was expected and, where it is clear, what was probably meant
+    (``"design: expected a UDEDesign, got a Spec; did you mean spec.design?"``).
+
+    Examples
+    --------
+    >>> import kharitonov_ude as ku
+    >>> try:
+    ...     ku.check_design("servo.toml")          # a file name where a design is expected
+    ... except TypeError as exc:
+    ...     print(type(exc).__name__, isinstance(exc, ku.SpecError))
+    SpecTypeError True
+    """
 
 
 class OutputError(KharitonovError, OSError):

@@ -7,18 +7,14 @@ samples that are drawn in a picture.
 
 from __future__ import annotations
 
-import numbers
-
 from dataclasses import dataclass
 
 import numpy as np
 
 from .._errors import SpecError
-from .._validate import describe
 from ..families._family import PolynomialFamily
-from ..families._interval import IntervalPolynomial
-from ..families._model import UDEDesign
 from ..stability._routh import is_hurwitz_columns
+from .._validate import design_or_family, real_matrix, whole_number
 
 __all__ = ["MonteCarloResult", "monte_carlo", "sample_members", "sample_roots", "companion_roots", "family_of"]
 
@@ -81,15 +77,9 @@ def family_of(target) -> PolynomialFamily:
     """
     from ..families._parametric_family import ParametricFamily
 
-    if isinstance(target, (PolynomialFamily, ParametricFamily)):  # a ParametricFamily samples like a PolynomialFamily
-        return target
-    if isinstance(target, (UDEDesign, IntervalPolynomial)) or (
-        hasattr(target, "family") and callable(target.family) and not hasattr(target, "design")
-    ):
-        return target.family()
-    hint = "; did you mean spec.design?" if hasattr(target, "design") else ""
-    raise SpecError("design", f"expected a UDEDesign, IntervalPolynomial, IntervalPlantLoop or AffinePolynomial, "
-                    f"got {describe(target)}{hint}")
+    target = design_or_family("target", target)
+    # a ParametricFamily (multilinear) samples like a PolynomialFamily
+    return target if isinstance(target, (PolynomialFamily, ParametricFamily)) else target.family()
 
 
 def _box(family: PolynomialFamily):
@@ -128,6 +118,13 @@ def _block_size(samples: int, index: int) -> int:
     return min(BLOCK, samples - index * BLOCK)
 
 
+def _checked(target, count, seed, count_name: str):
+    """The arguments every sampling function takes, checked (before any work)."""
+    count = whole_number(count_name, count)
+    seed = whole_number("seed", seed)
+    return family_of(target), count, seed  # a UDE design without T is refused here
+
+
 def sample_members(target, count: int, seed: int = 0) -> np.ndarray:
     """The first ``count`` random parameter vectors that :func:`monte_carlo` draws.
 
@@ -138,9 +135,8 @@ def sample_members(target, count: int, seed: int = 0) -> np.ndarray:
     >>> f.shape, bool((f >= 0).all() and (f[:, 0] <= 425).all() and (f[:, 1] <= 25).all())
     ((1000, 2), True)
     """
-    if isinstance(count, bool) or not isinstance(count, numbers.Integral) or count < 0:
-        raise SpecError("count", f"expected a whole number >= 0, got {count!r}")
-    lo, hi = _box(family_of(target))
+    target, count, seed = _checked(target, count, seed, "count")
+    lo, hi = _box(target)
     blocks = [_block(lo, hi, seed, i, _block_size(count, i)) for i in range(_block_count(count))]
     return np.concatenate(blocks) if blocks else np.empty((0, lo.size))
 
@@ -229,11 +225,13 @@ def monte_carlo(
     """
     from .._parallel import map_chunks
 
-    if isinstance(samples, bool) or not isinstance(samples, numbers.Integral) or samples < 0:
-        raise SpecError("samples", f"expected a whole number >= 0, got {samples!r}")
-    if blocks_per_task is not None and blocks_per_task < 1:
-        raise SpecError("blocks_per_task", f"expected a whole number >= 1, got {blocks_per_task!r}")
-    target = family_of(target)  # a UDE design without T is refused here, before any work is sent out
+    target, samples, seed = _checked(target, samples, seed, "samples")  # before any work is sent out
+    if blocks_per_task is not None:
+        blocks_per_task = whole_number("blocks_per_task", blocks_per_task, minimum=1)
+    if not isinstance(include_corners, (bool, np.bool_)):
+        raise SpecError("include_corners", f"expected True or False, got {include_corners!r}")
+    if progress is not None and not callable(progress):
+        raise SpecError("progress", f"expected a callable or None, got {type(progress).__name__}")
     lo, hi = _box(target)
     tested = unstable = corners = 0
     first = None
@@ -266,7 +264,17 @@ def companion_roots(coeffs: np.ndarray) -> np.ndarray:
     array([[-2.+0.j, -1.+0.j],
            [-3.+0.j, -2.+0.j]])
     """
-    c = np.atleast_2d(np.asarray(coeffs, dtype=float))
+    coeffs = np.asarray(coeffs, dtype=float) if isinstance(coeffs, np.ndarray) else coeffs
+    if isinstance(coeffs, np.ndarray) and coeffs.ndim == 1:
+        coeffs = coeffs[None, :]
+    elif isinstance(coeffs, (list, tuple)) and coeffs and not hasattr(coeffs[0], "__len__"):
+        coeffs = [coeffs]
+    c = real_matrix("coefficients", coeffs)
+    if c.shape[1] < 2:
+        raise SpecError("coefficients", f"expected polynomials of degree >= 1 (m+1 >= 2 columns), got shape {c.shape}")
+    zero_lead = np.flatnonzero(c[:, -1] == 0)
+    if zero_lead.size:
+        raise SpecError(f"coefficients[{zero_lead[0]}, {c.shape[1] - 1}]", "the leading coefficient is 0")
     m = c.shape[1] - 1
     comp = np.zeros((c.shape[0], m, m))
     comp[:, 1:, :-1] = np.eye(m - 1)
@@ -284,5 +292,5 @@ def sample_roots(target, count: int, seed: int = 0) -> np.ndarray:
     >>> roots.shape, bool(roots.real.max() < -2.62)   # the exact decay rate is 2.6233
     ((500, 3), True)
     """
-    family = family_of(target)
+    family, count, seed = _checked(target, count, seed, "count")
     return companion_roots(family.polynomials(sample_members(family, count, seed)))

@@ -26,6 +26,7 @@ from dataclasses import dataclass
 from fractions import Fraction
 
 from .._errors import SpecError
+from .._validate import ude_design
 from ..families._model import VERTEX_NAMES, UDEDesign
 from ..stability._oneparam import polynomial_family, stable_pieces, to_range
 
@@ -166,11 +167,12 @@ def admissible_T(design: UDEDesign, exact: bool = False) -> AdmissibleT:
     """
     from ..families._parametric_models import ParametricUDEDesign
 
+    if not isinstance(exact, bool):
+        raise SpecError("exact", f"expected True or False, got {exact!r}")
     if isinstance(design, ParametricUDEDesign):  # a plant in physical parameters: its own test set in (s, T)
         elements = design.element_polynomials_in_T()
-    elif not isinstance(design, UDEDesign):
-        raise SpecError("design", f"expected a UDEDesign, got {type(design).__name__}")
     else:
+        design = ude_design("design", design)
         elements = element_polynomials_in_T(design)
     if any(end is not None for _, _, end in elements):
         return _admissible_T_segments(design, elements, exact)
@@ -179,42 +181,10 @@ def admissible_T(design: UDEDesign, exact: bool = False) -> AdmissibleT:
     zero = Fraction(0)
     common = to_range(stable_pieces(pairs, zero, None), exact, zero, None)
     per_vertex = {name: to_range(stable_pieces([p], zero, None), False, zero, None) for name, p in zip(names, pairs)}
-    T_max, T_max_exact, limiting = 0.0, None, ()
-    if common.intervals and common.intervals[0][0] == 0.0:
-        T_max = common.intervals[0][1]
-        if exact:
-            T_max_exact = common.exact_intervals[0][1]
-        if T_max is not None:
-            limiting = tuple(names[i] for i in sorted(common._sources[0][1]))
-    elif exact:
-        import sympy as sp
-
-        T_max_exact = sp.Integer(0)
-    intervals = tuple((0.0 if lo is None else lo, hi) for lo, hi in common.intervals)
-    return AdmissibleT(intervals, T_max, per_vertex, limiting, common.exact_intervals, T_max_exact, tuple(design.k))
+    return _admissible(design, common, per_vertex, names, exact)
 
 
-def _admissible_T_segments(design, elements, exact: bool) -> AdmissibleT:
-    """The exact set of ``T > 0`` where every element (points and segments) of the test set is
-    Hurwitz: :func:`kharitonov_ude.stability._segment_range.segment_parameter_range` with ``k = T``
-    (a point is a segment of length zero)."""
-    from ..stability._segment_range import segment_family, segment_parameter_range
-
-    names = [name for name, _, _ in elements]
-
-    def rows(start, end):
-        A = [list(r) for r in start]
-        if end is None:
-            return A, [[Fraction(0)]]
-        w = max(len(r) for r in list(start) + list(end))
-        m = max(len(start), len(end))
-        pad = lambda X: [list(r) + [Fraction(0)] * (w - len(r)) for r in X] + [[Fraction(0)] * w] * (m - len(X))  # noqa: E731
-        S, E = pad(start), pad(end)
-        return A, [[y - x for x, y in zip(rs, re)] for rs, re in zip(S, E)]
-
-    fams = [segment_family(*rows(start, end), name) for name, start, end in elements]
-    common = segment_parameter_range(fams, positive=True, exact=exact)
-    per_vertex = {name: segment_parameter_range([f], positive=True) for name, f in zip(names, fams)}
+def _admissible(design: UDEDesign, common, per_vertex: dict, names: list, exact: bool) -> AdmissibleT:
     T_max, T_max_exact, limiting = 0.0, None, ()
     if common.intervals and common.intervals[0][0] == 0.0:
         T_max = common.intervals[0][1]
@@ -228,6 +198,24 @@ def _admissible_T_segments(design, elements, exact: bool) -> AdmissibleT:
         T_max_exact = sp.Integer(0)
     intervals = tuple((0.0 if lo is None else lo, hi) for lo, hi in common.intervals)
     return AdmissibleT(intervals, T_max, per_vertex, limiting, common.exact_intervals, T_max_exact, tuple(design.k))
+
+
+def _admissible_T_segments(design: UDEDesign, elements, exact: bool) -> AdmissibleT:
+    """The T set when the test set has segments: the exact stability set of segment families in T."""
+    from ..stability._segment_range import segment_parameter_range
+
+    names, segments = [], []
+    for name, start, end in elements:
+        end = start if end is None else end
+        width = max(len(r) for r in list(start) + list(end))
+        A = [list(r) + [Fraction(0)] * (width - len(r)) for r in start]
+        B = [[y - x for x, y in zip(ra, list(rb) + [Fraction(0)] * (width - len(rb)))] for ra, rb in zip(A, end)]
+        names.append(name)
+        segments.append((A, B))
+    zero = Fraction(0)
+    common = segment_parameter_range(segments, lower=zero, exact=exact)
+    per_vertex = {name: segment_parameter_range([seg], lower=zero) for name, seg in zip(names, segments)}
+    return _admissible(design, common, per_vertex, names, exact)
 
 
 assert set(VERTEX_NAMES) == {"P11", "P12", "P21", "P22"}

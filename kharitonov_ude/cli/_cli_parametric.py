@@ -135,6 +135,8 @@ def run_check(spec, args, prog: str) -> int:
         from ._cli import _monte_carlo  # the shared Monte-Carlo run (progress bar, dask)
 
         mc = _monte_carlo(model, args)
+    # The figure first: if it cannot be written, stdout stays empty (exit 2, nothing half-done).
+    plot_samples = _write_plot(model, verdict, args) if args.plot else None
     if args.json:
         out = verdict.to_dict()
         out["model"] = _model_kind(model)
@@ -144,6 +146,8 @@ def run_check(spec, args, prog: str) -> int:
             v["parameters"] = dict(zip(family.names, members.get(v["name"], ())))
         if mc is not None:
             out["monte_carlo"] = mc.to_dict()
+        if args.plot:
+            out["plot"] = {"file": args.plot, "samples": plot_samples}
         print(json.dumps(out, indent=2))
     else:
         lines = header(spec) + _verdict_lines(verdict, family)
@@ -153,24 +157,30 @@ def run_check(spec, args, prog: str) -> int:
             if mc.unstable_sample is not None:
                 line += ", e.g. " + _members(family.names, mc.unstable_sample)
             lines.append(line)
+        if args.plot:
+            lines.append(f"figure written to {args.plot} (values of sampled members and a root cloud of "
+                         f"{plot_samples} sampled members)")
         print("\n".join(lines))
-    if args.plot:
-        _write_plot(model, verdict, args)
     if verdict.robustly_stable is None:
         return EXIT_UNDECIDED
     return EXIT_STABLE if verdict.robustly_stable else EXIT_UNSTABLE
 
 
-def _write_plot(model, verdict, args) -> None:
-    """The check's figure, titled by the verdict already computed (the mapping test is not run twice)."""
+def _write_plot(model, verdict, args) -> int:
+    """The check's figure, titled by the verdict already computed (the mapping test is not run twice);
+    the number of members drawn."""
     from ..plotting._figure import check_figure, save_figure  # matplotlib only when a picture is asked for
-    from ._cli import PLOT_SAMPLES
+    from ._cli import PLOT_SAMPLES, _cli_spelling
 
-    fig = check_figure(model, args.samples or PLOT_SAMPLES, args.seed, verdict=verdict)
+    samples = PLOT_SAMPLES if args.plot_samples is None else args.plot_samples
+    fig = check_figure(model, samples, args.seed, verdict=verdict)
     try:
         save_figure(fig, args.plot, force=args.force)
+    except SpecError as exc:
+        raise _cli_spelling(exc, "--plot") from None
     except OSError as exc:
         raise SpecError("--plot", f"cannot write {args.plot}: {exc.strerror or exc}") from None
+    return samples
 
 
 def _require_ude(spec, option: str):

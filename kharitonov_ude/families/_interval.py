@@ -9,7 +9,7 @@ from fractions import Fraction
 import numpy as np
 
 from .._errors import SpecError
-from .._validate import MAX_ORDER, real_vector
+from .._validate import MAX_ORDER, real_number, real_vector
 
 __all__ = ["IntervalPolynomial", "KHARITONOV_PATTERN"]
 
@@ -35,8 +35,9 @@ class IntervalPolynomial:
     domain : str
         ``"continuous"`` (default: Hurwitz stability, Kharitonov's four
         polynomials decide) or ``"discrete"`` (Schur stability, every root in
-        ``|z| < 1``: Kharitonov's vertices are not enough above degree 3, even
-        all corners fail at degree 5, so every edge of the box is tested).
+        ``|z| < 1``: Kharitonov's four polynomials are not enough from degree
+        3 on, even all corners fail at degree 5, so every edge of the box is
+        tested).
 
     Raises
     ------
@@ -129,8 +130,15 @@ class IntervalPolynomial:
         return parts
 
     def contains(self, coeffs, atol: float = 0.0) -> bool:
-        """True when ``coeffs`` (lowest power first) is a member of the family."""
-        c = np.asarray(coeffs, dtype=float)
+        """True when ``coeffs`` (lowest power first) is a member of the family.
+
+        Examples
+        --------
+        >>> IntervalPolynomial((1, 2, 1), (2, 3, 1)).contains((1.5, 2, 1))
+        True
+        """
+        c = np.asarray(real_vector("coeffs", coeffs), dtype=float)
+        atol = real_number("atol", atol)
         if c.shape != (self.degree + 1,):
             return False
         return bool(np.all(c >= np.asarray(self.lower) - atol) and np.all(c <= np.asarray(self.upper) + atol))
@@ -170,6 +178,7 @@ class IntervalPolynomial:
         )
         if self.domain == "discrete":
             fam = fam.with_edge_tests(
-                "unit disc: Kharitonov's vertices are not enough for Schur stability (degree >= 4; even all "
-                "corners fail at degree 5), so by the edge theorem every edge of the coefficient box is tested")
+                "unit disc: Kharitonov's four polynomials do not decide Schur stability (they fail from degree 3 "
+                "on, even all corners from degree 5), so by the edge theorem every edge of the coefficient box "
+                "is tested")
         return fam

@@ -104,7 +104,8 @@ class IntervalPlantLoop:
         for name, value in (("controller_num", nc), ("controller_den", dc), ("num_lower", nl), ("num_upper", nu),
                             ("den_lower", dl), ("den_upper", du)):
             object.__setattr__(self, name, value)
-        self.family()  # degree invariance, overflow: refuse now, not in a later analysis
+        object.__setattr__(self, "_family", None)
+        object.__setattr__(self, "_family", self._build_family())  # degree invariance: refuse now
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -136,6 +137,9 @@ class IntervalPlantLoop:
         >>> fam.method, len(fam.tests)
         ('segments', 48)
         """
+        return self._family if self._family is not None else self._build_family()
+
+    def _build_family(self) -> PolynomialFamily:
         nc = tuple(Fraction(c) for c in self.controller_num)
         dc = tuple(Fraction(c) for c in self.controller_den)
         kn, kd = len(self.num_lower), len(self.den_lower)
@@ -162,8 +166,15 @@ class IntervalPlantLoop:
         vn = vertices(self.num_lower, self.num_upper)
         vd = vertices(self.den_lower, self.den_upper)
 
+        memo = {}
+
+        def poly(q):
+            if q not in memo:
+                memo[q] = fam.polynomial(q)
+            return memo[q]
+
         def element(name, a, b=None):
-            return TestElement(name, fam.polynomial(a), None if b is None else fam.polynomial(b), a, b)
+            return TestElement(name, poly(a), None if b is None else poly(b), a, b)
 
         tests = [element(f"Np:{a} Dp:{b}", vn[a] + vd[b]) for a, b in itertools.product(vn, vd)]
         num_special = is_special_multiplier(nc)
@@ -184,10 +195,19 @@ class IntervalPlantLoop:
             method = "segments"
             reason = (f"generalized Kharitonov theorem: {which} {verb} the special form s^t (a s + b) U(s) R(s), so "
                       "the extremal segments along which the plant polynomial it multiplies moves are tested "
-                      "(with the 16 vertices)")
+                      "(with the vertices)")
         from dataclasses import replace
 
-        return replace(fam, method=method, reason=reason, tests=tuple(tests))
+        # a plant polynomial with fewer than four coefficients has coinciding Kharitonov polynomials:
+        # keep each point and each segment once, drop segments that are points
+        unique, seen = [], set()
+        for t in tests:
+            key = (t.start,) if t.end is None else frozenset((t.start, t.end))
+            if (t.end is not None and t.start == t.end) or key in seen:
+                continue
+            seen.add(key)
+            unique.append(t)
+        return replace(fam, method=method, reason=reason, tests=tuple(unique))
 
     def to_control(self, num, den):  # pragma: no cover - thin convenience
         """The open loop ``C G`` for one plant as a python-control ``TransferFunction``."""

@@ -136,9 +136,14 @@ def array_dict(obj, names) -> dict:
 
 
 def family_target(target):
-    if isinstance(target, (UDEDesign, IntervalPolynomial)):
-        return target
-    raise SpecError("target", f"expected a UDEDesign or IntervalPolynomial, got {type(target).__name__}")
+    """A UDE design or an interval polynomial, checked (the pictures draw these two kinds)."""
+    from .._validate import design_or_family
+
+    target = design_or_family("target", target)
+    if not isinstance(target, (UDEDesign, IntervalPolynomial)):
+        raise SpecError("target", f"the pictures are drawn for UDE designs and interval polynomials; got "
+                        f"{type(target).__name__}")
+    return target
 
 
 #: Strips of a grid sent to dask: about this many, each whole grid rows.

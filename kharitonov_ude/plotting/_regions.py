@@ -11,7 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._errors import SpecError
-from .._validate import real_number
+from .._validate import ude_design, real_number
 from ..families._model import UDEDesign
 from ..stability._routh import is_hurwitz_batch
 from ._common import (
@@ -154,8 +154,7 @@ def stability_region_data(
     >>> bool(region.nominal.all()), region.T
     (True, 0.1)
     """
-    if not isinstance(design, UDEDesign):
-        raise SpecError("design", f"expected a UDEDesign, got {type(design).__name__}")
+    design = ude_design("design", design)
     n = design.n
     x = design_parameter("x", x, n)
     y = design_parameter("y", y, n)

@@ -11,6 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._validate import ude_design
 from .._errors import SpecError
 from ..families._model import UDEDesign
 from ._common import (
@@ -119,8 +120,7 @@ def tmax_map_data(
     kharitonov_ude._errors.SpecError: y: the two axes must be different gains, got 'k1' twice
     """
 
-    if not isinstance(design, UDEDesign):
-        raise SpecError("design", f"expected a UDEDesign, got {type(design).__name__}")
+    design = ude_design("design", design)
     n = design.n
     x = design_parameter("x", x, n)
     y = design_parameter("y", y, n)

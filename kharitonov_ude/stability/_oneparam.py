@@ -580,8 +580,11 @@ def to_range(pieces: list[StablePiece], exact: bool, lower, upper) -> ParameterR
     )
 
 
-def range_bounds(lower, upper, positive):
+def range_bounds(lower, upper, positive, exact=False):
     """The open range ``(lower, upper)`` as exact rationals (``None``: infinite), validated."""
+    for name, flag in (("exact", exact), ("positive", positive)):
+        if not isinstance(flag, bool):
+            raise SpecError(name, f"expected True or False, got {flag!r}")
     lo = None if lower is None else exact_number("lower", lower)
     hi = None if upper is None else exact_number("upper", upper)
     if positive:
@@ -634,7 +637,7 @@ def parameter_range(D, N, exact: bool = False, *, lower=None, upper=None, positi
     >>> r.exact_intervals[0][0]
     -17/2 + sqrt(33)/2
     """
-    lo, hi = range_bounds(lower, upper, positive)
+    lo, hi = range_bounds(lower, upper, positive, exact)
     pair = affine_family(D, N)
     return to_range(stable_pieces([pair], lo, hi), exact, lo, hi)
 
@@ -663,7 +666,13 @@ def common_parameter_range(families, exact: bool = False, *, lower=None, upper=N
     >>> ku.common_parameter_range([([1, 1], [-1]), ([0, 1], [1])]).intervals   # 0 < q < 1
     ((0.0, 1.0),)
     """
-    lo, hi = range_bounds(lower, upper, positive)
+    lo, hi = range_bounds(lower, upper, positive, exact)
+    if isinstance(families, (str, bytes)) or not hasattr(families, "__iter__"):
+        raise SpecError("families", f"expected a list of (D, N) pairs, got {type(families).__name__}")
+    families = list(families)
+    for i, pair in enumerate(families):
+        if isinstance(pair, (str, bytes)) or not hasattr(pair, "__len__") or len(pair) != 2:
+            raise SpecError(f"families[{i}]", "expected a pair (D, N) of coefficient lists")
     pairs = [affine_family(D, N, f"families[{i}]") for i, (D, N) in enumerate(families)]
     if not pairs:
         raise SpecError("families", "expected at least one (D, N) pair, got none")
