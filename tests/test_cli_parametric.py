@@ -126,8 +126,12 @@ def test_every_other_mode(capsys, tmp_path):
     assert code == 0 and json.loads(out)["decay_rate"] < 0  # not robustly stable at T = 0.1
     code, out, _ = run(capsys, soft, "--samples", "3000", "--seed", "2")
     assert code == 1 and "unstable, e.g. bs = " in out
-    code, out, _ = run(capsys, soft, "--synthesize", "--k-bound", "20", "--json")  # exactly the canonical soft servo
-    assert code == 0 and json.loads(out)["k"] == [20.0, 20.0]
+    # exactly the canonical soft servo (examples/soft-servo.toml): the same synthesis result
+    code, out, _ = run(capsys, soft, "--synthesize", "--k-bound", "20", "--alpha", "0", "--json")
+    code_c, out_c, _ = run(capsys, ROOT / "examples/soft-servo.toml", "--synthesize", "--k-bound", "20", "--alpha", "0",
+                           "--json")
+    assert code == code_c == 0 and json.loads(out)["k"] == json.loads(out_c)["k"] == [20.0, 20.0]
+    assert json.loads(out)["T"] == pytest.approx(json.loads(out_c)["T"], rel=1e-9)
     pytest.importorskip("matplotlib")
     code, out, _ = run(capsys, ROOT / "examples/servo-lag.toml", "--plot", tmp_path / "lag.png")
     assert code == 0 and (tmp_path / "lag.png").stat().st_size > 10_000

@@ -68,7 +68,10 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--k-bound", type=_finite_float, metavar="KB",
                         help="with --synthesize: bound |k_i| <= KB (default 10 max(1, max|am_i|))")
     parser.add_argument("--alpha", type=_finite_float, metavar="A",
-                        help="with --synthesize: also require every root at real part < -A")
+                        help="with --synthesize: require every root at real part < -A (default: half the "
+                             "reference model's decay rate; 0 for robust stability only)")
+    parser.add_argument("--zeta", type=_finite_float, metavar="Z",
+                        help="with --synthesize: also require a damping ratio >= Z (0 <= Z < 1) for every root")
     parser.add_argument("--write-spec", metavar="FILE.toml",
                         help="with --synthesize: write the designed controller (k, T_design) as a spec file")
     parser.add_argument("--t-range", action="store_true",
@@ -383,14 +386,14 @@ def _run_synthesis(spec, args) -> int:
         # print each message once, as one line, like the plain check does.
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always", KharitonovWarning)
-            result = synthesize(spec.design, k_bound=args.k_bound, alpha=args.alpha)
+            result = synthesize(spec.design, k_bound=args.k_bound, alpha=args.alpha, zeta=args.zeta)
         for message in dict.fromkeys(str(w.message) for w in caught if issubclass(w.category, KharitonovWarning)):
             print(f"{PROG}: warning: {message}", file=sys.stderr)
         for w in caught:  # anything else (from cvxpy, say) as it would have been shown
             if not issubclass(w.category, KharitonovWarning):
                 warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
     except SpecError as exc:
-        flag = {"k_bound": "--k-bound", "alpha": "--alpha"}.get(exc.field)
+        flag = {"k_bound": "--k-bound", "alpha": "--alpha", "zeta": "--zeta"}.get(exc.field)
         if flag is None:
             raise
         raise SpecError(flag, exc.problem) from None
@@ -431,8 +434,8 @@ def main(argv=None) -> int:
                 first = example_text(name).splitlines()[0].lstrip("# ").strip()
                 print(f"{name:<14}{first}")
             return EXIT_STABLE
-        if not args.synthesize and (args.k_bound is not None or args.alpha is not None):
-            raise _UsageError("--k-bound and --alpha need --synthesize")
+        if not args.synthesize and (args.k_bound is not None or args.alpha is not None or args.zeta is not None):
+            raise _UsageError("--k-bound, --alpha and --zeta need --synthesize")
         if args.write_spec and not args.synthesize:
             raise _UsageError("--write-spec writes the result of --synthesize: give --synthesize as well")
         spec = _load(args)
