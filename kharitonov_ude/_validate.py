@@ -245,16 +245,22 @@ def interval_polynomial(field: str, value):
 
 def design_or_family(field: str, value):
     """``value`` if it is a model with a family (a :class:`UDEDesign`, an :class:`IntervalPolynomial`,
-    an :class:`IntervalPlantLoop`, an :class:`AffinePolynomial`) or a :class:`PolynomialFamily`."""
+    an :class:`IntervalPlantLoop`, an :class:`AffinePolynomial`, a model in named parameters) or a
+    :class:`PolynomialFamily` or :class:`ParametricFamily`."""
     from .families._affine import AffinePolynomial
     from .families._family import PolynomialFamily
     from .families._interval import IntervalPolynomial
     from .families._loop import IntervalPlantLoop
     from .families._model import UDEDesign
 
-    if isinstance(value, (UDEDesign, IntervalPolynomial, IntervalPlantLoop, AffinePolynomial, PolynomialFamily)):
+    from .families._parametric_family import ParametricFamily
+    from .families._parametric_models import is_parametric_model
+
+    if isinstance(value, (UDEDesign, IntervalPolynomial, IntervalPlantLoop, AffinePolynomial, PolynomialFamily,
+                          ParametricFamily)) or is_parametric_model(value):
         return value
     raise SpecTypeError(
-        field, f"expected a UDEDesign, an IntervalPolynomial, an IntervalPlantLoop or an AffinePolynomial, got "
+        field, f"expected a UDEDesign, an IntervalPolynomial, an IntervalPlantLoop, an AffinePolynomial or a model "
+        "in named parameters, got "
         f"{_kind(value)}{_hint(value, 'design or family')}"
     )

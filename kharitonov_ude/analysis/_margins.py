@@ -222,10 +222,19 @@ def _decay(family: PolynomialFamily) -> DecayRate:
 
 
 def _margin_family(target) -> PolynomialFamily:
+    from ..families._parametric_family import ParametricFamily
+    from ..families._parametric_models import ParametricUDEDesign
+
     target = design_or_family("design", target)
-    if isinstance(target, UDEDesign) and target.T is None:
+    if isinstance(target, (UDEDesign, ParametricUDEDesign)) and target.T is None:
         raise SpecError("controller.T", "missing required key (the margins need the filter time constant)")
-    return family_of(target)
+    family = family_of(target)
+    if isinstance(family, ParametricFamily):
+        free = [n for n, lo, hi in zip(family.names, family.lower, family.upper) if lo != hi]
+        raise SpecError("parameters", f"the coefficients are {family.dependence} in the parameters "
+                        f"({', '.join(free)}): the decay rate, damping and box scaling are computed by the edge "
+                        "theorem, for families affine in their parameters")
+    return family
 
 
 def decays_faster_than(target, alpha) -> bool:
@@ -495,7 +504,11 @@ def margins(target, exact: bool = False) -> Margins:
 
     Parameters
     ----------
-    target : UDEDesign, IntervalPolynomial, IntervalPlantLoop, AffinePolynomial or PolynomialFamily
+    target : UDEDesign, IntervalPolynomial, IntervalPlantLoop, AffinePolynomial, a model in named parameters, or PolynomialFamily
+        A family multilinear in its parameters gets the decay rate and box
+        scaling by bisection on exact mapping verdicts, to 1e-6 relative and
+        on the safe side, and no damping ratio
+        (:func:`kharitonov_ude.analysis._parametric_check.mapping_margins`).
     exact : bool
         Also give ``box_scaling`` as a sympy algebraic number (when the test
         set holds points only).
@@ -519,9 +532,23 @@ def margins(target, exact: bool = False) -> Margins:
     """
     if not isinstance(exact, bool):
         raise SpecError("exact", f"expected True or False, got {exact!r}")
+    from dataclasses import replace
+
+    from ..families._parametric_family import ParametricFamily
+    from ..families._parametric_models import ParametricUDEDesign
+
+    target = design_or_family("design", target)
+    ude = isinstance(target, (UDEDesign, ParametricUDEDesign))  # canonical or in named parameters
+    T = target.T if ude else None
+    k = tuple(target.k) if ude else ()
+    if ude and T is None:
+        raise SpecError("controller.T", "missing required key (the margins need the filter time constant)")
+    family = family_of(target)
+    if isinstance(family, ParametricFamily):  # multilinear: bisection on exact mapping verdicts
+        from ._parametric_check import mapping_margins
+
+        return replace(mapping_margins(family), T=T, k=k)
     family = _margin_family(target)
-    T = target.T if isinstance(target, UDEDesign) else None
-    k = tuple(target.k) if isinstance(target, UDEDesign) else ()
     bs = _box_scaling(family, exact)
     if family.domain == "discrete":
         radius, where = _extreme(family, "spectral_radius")
