@@ -160,7 +160,7 @@ def _progress_bar(args):
                 file=sys.stderr, delay=PROGRESS_DELAY, leave=False)
 
 
-def _monte_carlo(target, args):
+def run_monte_carlo(target, args):
     from ..analysis._montecarlo import monte_carlo
 
     bar = _progress_bar(args)
@@ -287,7 +287,7 @@ def _run_check(spec, args) -> int:
     target = spec.target
     for message in verdict.warnings:
         print(f"{PROG}: warning: {message}", file=sys.stderr)
-    mc = _monte_carlo(target, args) if args.samples else None
+    mc = run_monte_carlo(target, args) if args.samples else None
     # The figure first: if it cannot be written, stdout stays empty (exit 2, nothing half-done).
     plot_samples = _write_plot(target, args) if args.plot else None
     if args.json:
@@ -304,7 +304,7 @@ def _run_check(spec, args) -> int:
     return EXIT_STABLE if verdict.robustly_stable else EXIT_UNSTABLE
 
 
-def _cli_spelling(exc: SpecError, flag: str) -> SpecError:
+def cli_spelling(exc: SpecError, flag: str) -> SpecError:
     """A library error about an output path, in the CLI's words (its flag, ``--force``)."""
     return SpecError(flag, exc.problem.replace("force=True", "--force"))
 
@@ -321,7 +321,7 @@ def _check_plot_target(args) -> None:
         try:
             check_plot_path(args.plot, args.force)
         except SpecError as exc:
-            raise _cli_spelling(exc, "--plot") from None
+            raise cli_spelling(exc, "--plot") from None
 
 
 def _write_plot(target, args) -> int:
@@ -333,7 +333,7 @@ def _write_plot(target, args) -> int:
     try:
         save_figure(fig, args.plot, force=args.force)
     except SpecError as exc:
-        raise _cli_spelling(exc, "--plot") from None
+        raise cli_spelling(exc, "--plot") from None
     except OSError as exc:
         raise SpecError("--plot", f"cannot write {args.plot}: {exc.strerror or exc}") from None
     return samples
@@ -367,7 +367,7 @@ def _write_spec(spec, result, args) -> None:
     except OutputError as exc:
         raise SpecError("--write-spec", f"cannot write {args.write_spec}: {exc.problem}") from None
     except SpecError as exc:
-        raise _cli_spelling(exc, "--write-spec") from None
+        raise cli_spelling(exc, "--write-spec") from None
 
 
 def _run_synthesis(spec, args) -> int:

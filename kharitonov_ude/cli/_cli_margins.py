@@ -11,17 +11,17 @@ import sys
 from .._errors import SpecError
 
 
-def _fmt(x) -> str:
+def format_end(x) -> str:
     return "inf" if x is None else f"{x:.10g}"
 
 
-def _intervals(intervals, closed=None) -> str:
+def format_intervals(intervals, closed=None) -> str:
     if not intervals:
         return "(empty)"
     parts = []
     for k, (lo, hi) in enumerate(intervals):
         lc, hc = closed[k] if closed else (False, False)
-        parts.append(f"{'[' if lc else '('}{_fmt(lo)}, {_fmt(hi)}{']' if hc else ')'}")
+        parts.append(f"{'[' if lc else '('}{format_end(lo)}, {format_end(hi)}{']' if hc else ')'}")
     return " U ".join(parts)
 
 
@@ -69,7 +69,7 @@ def readable_exact(value) -> str:
     return f"{approx} (root of {shown}, coefficients rounded)"
 
 
-def _exact_intervals(intervals) -> str:
+def format_exact_intervals(intervals) -> str:
     if not intervals:
         return "(empty)"
     return " U ".join(f"({readable_exact(a)}, {readable_exact(b)})" for a, b in intervals)
@@ -97,17 +97,17 @@ def t_range_report(spec, exact: bool):
     label = "vertex" if all(name in ("P11", "P12", "P21", "P22") for name in result.per_vertex) else "test"
     lines.append(f"  {label:<{width}}Hurwitz for T in")
     for name, r in result.per_vertex.items():
-        lines.append(f"  {name:<{width}}{_intervals(r.intervals)}")
-    lines.append(f"  {'all':<{width}}{_intervals(result.intervals)}")
+        lines.append(f"  {name:<{width}}{format_intervals(r.intervals)}")
+    lines.append(f"  {'all':<{width}}{format_intervals(result.intervals)}")
     if exact:
-        lines.append(f"  {'exact':<{width}}{_exact_intervals(result.exact_intervals)}")
+        lines.append(f"  {'exact':<{width}}{format_exact_intervals(result.exact_intervals)}")
     if result.T_max is None:
         lines.append("T_max: none (every small T works and the interval from 0 is unbounded)")
     elif result.T_max == 0.0:
         lines.append("T_max = 0: no small T works (Pm + Pk is not Hurwitz, or a vertex fails as T -> 0)")
     else:
-        exact_text = f" = {readable_exact(result.T_max_exact)}" if exact and str(result.T_max_exact) != _fmt(result.T_max) else ""
-        lines.append(f"T_max = {_fmt(result.T_max)}{exact_text} (set by {', '.join(result.limiting)})")
+        exact_text = f" = {readable_exact(result.T_max_exact)}" if exact and str(result.T_max_exact) != format_end(result.T_max) else ""
+        lines.append(f"T_max = {format_end(result.T_max)}{exact_text} (set by {', '.join(result.limiting)})")
     if len(result.intervals) > 1:
         lines.append(f"note: the admissible set has {len(result.intervals)} separate intervals")
     return out, "\n".join(lines)

@@ -132,9 +132,9 @@ def run_check(spec, args, prog: str) -> int:
         print(f"{prog}: warning: {message}", file=sys.stderr)
     mc = None
     if args.samples:
-        from ._cli import _monte_carlo  # the shared Monte-Carlo run (progress bar, dask)
+        from ._cli import run_monte_carlo  # the shared Monte-Carlo run (progress bar, dask)
 
-        mc = _monte_carlo(model, args)
+        mc = run_monte_carlo(model, args)
     # The figure first: if it cannot be written, stdout stays empty (exit 2, nothing half-done).
     plot_samples = _write_plot(model, verdict, args) if args.plot else None
     if args.json:
@@ -170,14 +170,14 @@ def _write_plot(model, verdict, args) -> int:
     """The check's figure, titled by the verdict already computed (the mapping test is not run twice);
     the number of members drawn."""
     from ..plotting._figure import check_figure, save_figure  # matplotlib only when a picture is asked for
-    from ._cli import PLOT_SAMPLES, _cli_spelling
+    from ._cli import PLOT_SAMPLES, cli_spelling
 
     samples = PLOT_SAMPLES if args.plot_samples is None else args.plot_samples
     fig = check_figure(model, samples, args.seed, verdict=verdict)
     try:
         save_figure(fig, args.plot, force=args.force)
     except SpecError as exc:
-        raise _cli_spelling(exc, "--plot") from None
+        raise cli_spelling(exc, "--plot") from None
     except OSError as exc:
         raise SpecError("--plot", f"cannot write {args.plot}: {exc.strerror or exc}") from None
     return samples
@@ -197,7 +197,7 @@ def _require_ude(spec, option: str):
 def t_range_report(spec, exact: bool):
     """``(dict for JSON, text)`` of the admissible ``T`` of a UDE loop in named parameters."""
     from ..analysis._trange import admissible_T
-    from ._cli_margins import _intervals, _exact_intervals, _fmt as fmt10
+    from ._cli_margins import format_end as fmt10, format_exact_intervals, format_intervals
 
     model = _require_ude(spec, "--t-range")
     result = admissible_T(model, exact=exact)
@@ -210,10 +210,10 @@ def t_range_report(spec, exact: bool):
     width = max(8, max(len(n) for n in result.per_vertex) + 2)
     lines.append(f"  {'element':<{width}}Hurwitz for T in")
     for name, r in result.per_vertex.items():
-        lines.append(f"  {name:<{width}}{_intervals(r.intervals)}")
-    lines.append(f"  {'all':<{width}}{_intervals(result.intervals)}")
+        lines.append(f"  {name:<{width}}{format_intervals(r.intervals)}")
+    lines.append(f"  {'all':<{width}}{format_intervals(result.intervals)}")
     if exact:
-        lines.append(f"  {'exact':<{width}}{_exact_intervals(result.exact_intervals)}")
+        lines.append(f"  {'exact':<{width}}{format_exact_intervals(result.exact_intervals)}")
     if result.T_max is None:
         lines.append("T_max: none (every small T works and the interval from 0 is unbounded)")
     elif result.T_max == 0.0:
