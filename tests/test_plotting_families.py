@@ -329,3 +329,23 @@ def test_cli_plot_draws_every_kind_of_spec(tmp_path, capsys, name, status):
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and out.stat().st_size > 10_000
     captured = capsys.readouterr()
     assert f"figure written to {out}" in captured.out and captured.err == ""
+
+
+@pytest.mark.parametrize("name, status, left", [("servo-physical", 0, "value sets"),
+                                                ("servo-lag", 0, "values of sampled members")])
+def test_cli_plot_draws_models_in_named_parameters(tmp_path, capsys, name, status, left):
+    """A box family in named parameters gets the exact value sets; a multilinear one (the mapping
+    theorem's) the values of sampled members."""
+    out = tmp_path / f"{name}.png"
+    assert main([str(EXAMPLES / f"{name}.toml"), "--plot", str(out), "--plot-samples", "50"]) == status
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert f"figure written to {out} ({left} and a root cloud of 50 sampled members)" in capsys.readouterr().out
+    model = load_spec(EXAMPLES / f"{name}.toml").target
+    cloud = ku.root_cloud_data(model, 100)
+    exact = name == "servo-physical"
+    assert (cloud.alpha_source, cloud.zeta_source) == (("exact", "exact") if exact else ("sampled", "sampled"))
+    if not exact:
+        with pytest.raises(ku.SpecError, match="mapping theorem"):
+            ku.value_set_data(model)
+        with pytest.raises(ku.SpecError, match="^alpha: "):
+            ku.root_cloud_data(model, 10, alpha="exact")

@@ -75,8 +75,11 @@ def family_of(target) -> PolynomialFamily:
     >>> family_of(example("servo")).kind
     'ude'
     """
+    from ..families._parametric_family import ParametricFamily
+
     target = design_or_family("target", target)
-    return target if isinstance(target, PolynomialFamily) else target.family()
+    # a ParametricFamily (multilinear) samples like a PolynomialFamily
+    return target if isinstance(target, (PolynomialFamily, ParametricFamily)) else target.family()
 
 
 def _box(family: PolynomialFamily):
@@ -181,11 +184,12 @@ def monte_carlo(
 
     Parameters
     ----------
-    target : UDEDesign, IntervalPolynomial, IntervalPlantLoop, AffinePolynomial or PolynomialFamily
+    target : UDEDesign, IntervalPolynomial, IntervalPlantLoop, AffinePolynomial, a model in named parameters, PolynomialFamily or ParametricFamily
         Sampled uniformly in its parameter box: a UDE design (with ``T``
         set) in ``f`` (and ``b`` when uncertain), an interval polynomial in
         its coefficient box, an interval-plant loop in the plant's
-        coefficients, a polytope in its parameters.
+        coefficients, a polytope or a model in named parameters
+        (``ParametricUDEDesign``...) in its parameters.
     samples : int
         Random draws, uniform in the box; memory stays bounded (one block of
         ``BLOCK`` draws at a time per worker) for any count.

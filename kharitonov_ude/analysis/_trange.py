@@ -165,10 +165,15 @@ def admissible_T(design: UDEDesign, exact: bool = False) -> AdmissibleT:
     >>> r.T_max, r.T_max_exact
     (1.0, 1)
     """
-    design = ude_design("design", design)
+    from ..families._parametric_models import ParametricUDEDesign
+
     if not isinstance(exact, bool):
         raise SpecError("exact", f"expected True or False, got {exact!r}")
-    elements = element_polynomials_in_T(design)
+    if isinstance(design, ParametricUDEDesign):  # a plant in physical parameters: its own test set in (s, T)
+        elements = design.element_polynomials_in_T()
+    else:
+        design = ude_design("design", design)
+        elements = element_polynomials_in_T(design)
     if any(end is not None for _, _, end in elements):
         return _admissible_T_segments(design, elements, exact)
     names = [name for name, _, _ in elements]

@@ -286,11 +286,12 @@ class PolynomialFamily:
     Attributes
     ----------
     kind : str
-        ``"ude"``, ``"interval"``, ``"interval_plant"`` or ``"affine_polynomial"``.
+        ``"ude"``, ``"interval"``, ``"interval_plant"``, ``"affine_polynomial"``
+        or ``"parametric"`` (a polynomial in named physical parameters).
     names : tuple of str
         Parameter names (``f1..fn`` and ``b`` for a UDE loop, ``num0..``,
-        ``den0..`` for an interval plant, the parameter names of a polytope,
-        ``c0..`` for an interval polynomial).
+        ``den0..`` for an interval plant, the parameter names of a polytope
+        or of a parametric family, ``c0..`` for an interval polynomial).
     lower, upper : tuple of float
         The box.
     A, B : tuple of Fraction
@@ -458,6 +459,8 @@ class PolynomialFamily:
             return {"num": q[:k], "den": q[k:]}
         if self.kind == "affine_polynomial":
             return {"q": dict(zip(self.names, q))}
+        if self.kind == "parametric":
+            return {"parameters": dict(zip(self.names, q))}
         return {}
 
     # -- the polytope ------------------------------------------------------------
@@ -490,6 +493,21 @@ class PolynomialFamily:
         edges = [(a, a | (1 << (d - 1 - k))) for a in range(2**d) for k in range(d) if not a & (1 << (d - 1 - k))]
         corners = tuple(self.polynomial(q) for q in members)
         return Polytope(corners, tuple(members), np.array(edges, dtype=int).reshape(-1, 2))
+
+    def element_builder(self):
+        """A function ``(name, start_member, end_member=None) -> TestElement`` for this family, which
+        computes each member polynomial once (segments share their ends with vertices)."""
+        memo = {}
+
+        def poly(q):
+            if q not in memo:
+                memo[q] = self.polynomial(q)
+            return memo[q]
+
+        def element(name, a, b=None):
+            return TestElement(name, poly(a), None if b is None else poly(b), a, b)
+
+        return element
 
     def edge_element(self, polytope: Polytope, index: int) -> TestElement:
         """Edge ``index`` of ``polytope`` as a test element."""

@@ -16,6 +16,7 @@ from .._validate import real_vector
 from ..analysis._montecarlo import companion_roots
 from ..families._family import PolynomialFamily
 from ..families._interval import IntervalPolynomial
+from ..families._parametric_family import ParametricFamily
 from ..families._model import UDEDesign
 
 ROBUST_COLOUR = "#4c72b0"
@@ -138,18 +139,18 @@ def array_dict(obj, names) -> dict:
 
 def picture_family(target, T=None):
     """``(model, family)`` of anything the pictures draw: a UDE design (with its ``T``, or ``T``
-    given here), an interval polynomial, an interval-plant loop, an affine polytope or a
-    :class:`PolynomialFamily` itself."""
+    given here), an interval polynomial, an interval-plant loop, an affine polytope, a model in named
+    parameters, or a :class:`PolynomialFamily` or :class:`ParametricFamily` itself."""
     from .._validate import design_or_family, real_number
 
     target = design_or_family("target", target)
-    if isinstance(target, UDEDesign):
-        if T is not None:
-            target = target.with_T(real_number("T", T))
-        return target, target.family()  # refuses a design without T (controller.T)
     if T is not None:
-        raise SpecError("T", f"a filter time constant applies to UDE designs only, not to {describe_kind(target)}")
-    return target, (target if isinstance(target, PolynomialFamily) else target.family())
+        if not (isinstance(target, UDEDesign) or callable(getattr(target, "with_T", None))):
+            raise SpecError("T", f"a filter time constant applies to UDE designs only, not to {describe_kind(target)}")
+        target = target.with_T(real_number("T", T))
+    if isinstance(target, (PolynomialFamily, ParametricFamily)):
+        return target, target
+    return target, target.family()  # refuses a design without T (controller.T)
 
 
 def describe_kind(target) -> str:
@@ -167,6 +168,10 @@ def describe_kind(target) -> str:
         return "an affine polytope"
     if isinstance(target, PolynomialFamily):
         return f"a {target.kind} family"
+    if isinstance(target, ParametricFamily):
+        return f"a {target.dependence} family in named parameters"
+    if callable(getattr(target, "family", None)):
+        return f"a model in named parameters ({type(target).__name__})"
     return type(target).__name__
 
 

@@ -15,6 +15,7 @@ import numpy as np
 from .._errors import SpecError
 from .._validate import real_number
 from ..analysis._montecarlo import companion_roots, sample_members
+from ..families._family import PolynomialFamily
 from ..families._interval import IntervalPolynomial
 from ..families._model import UDEDesign
 from ..stability._regions import bilinear_matrix
@@ -25,6 +26,7 @@ from ._common import (
     VERTEX_MARKERS,
     array_dict,
     axes_or_current,
+    describe_kind,
     fmt,
     legend_below,
     nice_ceil,
@@ -152,7 +154,9 @@ def root_cloud_data(target, samples: int = 2000, seed: int = 0, *, alpha=None, T
 
     Parameters
     ----------
-    target : UDEDesign, IntervalPolynomial, IntervalPlantLoop, AffinePolynomial or PolynomialFamily
+    target : UDEDesign, IntervalPolynomial, IntervalPlantLoop, AffinePolynomial, a model in named parameters, or a family
+        For a multilinear family (decided by the mapping theorem, no finite
+        test set) ``alpha`` and ``zeta`` default to the sampled values.
     samples : int
         Random members (the draws of :func:`sample_members` for this seed).
     seed : int
@@ -214,10 +218,21 @@ def root_cloud_data(target, samples: int = 2000, seed: int = 0, *, alpha=None, T
                          float(spectral_radius(family)), "discrete", segment_stable)
     from ..analysis._margins import damping_ratio, decay_rate
 
+    # the edge theorem's exact margins need a family affine in its parameters; a multilinear one
+    # (the mapping theorem's) shows what its samples show
+    exact = isinstance(family, PolynomialFamily)
+    for name, value in (("alpha", alpha), ("zeta", zeta)):
+        if isinstance(value, str) and value == "exact" and not exact:
+            raise SpecError(name, f"the exact value needs a family affine in its parameters (edge theorem), not "
+                            f"{describe_kind(family)}; use 'sampled' or a number")
+    if alpha is None and not exact:
+        alpha = "sampled"
+    if zeta is None and not exact:
+        zeta = "sampled"
     if alpha is None or (isinstance(alpha, str) and alpha == "exact"):
         alpha, source = float(decay_rate(family)), "exact"
     elif isinstance(alpha, str) and alpha == "sampled":
-        alpha, source = float(-everything.real.max()), "sampled"
+        alpha, source = (float(-everything.real.max()) if everything.size else math.nan), "sampled"
     else:
         alpha, source = real_number("alpha", alpha), "given"
     if zeta is None or (isinstance(zeta, str) and zeta == "exact"):
@@ -251,7 +266,8 @@ def _what(data: RootCloud) -> tuple[str, str]:
         parts.append(f"{n_segments} {'box edges' if data.kind in ('interval', 'affine_polynomial') else 'test segments'}")
     tests = "the " + " and ".join(parts) if parts else "the test set"
     return tests, {"interval": "the interval polynomial", "interval_plant": r"$\delta = N_c N_p + D_c D_p$",
-                   "affine_polynomial": "the polytope"}.get(data.kind, "the family")
+                   "affine_polynomial": "the polytope", "parametric": "the family in named parameters"}.get(
+        data.kind, "the family")
 
 
 def plot_root_cloud(target, samples: int = 2000, seed: int = 0, *, alpha=None, T=None, zeta=None, xscale="auto",
@@ -363,6 +379,9 @@ def plot_root_cloud(target, samples: int = 2000, seed: int = 0, *, alpha=None, T
     if not data.segment_roots and tests.endswith("polynomials"):  # the paper's words
         title = (f"Roots of {data.samples} random members (seed {data.seed}) and {tests}\n"
                  f"of {what}: {unstable} of {data.samples} sampled members unstable")
+    elif tests == "the test set":  # none: a family the mapping theorem decides
+        title = (f"Roots of {data.samples} random members of {what}\n"
+                 f"(seed {data.seed}; no finite test set): {unstable} of {data.samples} sampled members unstable")
     else:
         title = (f"Roots of {data.samples} random members of {what}\n"
                  f"and of its {tests[4:]}\n(seed {data.seed}): {unstable} of {data.samples} sampled members unstable")

@@ -31,6 +31,7 @@ from ._common import (
     VERTEX_MARKERS,
     array_dict,
     axes_or_current,
+    describe_kind,
     fmt,
     fmt_time,
     legend_below,
@@ -283,6 +284,9 @@ def frequency_sweep(target, count: int = 12, T=None) -> np.ndarray:
     array([0.    , 1.5708, 3.1416])
     """
     model, family = picture_family(target, T)
+    if not isinstance(family, PolynomialFamily):
+        raise SpecError("target", f"frequency sweeps of value sets are for families affine in their parameters; got "
+                        f"{describe_kind(family)}")
     if isinstance(count, bool) or not isinstance(count, int) or count < 2:
         raise SpecError("count", f"expected a whole number >= 2, got {count!r}")
     omega = _grid(family, count)
@@ -350,6 +354,9 @@ def value_set_data(target, omegas=None, *, T=None, normalize: bool = True, count
     ((3, 8), False, 8)
     """
     model, family = picture_family(target, T)
+    if not isinstance(family, PolynomialFamily):
+        raise SpecError("target", f"exact value sets are drawn for families affine in their parameters; {describe_kind(family)} "
+                        "is decided by the mapping theorem (its check figure samples the values)")
     if not isinstance(normalize, (bool, np.bool_)):
         raise SpecError("normalize", f"expected True or False, got {normalize!r}")
     if omegas is None:
@@ -419,6 +426,8 @@ def _title(data: ValueSets, which: str) -> str:
     if data.kind == "interval_plant":
         return rf"Value sets of the closed loop $\delta({at}) = (N_c N_p + D_c D_p)({at})$"
     where = " on the unit circle" if data.domain == "discrete" else ""
+    if data.kind == "parametric":
+        return rf"Value sets of $p({at}, q)$ in named parameters{where} (hulls of the corner images)"
     return rf"Value sets of the polytope $p({at}, q)${where} (zonotopes)"
 
 
