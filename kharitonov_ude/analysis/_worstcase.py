@@ -48,26 +48,32 @@ the members ``m`` (``N/D`` is ``F2/(t F0 + F2 p)``, ``S`` or ``T``).  The freque
 ``w = w0 x`` and ``w = w0 / x``, ``x`` in ``[0, 1]``; on the second band every polynomial is
 reversed (``X(s) = s^deg X~(1/s)``), which turns ``w -> inf`` into ``x = 0`` and keeps the same
 kind of family, so both bands are compact and treated alike.  For an interval ``I = [c - h, c + h]``
-and every member ``m`` and ``x`` in ``I``:
+let ``N1 >= |N_m'|`` and ``D1 >= |D_m'|`` for every member ``m`` on ``I``: the derivatives' largest
+moduli at ``c`` (triangle inequality over rectangle corners: ``|(F P)'| <= |F'| max|P| + |F| max|P'|``,
+``P'`` being an interval polynomial too) plus ``h`` times a coefficient bound of the second
+derivative, ``sum_k k (k-1) A_k (c + h)^(k-2)`` with ``A_k`` the largest ``|coefficient|`` over the
+box.  Then ``|D_m| >= Dlow = dmin(c) - h D1`` on ``I``, with ``dmin(c)`` the exact polygon distance,
+and from ``|H_m'| <= |N_m'|/|D_m| + |H_m| |D_m'|/|D_m|`` and ``|H_m| <= g(c) + h L``:
 
-    |D_m(jx)| >= dmin(c) - h D1,     |N_m(jx)| <= nmax(c) + h N1,
-    | d/dx |N_m/D_m| | <= N1 / Dlow + Nhigh D1 / Dlow^2  =: Lip(I),
+    sup_I |H_m'| <= L = (N1 + g(c) D1) / (Dlow - h D1),        sup_I g <= g(c) + h L.
 
-where ``dmin(c)`` is the exact minimum of ``|D(jc)|`` over the family (the polygon distance),
-``nmax(c)`` the exact maximum of ``|N(jc)|`` (a rectangle corner), and ``N1, D1`` bound the
-derivatives through the coefficient magnitudes over the box: ``sum_k k A_k (c + h)^(k-1)``.  Hence
-``g <= g(c) + h Lip(I)`` on ``I``.  Starting from a coarse grid, every interval whose bound exceeds
-``(1 + rtol)`` times the best value found so far is halved; the others are discarded, soundly,
-since the best value only grows.  The search ends when nothing is left: then
-``peak <= sup g <= upper_bound <= peak (1 + rtol)``.  A narrow resonance cannot be missed: an
-interval is only discarded when its bound, which holds for every frequency in it, is below the
-best value.  (It terminates because the value sets stay a positive distance from 0 on the compact
-bands.)  No candidate frequencies "where the nearest-point structure changes" are needed: the
-bound holds across such changes.  Finally the best frequency of every surviving cluster is
-refined by golden-section search on the exact ``g``, so ``peak`` is a value attained by a reported
-member at a reported frequency and in practice equals ``sup g`` to ~1e-12; ``upper_bound`` is the
-certificate.  Floating-point rounding (relative ~1e-13 at the evaluated points) is not controlled
-by directed rounding.
+For loops ``S + T = 1``, so ``|S'| = |T'|`` and ``L`` is the smaller of the bounds through ``S`` and
+through ``T`` (the other's maximum at ``c`` bounded by ``max |Nc Np| / min |delta|``); near
+``|S| = 1`` at high frequencies the route through the small ``T`` is far tighter.  Starting from a
+coarse grid, every interval whose bound exceeds ``(1 + rtol)`` times the best value found so far
+(on either band) is halved; the others are discarded, soundly, since the best value only grows.
+The search ends when nothing is left: then ``peak <= sup g <= upper_bound <= peak (1 + rtol)``.  A
+narrow resonance cannot be missed: an interval is only discarded when its bound, which holds for
+every frequency in it, is below the best value.  (It terminates because the value sets stay a
+positive distance from 0 on the compact bands.)  No candidate frequencies "where the nearest-point
+structure changes" are needed: the bound holds across such changes.  Finally every cluster of
+discarded intervals whose bound reaches the best value (the only places where ``g`` can exceed it)
+is searched by golden section on the exact ``g``, so ``peak`` is a value attained by a reported
+member at a reported frequency and in practice equals ``sup g`` to ~1e-15 (the brute-force tests
+agree to that); ``upper_bound`` is the certificate.  The cost grows like ``1/sqrt(rtol)`` (a
+first-order bound around a smooth maximum) and hardly with the sharpness of a resonance (a sharper
+peak is narrower).  Floating-point rounding (relative ~1e-13 at the evaluated points) is not
+controlled by directed rounding.
 
 **Phase margin (per frequency exact, over frequencies an estimate).**  The phase margin of the
 family is the smallest angle ``|arg L(jw_c) - 180 deg|`` over all members and all their crossovers
@@ -87,6 +93,7 @@ plant parameters at every frequency it looks at.
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass, field
 from fractions import Fraction
@@ -119,7 +126,7 @@ __all__ = [
 ]
 
 #: Relative gap between a reported peak and its certified upper bound at which the search stops.
-DEFAULT_RTOL = 1e-4
+DEFAULT_RTOL = 1e-3
 
 #: Kharitonov patterns by power mod 4 (K1 = lluu, K2 = uull, K3 = luul, K4 = ullu).
 _PATTERNS = ("lluu", "uull", "luul", "ullu")
@@ -202,8 +209,6 @@ def _fscale(q: Fraction, a: list) -> list:
 
 def _lead_signs(terms) -> set:
     """Signs of the leading coefficient at the corners of the parameters it is affine in."""
-    import itertools
-
     return {int(math.copysign(1, t)) if t != 0 else 0 for t in (float(sum(v)) for v in itertools.product(*terms))}
 
 
@@ -384,15 +389,18 @@ class _UDEBand:
             g = np.where(dmin > 0, Mv / np.where(dmin > 0, dmin, 1), np.inf)
         return g, dmin, (i, lam[r, i])
 
-    def derivatives(self, x):
-        """Bounds on ``max |N'(jx)|`` and ``max |D'(jx)|`` over the family (triangle inequality)."""
-        N1 = np.abs(_at_j(_derivative(self.M), x)[:, 0])
+    def slope(self, c, h, g, dmin):
+        """``sup |H_m'|`` on ``[c - h, c + h]`` (:func:`_slope`): first derivatives bounded at ``c``
+        by the triangle inequality over rectangle corners, plus ``h`` times a coefficient bound of
+        the second derivative."""
+        end = c + h
+        N1 = np.abs(_at_j(_derivative(self.M), c)[:, 0]) + h * _second_deriv_bound(self.Nabs, end)
         D1 = (
-            self.t[1] * np.abs(_at_j(_derivative(self.F0), x)[:, 0])
-            + np.abs(_at_j(_derivative(self.F2), x)[:, 0]) * _max_modulus(self.K, x)
-            + np.abs(_at_j(self.F2, x)[:, 0]) * _max_modulus(self.dK, x)
-        )
-        return N1, D1
+            self.t[1] * np.abs(_at_j(_derivative(self.F0), c)[:, 0])
+            + np.abs(_at_j(_derivative(self.F2), c)[:, 0]) * _max_modulus(self.K, c)
+            + np.abs(_at_j(self.F2, c)[:, 0]) * _max_modulus(self.dK, c)
+        ) + h * _second_deriv_bound(self.Dabs, end)
+        return _slope(N1, g, D1, dmin, h)
 
     def member(self, info, k: int) -> dict:
         i, lam = int(info[0][k]), float(info[1][k])
@@ -421,8 +429,8 @@ class _LoopBand:
     Dp_members: np.ndarray
     dNpK: np.ndarray
     dDpK: np.ndarray
-    Nabs: np.ndarray
-    Dabs: np.ndarray
+    Aabs: np.ndarray  # bounds on the magnitudes of the coefficients of Nc Np and Dc Dp
+    Babs: np.ndarray
 
     frequency = _UDEBand.frequency
 
@@ -451,15 +459,23 @@ class _LoopBand:
             g = np.where(den > 0, np.abs(c[r, i] + li * e[r, i]) / np.where(den > 0, den, 1), np.inf)
         return g, _seg_dist_min(a, b), (i, li)
 
-    def derivatives(self, x):
-        """Bounds on ``max |N'(jx)|`` and ``max |D'(jx)|`` over the family (triangle inequality)."""
-        A = np.abs(_at_j(_derivative(self.Nc), x)[:, 0]) * _max_modulus(self.NpK, x) + np.abs(
-            _at_j(self.Nc, x)[:, 0]
-        ) * _max_modulus(self.dNpK, x)
-        B = np.abs(_at_j(_derivative(self.Dc), x)[:, 0]) * _max_modulus(self.DpK, x) + np.abs(
-            _at_j(self.Dc, x)[:, 0]
-        ) * _max_modulus(self.dDpK, x)
-        return (B if self.kind == "S" else A), A + B
+    def slope(self, c, h, g, dmin):
+        """``sup |S'| = sup |T'|`` on ``[c - h, c + h]`` (``S + T = 1``): the smaller of the bounds of
+        :func:`_slope` through ``S = B/delta`` and through ``T = A/delta`` (``A = Nc Np``,
+        ``B = Dc Dp``); the other quantity's ``max`` at ``c`` is bounded by ``max |A| / min |delta|``.
+        Near ``|S| = 1`` (high frequencies) the bound through the small ``T`` is far tighter."""
+        end = c + h
+        Ncv, Dcv = np.abs(_at_j(self.Nc, c)[:, 0]), np.abs(_at_j(self.Dc, c)[:, 0])
+        A1 = np.abs(_at_j(_derivative(self.Nc), c)[:, 0]) * _max_modulus(self.NpK, c) + Ncv * _max_modulus(self.dNpK, c)
+        B1 = np.abs(_at_j(_derivative(self.Dc), c)[:, 0]) * _max_modulus(self.DpK, c) + Dcv * _max_modulus(self.dDpK, c)
+        A1 = A1 + h * _second_deriv_bound(self.Aabs, end)
+        B1 = B1 + h * _second_deriv_bound(self.Babs, end)
+        D1 = A1 + B1
+        with np.errstate(divide="ignore", invalid="ignore"):
+            Amax = Ncv * _max_modulus(self.NpK, c) / dmin
+            Bmax = Dcv * _max_modulus(self.DpK, c) / dmin
+        gS, gT = (g, np.minimum(g + 1, Amax)) if self.kind == "S" else (np.minimum(g + 1, Bmax), g)
+        return np.minimum(_slope(B1, gS, D1, dmin, h), _slope(A1, gT, D1, dmin, h))
 
     def member(self, info, k: int) -> dict:
         i, lam = int(info[0][k]), float(info[1][k])
@@ -515,29 +531,37 @@ def _golden_max(f, a: np.ndarray, b: np.ndarray, iters: int = 64):
 
 
 def _bound(band, c: np.ndarray, h: np.ndarray, g: np.ndarray, dmin: np.ndarray) -> np.ndarray:
-    """An upper bound of ``g`` on each ``[c - h, c + h]`` (module docstring).
-
-    With ``N1 >= |N_m'|`` and ``D1 >= |D_m'|`` on the interval (the bound at ``c`` plus ``h``
-    times a coefficient bound on the second derivative) and ``Dlow = dmin(c) - h D1``:
-    ``|H_m'| <= |N_m'|/|D_m| + |H_m| |D_m'|/|D_m| <= N1/Dlow + G D1/Dlow`` with ``G = sup g``
-    on the interval, and ``G <= g(c) + h sup |H_m'|`` gives
-    ``G <= (g(c) + h N1/Dlow) / (1 - h D1/Dlow)``.
-    """
-    N1c, D1c = band.derivatives(c)
-    end = c + h
-    N1 = N1c + h * _second_deriv_bound(band.Nabs, end)
-    D1 = D1c + h * _second_deriv_bound(band.Dabs, end)
-    Dlow = dmin - h * D1
-    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        rest = 1 - h * D1 / Dlow
-        ub = (g + h * N1 / Dlow) / rest
-        ub = np.where((Dlow > 0) & (rest > 0), ub * (1 + 1e-12), np.inf)
+    """An upper bound of ``g`` on each ``[c - h, c + h]``: ``g(c) + h L`` with ``L`` from ``band.slope``
+    (``inf`` where the bound on ``|D|`` over the interval does not stay positive)."""
+    L = band.slope(c, h, g, dmin)
+    with np.errstate(invalid="ignore", over="ignore"):
+        ub = (g + h * L) * (1 + 1e-12)
     return np.where(np.isnan(ub), np.inf, ub)
 
 
-def _maximize(band, rtol: float) -> _BandMax:
-    """Branch and bound on ``x`` in ``[0, 1]`` with the derivative bound of :func:`_bound`."""
-    nodes = np.unique(np.concatenate([np.linspace(0, 1, 33), np.geomspace(1e-6, 1, 48)]))
+def _slope(num1: np.ndarray, gbar: np.ndarray, D1: np.ndarray, dmin: np.ndarray, h: np.ndarray) -> np.ndarray:
+    """``sup |H_m'|`` on an interval of half-width ``h``, for ``H = N/D`` over the family.
+
+    ``num1 >= |N_m'|`` and ``D1 >= |D_m'|`` on the interval, ``gbar >= max |H_m(c)|``.  With
+    ``Dlow = dmin(c) - h D1 <= |D_m|``: ``|H_m'| <= |N_m'|/|D_m| + |H_m| |D_m'|/|D_m|``, and
+    ``|H_m| <= gbar + h L`` with ``L`` the supremum sought, so ``L <= (num1 + gbar D1)/(Dlow - h D1)``.
+    """
+    den = dmin - 2 * h * D1
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        L = (num1 + gbar * D1) / den
+    return np.where(den > 0, L, np.inf)
+
+
+_NODES = np.unique(np.concatenate([np.linspace(0, 1, 33), np.geomspace(1e-6, 1, 48)]))
+
+
+def _maximize(band, rtol: float, floor: float = 0.0) -> _BandMax:
+    """Branch and bound on ``x`` in ``[0, 1]`` with the derivative bound of :func:`_bound`.
+
+    ``floor`` is a value already attained elsewhere (on the other band): intervals whose bound is
+    below ``floor (1 + rtol)`` are discarded too.
+    """
+    nodes = _NODES
     g, _, info = band.evaluate(nodes)
     k = int(np.argmax(g))
     best, best_x, best_info = float(g[k]), float(nodes[k]), (info, k)
@@ -554,33 +578,36 @@ def _maximize(band, rtol: float) -> _BandMax:
         if g[k] > best:
             best, best_x, best_info = float(g[k]), float(c[k]), (info, k)
         ub = _bound(band, c, h, g, dmin)
-        log.append((c, h, g, ub))
-        keep = ub > best * (1 + rtol)
+        keep = ub > max(best, floor) * (1 + rtol)
+        log.append((c[~keep], h[~keep], g[~keep], ub[~keep]))  # the leaves
         if np.any(~keep):
             upper = max(upper, float(ub[~keep].max()))
         if evaluations > _MAX_EVALUATIONS:
             if np.any(keep):
                 upper = max(upper, float(ub[keep].max()))
+                log.append((c[keep], h[keep], g[keep], ub[keep]))
             break
         a, b = np.concatenate([a[keep], c[keep]]), np.concatenate([c[keep], b[keep]])
-    # Polish: golden-section on the clusters of intervals whose bound reached the best value.
+    # Polish: golden-section on the clusters of leaf intervals whose bound reaches the best value
+    # (the only places where g can exceed it).
     for c, h, g, ub in log:
-        sel = ub >= best
+        sel = ub >= max(best, floor)
         if np.any(sel):
             survivors.append(np.stack([c[sel] - h[sel], c[sel] + h[sel], g[sel]], axis=1))
     if survivors:
         S = np.concatenate(survivors)
         S = S[np.argsort(S[:, 0])]
         clusters = []
-        lo, hi = S[0, 0], S[0, 1]
+        lo, hi, top = S[0]
         for row in S[1:]:
             if row[0] <= hi:
-                hi = max(hi, row[1])
+                hi, top = max(hi, row[1]), max(top, row[2])
             else:
-                clusters.append((lo, hi))
-                lo, hi = row[0], row[1]
-        clusters.append((lo, hi))
-        clusters = np.array(clusters[:64])
+                clusters.append((top, lo, hi))
+                lo, hi, top = row
+        clusters.append((top, lo, hi))
+        clusters.sort(reverse=True)  # the most promising first
+        clusters = np.array(clusters[:64])[:, 1:]
         xs, fs = _golden_max(lambda x: band.evaluate(x)[0], np.clip(clusters[:, 0], 0, 1), np.clip(clusters[:, 1], 0, 1))
         evaluations += 66 * len(clusters)
         k = int(np.argmax(fs))
@@ -593,7 +620,14 @@ def _maximize(band, rtol: float) -> _BandMax:
 
 
 def _peak_over_bands(bands, rtol):
-    results = [(_maximize(band, rtol), band) for band in bands]
+    # The best value at the nodes of every band first: a shared floor, so that a peak near the
+    # split frequency is certified once, not on both sides.
+    floor = max(float(band.evaluate(_NODES)[0].max()) for band in bands)
+    results = []
+    for band in bands:
+        res = _maximize(band, rtol, floor)
+        floor = max(floor, res.value)
+        results.append((res, band))
     (top, band) = max(results, key=lambda r: r[0].value)
     upper = max(r.upper for r, _ in results)
     frequency = float(band.frequency(np.array([top.x]))[0])
@@ -1045,11 +1079,7 @@ class _LoopFamily:
         NpK, Np_members, Npabs, dNpK = _band_interval(self.np_lo, self.np_hi, w0, high)
         DpK, Dp_members, Dpabs, dDpK = _band_interval(self.dp_lo, self.dp_hi, w0, high)
         A, B = _abs_conv(Nc, Npabs), _abs_conv(Dc, Dpabs)
-        n = max(len(A), len(B))
-        Dabs = _pad(A, n) + _pad(B, n)
-        return _LoopBand(
-            w0, high, kind, Nc, Dc, NpK, DpK, Np_members, Dp_members, dNpK, dDpK, B if kind == "S" else A, Dabs
-        )
+        return _LoopBand(w0, high, kind, Nc, Dc, NpK, DpK, Np_members, Dp_members, dNpK, dDpK, A, B)
 
 
 def _loop_family(Nc, Dc, np_lower, np_upper, dp_lower, dp_upper) -> _LoopFamily:
@@ -1388,6 +1418,27 @@ def _stable_gain_set(fam: _LoopFamily) -> ParameterRange:
                 seen.add(key)
                 families.append((B, A))
     return common_parameter_range(families, positive=True)
+
+
+def _segment_gain_set(fam: _LoopFamily) -> ParameterRange:
+    """The exact set of ``k > 0`` for which every member of ``Dc Dp + k Nc Np`` is Hurwitz: the
+    one-parameter range over the 32 GKT segments ``A(s, k) + l B(s, k)``, bilinear in ``(k, l)``
+    (:func:`~kharitonov_ude.stability._segment_range.segment_parameter_range`).  A drop-in
+    replacement for :func:`_stable_gain_set` (same result type); about 0.3 s at closed-loop degree 6."""
+    from ..stability._segment_range import segment_parameter_range
+
+    e = fam.exact_parts()
+    A, B = e["A"], e["B"]
+
+    def at(p, i):
+        return p[i] if i < len(p) else Fraction(0)
+
+    segments = []
+    for na, nb, da, db in _LOOP_SEGMENTS:
+        start = [[at(B[da], i), at(A[na], i)] for i in range(fam.degree + 1)]
+        step = [[at(B[db], i) - at(B[da], i), at(A[nb], i) - at(A[na], i)] for i in range(fam.degree + 1)]
+        segments.append((start, step))
+    return segment_parameter_range(segments, positive=True)
 
 
 def _limiting_vertex(fam: _LoopFamily, k: float) -> dict:
