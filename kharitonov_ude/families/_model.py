@@ -430,6 +430,13 @@ class UDEDesign:
         >>> fam.method, [t.name for t in fam.tests]
         ('vertices', ['P11', 'P12', 'P21', 'P22'])
         """
+        key = self._require_T(T)
+        cache = self.__dict__.setdefault("_family_cache", {})  # frozen: the family of a T is built once
+        if key not in cache:
+            cache[key] = self._build_family(key)
+        return cache[key]
+
+    def _build_family(self, T: float) -> PolynomialFamily:
         A, B, C = self.pc_parts(T)
         n = self.n
         lo_b, hi_b = self.plant.b_interval
