@@ -288,13 +288,24 @@ def _scale_of(coeffs: np.ndarray) -> float:
     return float(2.0 ** round(math.log2(g))) if g > 0 and math.isfinite(g) else 1.0
 
 
+def _scale(*zs: np.ndarray) -> np.ndarray:
+    """A per-element positive scale of complex arrays (the largest |real| or |imag| part), so that
+    squares of the scaled values neither overflow nor underflow."""
+    m = np.zeros(np.broadcast(*zs).shape)
+    for z in zs:
+        m = np.maximum(m, np.maximum(np.abs(z.real), np.abs(z.imag)))
+    return np.where(m > 0, m, 1.0)
+
+
 def _seg_dist(P: np.ndarray, Q: np.ndarray):
     """Distance from 0 to the segments ``[P, Q]`` (elementwise) and the parameter of the nearest point."""
+    k = _scale(P, Q)
+    P, Q = P / k, Q / k
     D = Q - P
-    den = np.abs(D) ** 2
+    den = _sq(D)
     with np.errstate(invalid="ignore", divide="ignore"):
-        lam = np.where(den > 0, np.clip(-(P.real * D.real + P.imag * D.imag) / np.where(den > 0, den, 1), 0, 1), 0.0)
-    return np.abs(P + lam * D), lam
+        lam = np.where(den > 0, np.clip(-_dot(P, D) / np.where(den > 0, den, 1), 0, 1), 0.0)
+    return k * np.abs(P + lam * D), lam
 
 
 def _sq(z: np.ndarray) -> np.ndarray:
@@ -307,11 +318,13 @@ def _dot(z: np.ndarray, y: np.ndarray) -> np.ndarray:
 
 def _seg_dist_min(P: np.ndarray, D: np.ndarray) -> np.ndarray:
     """``min`` over the last axis of the distance from 0 to the segments ``P + l D``, ``l`` in [0, 1]."""
+    k = _scale(P, D)
+    P, D = P / k, D / k
     den = _sq(D)
     with np.errstate(invalid="ignore", divide="ignore"):
         lam = np.clip(-_dot(P, D) / den, 0, 1)
     lam = np.where(den > 0, lam, 0.0)
-    return np.sqrt(_sq(P + lam * D).min(axis=-1))
+    return (k * np.sqrt(_sq(P + lam * D))).min(axis=-1)
 
 
 def _ratio_max(c, e, a, b):
@@ -321,6 +334,8 @@ def _ratio_max(c, e, a, b):
     at 0, 1 or one of its roots.  The candidates are compared on the expanded quadratics; the
     value at the chosen ``l`` is recomputed directly (no cancellation) by the caller.
     """
+    k = _scale(c, e, a, b)  # the ratio does not change; the products below stay in range
+    c, e, a, b = c / k, e / k, a / k, b / k
     p0, p1, p2 = _sq(c), 2 * _dot(c, e), _sq(e)
     q0, q1, q2 = _sq(a), 2 * _dot(a, b), _sq(b)
     A2 = p2 * q1 - p1 * q2
@@ -1207,6 +1222,8 @@ complementary_peak.__doc__ = complementary_peak.__doc__.replace("{params}", _LOO
 def _pm_branches(band: _LoopBand, x: np.ndarray):
     """Per segment plant and root of ``|L| = 1`` in ``l``: the angle to -1 (radians; inf: no crossing)."""
     Ncv, Dcv, Nv, Dv, u0, u1, v0, v1 = band._segments(x)
+    k = _scale(u0, u1, v0, v1)  # |L| = 1 and arg L do not change
+    u0, u1, v0, v1 = u0 / k, u1 / k, v0 / k, v1 / k
     al = np.abs(u1) ** 2 - np.abs(v1) ** 2
     be = 2 * ((u0 * np.conj(u1)).real - (v0 * np.conj(v1)).real)
     ga = np.abs(u0) ** 2 - np.abs(v0) ** 2
