@@ -32,7 +32,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from kharitonov_ude.analysis._worstcase import (  # noqa: E402
+from kharitonov_ude.analysis._worstcase import (
     complementary_peak,
     disturbance_peak,
     loop_worst_case,
@@ -110,10 +110,14 @@ def ude_baseline(fam, members: int, grid: int):
     return best
 
 
-def timed(fn):
+def timed(fn, *args):
     t = time.perf_counter()
-    out = fn()
+    out = fn(*args)
     return time.perf_counter() - t, out
+
+
+def both_peaks(*fam):
+    return sensitivity_peak(*fam), complementary_peak(*fam)
 
 
 def main() -> int:
@@ -132,16 +136,16 @@ def main() -> int:
             te, tb = [], []
             for _ in range(args.repeats):
                 if kind == "loop":
-                    t1, res = timed(lambda: loop_worst_case(*fam))
-                    t2, base = timed(lambda: loop_baseline(fam, args.members, args.grid))
+                    t1, res = timed(loop_worst_case, *fam)
+                    t2, base = timed(loop_baseline, fam, args.members, args.grid)
                     exact = (res.sensitivity.peak, res.complementary.peak)
                 elif kind == "peaks":
-                    t1, res = timed(lambda: (sensitivity_peak(*fam), complementary_peak(*fam)))
-                    t2, base = timed(lambda: loop_baseline(fam, args.members, args.grid))
+                    t1, res = timed(both_peaks, *fam)
+                    t2, base = timed(loop_baseline, fam, args.members, args.grid)
                     exact = (res[0].peak, res[1].peak)
                 else:
-                    t1, res = timed(lambda: disturbance_peak(*fam))
-                    t2, b = timed(lambda: ude_baseline(fam, args.members, args.grid))
+                    t1, res = timed(disturbance_peak, *fam)
+                    t2, b = timed(ude_baseline, fam, args.members, args.grid)
                     exact, base = (res.peak,), (b,)
                 te.append(t1)
                 tb.append(t2)

@@ -262,10 +262,18 @@ def test_random_families_property(seed):
 def test_robust_stability_verdict_agrees_with_sampled_roots():
     for seed in range(3):
         rng, fam, res = random_loop(seed)
+        assert res.robustly_stable
         Nc, Dc = fam[0], fam[1]
         N, D, idx = loop_pairs(*fam[2:], rng)
         polys = [np.polyadd(np.convolve(Dc, D[j])[::-1], np.convolve(Nc, N[i])[::-1])[::-1] for i, j in idx[::5]]
         assert all_hurwitz(polys)
+    # Note 1.3: the failing segment reported contains a member that numpy's roots show unstable
+    # (the note: l = 0.61 on Np from (1/2, 3/2) to (2, 3/2) over Dp = K1).
+    m = loop_worst_case(NC, DC, NP_LO, NP_HI, DP_LO, DP_HI).sensitivity.member
+    (n0, n1), (d0, d1) = np.array(m["np"]), np.array(m["dp"])
+    members = [np.polyadd(np.convolve(DC, (1 - l) * d0 + l * d1)[::-1], np.convolve(NC, (1 - l) * n0 + l * n1)[::-1])[::-1]
+               for l in np.linspace(0, 1, 101)]
+    assert all_hurwitz([members[0], members[-1]]) and not all_hurwitz(members)
 
 
 def test_segment_interior_worst_case_beats_every_vertex_and_sample():
@@ -353,7 +361,7 @@ def test_gain_margins_vertex_set_checked_when_segments_agree():
 def test_gain_margins_agree_with_the_exact_segment_engine(seed):
     # The interim margins (vertex set, exact segment checks, bisection when a check fails) against
     # the exact one-parameter range over the 32 GKT segments.
-    rng, fam, res = random_loop(seed)
+    _, fam, res = random_loop(seed)
     exact = wc._segment_gain_set(wc._loop_family(*fam))
     piece = [(a, b) for a, b in exact.intervals if (a is None or a < 1) and (b is None or b > 1)]
     assert len(piece) == 1
@@ -480,6 +488,19 @@ def test_errors_name_the_field(call, field):
         call()
     assert info.value.field == field
     assert "\n" not in str(info.value)
+
+
+def test_scaled_coefficients_give_the_same_peaks_without_overflow():
+    import warnings
+
+    base = loop_worst_case([1], [1], [1], [1], [2, 3, 1], [2.2, 3.3, 1])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no overflow warnings on the way
+        big = loop_worst_case([1e150], [1], [1], [1], [2e150, 3e150, 1e150], [2.2e150, 3.3e150, 1e150])
+        ude = disturbance_peak([1e-200, 1e-200], [0, 1e-200], [1, 1], [2, 1])
+    assert big.sensitivity.peak == pytest.approx(base.sensitivity.peak, rel=1e-12)
+    assert big.complementary.peak == pytest.approx(base.complementary.peak, rel=1e-12)
+    assert ude.peak == pytest.approx(disturbance_peak([1, 1], [0, 1], [1, 1], [2, 1]).peak, rel=1e-12)
 
 
 def test_speed_degree_six():

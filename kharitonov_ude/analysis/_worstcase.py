@@ -461,7 +461,7 @@ class _LoopBand:
 
     def evaluate(self, x):
         x = np.asarray(x, dtype=float)
-        Ncv, Dcv, Nv, Dv, u0, u1, v0, v1 = self._segments(x)
+        *_, u0, u1, v0, v1 = self._segments(x)
         a, b = u0 + v0, u1 + v1  # delta along each segment plant
         c, e = (v0, v1) if self.kind == "S" else (u0, u1)
         f, lam = _ratio_max(c, e, a, b)
@@ -1068,7 +1068,7 @@ class _LoopFamily:
         segs = self.exact_segments(kk)
         verdict, sure = hurwitz_float_verdicts(np.concatenate([P0, P1]))
         for i in np.flatnonzero(~sure):
-            idx, p0, p1 = segs[i % 32]
+            _, p0, p1 = segs[i % 32]
             verdict[i] = hurwitz_exact(p0 if i < 32 else p1)
         ends = verdict[:32] & verdict[32:]
         if not ends.all():
@@ -1221,7 +1221,7 @@ complementary_peak.__doc__ = complementary_peak.__doc__.replace("{params}", _LOO
 
 def _pm_branches(band: _LoopBand, x: np.ndarray):
     """Per segment plant and root of ``|L| = 1`` in ``l``: the angle to -1 (radians; inf: no crossing)."""
-    Ncv, Dcv, Nv, Dv, u0, u1, v0, v1 = band._segments(x)
+    *_, u0, u1, v0, v1 = band._segments(x)
     k = _scale(u0, u1, v0, v1)  # |L| = 1 and arg L do not change
     u0, u1, v0, v1 = u0 / k, u1 / k, v0 / k, v1 / k
     al = np.abs(u1) ** 2 - np.abs(v1) ** 2
@@ -1329,8 +1329,7 @@ def _phase_margin(fam: _LoopFamily, unstable) -> PhaseMargin:
         lo /= 10
     n = int(min(4000, max(400, 80 * math.log10(hi / lo))))
     x = np.geomspace(lo, hi, n)
-    pm, lam = _pm_branches(band, x)
-    V = pm.reshape(n, -1)
+    V = _pm_branches(band, x)[0].reshape(n, -1)
     best = (math.inf, None, None)  # (angle, x, (segment, l) or ("vertex", i, j))
     for angle, xv, i, j in vertex:
         if angle < best[0]:
@@ -1364,7 +1363,7 @@ def _phase_margin(fam: _LoopFamily, unstable) -> PhaseMargin:
                   "segment": f"Np = {_K[i]}, Dp = {_K[j]} (vertex plant)", "l": 0.0}
     else:
         col = where[1]
-        seg, root = divmod(col, 2)
+        seg = col // 2  # columns are (segment, root of the quadratic)
         _, lam_v = _pm_branches(band, np.array([xv]))
         member = _loop_member(NK, DK, seg, float(lam_v.reshape(1, -1)[0, col]))
     return PhaseMargin(
@@ -1523,8 +1522,9 @@ def gain_margins(Nc, Dc, np_lower, np_upper, dp_lower, dp_upper) -> GainMargins:
 
     Two separate steps.  (1) The stable set of ``k > 0`` (``_stable_gain_set``): the exact
     one-parameter set common to the 16 vertex polynomials ``Dc Dp_j + k Nc Np_i``; the piece that
-    contains ``k = 1`` gives the margins.  The exact engine for one-parameter ranges over the 32
-    GKT segments replaces this step (the lead swaps it in); the rest stays.  (2) Exact checks with
+    contains ``k = 1`` gives the margins.  The exact one-parameter range over the 32 GKT segments
+    (``_segment_gain_set``, on the segment engine of ``stability/_segment_range.py``) replaces this
+    step when the lead swaps it in; the rest stays.  (2) Exact checks with
     the segment test on the 32 GKT segments: at ``k = 1`` (robust stability) and just inside
     each finite margin (relative ``1e-6``).  If a segment fails there, the vertex margin is too
     optimistic: the margin is then found by bisection in ``k`` with exact segment tests, to
