@@ -64,6 +64,20 @@ from .spec._spec import Spec, example, example_names, load_spec, parse_spec, spe
 from .synthesis._synthesis import SynthesisResult, synthesize
 from .synthesis._export import ControllerSystems, DiscreteFilter, controller_systems, discretize_filter
 from .analysis._trange import AdmissibleT, admissible_T
+from .analysis._worstcase import (
+    DisturbancePeak,
+    GainMargins,
+    LoopPeak,
+    LoopWorstCase,
+    PhaseMargin,
+    complementary_peak,
+    disturbance_peak,
+    gain_margins,
+    loop_worst_case,
+    phase_margin,
+    sensitivity_peak,
+    worst_case,
+)
 from .stability._oneparam import ParameterRange, common_parameter_range, parameter_range
 from .stability._segment_range import SegmentFamily, segment_family, segment_parameter_range
 
@@ -174,6 +188,18 @@ __all__ = [
     "AdmissibleT",
     "admissible_T",
     "Margins",
+    "worst_case",
+    "DisturbancePeak",
+    "disturbance_peak",
+    "LoopWorstCase",
+    "loop_worst_case",
+    "LoopPeak",
+    "sensitivity_peak",
+    "complementary_peak",
+    "GainMargins",
+    "gain_margins",
+    "PhaseMargin",
+    "phase_margin",
     "margins",
     "decay_rate",
     "damping_ratio",

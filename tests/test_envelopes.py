@@ -23,7 +23,8 @@ import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
 import kharitonov_ude as ku  # noqa: E402
-from kharitonov_ude.plotting._envelopes import _radial_range, ude_arrays  # noqa: E402
+from kharitonov_ude.analysis._worstcase import ude_arrays  # noqa: E402
+from kharitonov_ude.plotting._envelopes import _radial_range  # noqa: E402
 from kharitonov_ude.spec._spec import load_spec  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -127,7 +128,7 @@ def test_bode_envelope_of_the_pi_loop_by_hand():
 def test_bode_margins_come_from_the_worst_case_engine():
     data = ku.bode_envelope_data(PID_OK, count=50)
     from kharitonov_ude.analysis import _worstcase as wc
-    from kharitonov_ude.plotting._envelopes import loop_arrays
+    from kharitonov_ude.analysis._worstcase import loop_arrays
 
     pm = wc.phase_margin(*loop_arrays(PID_OK))
     gm = wc.gain_margins(*loop_arrays(PID_OK))

@@ -26,7 +26,6 @@ from kharitonov_ude import (
     decay_rate,
     example,
     load_spec,
-    monte_carlo,
     sample_members,
     synthesize,
 )

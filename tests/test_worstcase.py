@@ -326,17 +326,19 @@ def test_note_5_3_gain_set_and_margins():
     # Note 5.3: the 16 vertices give (0, 0.20018) u (0.99073, inf); the true set (32 segments) is
     # (0, 0.18315) u (1.01975, inf), so the nominal K = 1 is unstable.
     gm = gain_margins(NC, DC, NP_LO, NP_HI, DP_LO, DP_HI)
-    (a, b), (c, d) = gm.gain_set
-    assert a == 0 and b == pytest.approx(0.20018, abs=5e-6) and c == pytest.approx(0.99073, abs=5e-6) and d is None
+    (a, b), (c, d) = gm.gain_set  # the exact set over the 32 segments, not the vertices' wider one
+    assert a == 0 and b == pytest.approx(0.18315, abs=5e-6) and c == pytest.approx(1.01975, abs=5e-6) and d is None
     assert (gm.lower, gm.upper) == (1.0, 1.0)  # not robustly stable at k = 1
+    vertices = wc._stable_gain_set(wc._loop_family(NC, DC, NP_LO, NP_HI, DP_LO, DP_HI))
+    (a, b), (c, d) = vertices.intervals  # the 16 vertices alone are wrong on both gaps
+    assert b == pytest.approx(0.20018, abs=5e-6) and c == pytest.approx(0.99073, abs=5e-6)
     # The same loop with C scaled by 0.12 (note 5.4) is robustly stable; its upper margin is
-    # 0.18315 / 0.12 by the true set, which the vertex set (0.20018 / 0.12) overestimates: the
-    # exact segment check just inside the vertex margin fails and the bisection finds the true one.
+    # 0.18315 / 0.12 by the true set, which the vertex set (0.20018 / 0.12) overestimates.
     gm = gain_margins(NC_012, DC, NP_LO, NP_HI, DP_LO, DP_HI)
     assert gm.lower is None
     assert gm.upper == pytest.approx(0.18315 / 0.12, abs=1e-4)
-    assert gm.gain_set[0][1] == pytest.approx(0.20018 / 0.12, abs=1e-4)
-    assert not gm.checked and "bisection" in gm.method
+    assert gm.gain_set[0][1] == pytest.approx(0.18315 / 0.12, abs=1e-4)
+    assert gm.checked and "32 GKT extremal segments" in gm.method
 
 
 def test_gain_margins_vertex_set_checked_when_segments_agree():

@@ -100,13 +100,16 @@ from fractions import Fraction
 
 import numpy as np
 
-from .._errors import SpecError
+from .._errors import SpecError, SpecTypeError
 from .._validate import real_number, real_vector
 from ..stability._oneparam import ParameterRange, common_parameter_range
 from ..stability._routh import hurwitz_exact, hurwitz_float_verdicts, max_real_part
 from ..stability._segments import bialas_float, segment_is_stable_exact
 
 __all__ = [
+    "worst_case",
+    "ude_arrays",
+    "loop_arrays",
     "DisturbancePeak",
     "disturbance_peak",
     "DisturbanceEnvelope",
@@ -679,6 +682,13 @@ class DisturbancePeak:
         Every member ``Pc`` is Hurwitz (decided exactly on the 12 GKT segments).
     evaluations : int
         Frequencies evaluated (each an exact value-set computation).
+
+    Examples
+    --------
+    >>> import kharitonov_ude as ku
+    >>> p = ku.worst_case(ku.example("servo"))
+    >>> p.robustly_stable, p.peak <= p.upper_bound <= p.peak * (1 + 1e-3)
+    (True, True)
     """
 
     peak: float
@@ -706,6 +716,14 @@ class LoopPeak:
 
     Attributes are those of :class:`DisturbancePeak` (``member`` is ``{"np", "dp", "segment", "l"}``),
     plus ``kind``: ``"sensitivity"`` or ``"complementary"``.
+
+    Examples
+    --------
+    >>> import kharitonov_ude as ku
+    >>> loop = ku.IntervalPlantLoop([2, 1], [0, 1], [1], [2], [1, 2, 1], [1.5, 3, 1])   # PI, interval plant
+    >>> s = ku.sensitivity_peak(*ku.analysis._worstcase.loop_arrays(loop))
+    >>> round(s.peak, 2), s.peak <= s.upper_bound
+    (4.34, True)
     """
 
     kind: str
@@ -745,6 +763,13 @@ class PhaseMargin:
         ``{"np", "dp", "segment", "l"}``.
     vertex_phase_margin : float or None
         The same over the 16 vertex plants only (exact crossovers): shows what vertices miss.
+
+    Examples
+    --------
+    >>> import kharitonov_ude as ku
+    >>> loop = ku.IntervalPlantLoop([2, 1], [0, 1], [1], [2], [1, 2, 1], [1.5, 3, 1])   # PI, interval plant
+    >>> round(ku.phase_margin(*ku.analysis._worstcase.loop_arrays(loop)).phase_margin, 1)
+    13.9
     """
 
     phase_margin: float | None
@@ -781,6 +806,14 @@ class GainMargins:
         The exact segment test passed just inside each finite margin (and at ``k = 1``).
     limiting : dict
         For each finite margin, the vertex or segment that limits it.
+
+    Examples
+    --------
+    >>> import kharitonov_ude as ku
+    >>> loop = ku.IntervalPlantLoop([2, 1], [0, 1], [1], [2], [1, 2, 1], [1.5, 3, 1])   # PI, interval plant
+    >>> g = ku.gain_margins(*ku.analysis._worstcase.loop_arrays(loop))
+    >>> g.lower, g.upper          # no gain factor k > 0 destabilises this PI loop
+    (None, None)
     """
 
     lower: float | None
@@ -803,7 +836,16 @@ class GainMargins:
 
 @dataclass(frozen=True)
 class LoopWorstCase:
-    """All worst-case figures of a fixed controller around an interval plant."""
+    """All worst-case figures of a fixed controller around an interval plant.
+
+    Examples
+    --------
+    >>> import kharitonov_ude as ku
+    >>> loop = ku.IntervalPlantLoop([2, 1], [0, 1], [1], [2], [1, 2, 1], [1.5, 3, 1])   # PI, interval plant
+    >>> w = ku.worst_case(loop)
+    >>> w.robustly_stable, sorted(w.to_dict())[:3]
+    (True, ['complementary_frequency', 'complementary_member', 'complementary_peak'])
+    """
 
     sensitivity: LoopPeak
     complementary: LoopPeak
@@ -1473,9 +1515,9 @@ def _limiting_vertex(fam: _LoopFamily, k: float) -> dict:
 
 
 def _gain_margins(fam: _LoopFamily, unstable) -> GainMargins:
-    kset = _stable_gain_set(fam)
+    kset = _segment_gain_set(fam)  # exact: the one-parameter range over the 32 GKT segments
     gain_set = tuple((0.0 if lo is None else lo, hi) for lo, hi in kset.intervals)
-    method = "vertex one-parameter set, exact segment test at k = 1 and just inside each margin"
+    method = "exact one-parameter range in k over the 32 GKT extremal segments (checked just inside each margin)"
     if unstable is not None or not kset.contains(1.0):
         limiting = {"k = 1": _unstable_member(fam, unstable)} if unstable is not None else {}
         return GainMargins(1.0, 1.0, gain_set, method, True, limiting)
@@ -1520,16 +1562,14 @@ def gain_margins(Nc, Dc, np_lower, np_upper, dp_lower, dp_upper) -> GainMargins:
     """Factors ``k < 1`` and ``k > 1`` by which the controller gain can move before some member of
     ``Dc Dp + k Nc Np`` loses stability.
 
-    Two separate steps.  (1) The stable set of ``k > 0`` (``_stable_gain_set``): the exact
-    one-parameter set common to the 16 vertex polynomials ``Dc Dp_j + k Nc Np_i``; the piece that
-    contains ``k = 1`` gives the margins.  The exact one-parameter range over the 32 GKT segments
-    (``_segment_gain_set``, on the segment engine of ``stability/_segment_range.py``) replaces this
-    step when the lead swaps it in; the rest stays.  (2) Exact checks with
-    the segment test on the 32 GKT segments: at ``k = 1`` (robust stability) and just inside
-    each finite margin (relative ``1e-6``).  If a segment fails there, the vertex margin is too
-    optimistic: the margin is then found by bisection in ``k`` with exact segment tests, to
-    relative ``1e-9`` (``checked`` false; ``method`` says so).  Until the segment engine is in,
-    a segment-only gap strictly inside the vertex piece, away from its ends, is not looked for.
+    Two steps.  (1) The stable set of ``k > 0``: the exact one-parameter range over the 32 GKT
+    extremal segments ``Dc Dp + k Nc Np`` (bilinear in ``k`` and the segment parameter; the
+    segment engine of ``stability/_segment_range.py``); the piece that contains ``k = 1`` gives
+    the margins.  The 16 vertex polynomials alone can be wrong on both sides (note 5.3).  (2)
+    Exact checks with the segment test on the 32 GKT segments at ``k = 1`` (robust stability)
+    and just inside each finite margin (relative ``1e-6``); a failure there (which the exact set
+    rules out) would fall back to a bisection in ``k`` with exact segment tests, and
+    ``checked`` would say so.
 
     ``lower``/``upper`` are ``None`` when no factor on that side destabilises, and both ``1.0``
     when the family is not robustly stable at ``k = 1``.
@@ -1662,3 +1702,82 @@ def loop_envelope(Nc, Dc, np_lower, np_upper, dp_lower, dp_upper, w) -> LoopEnve
 
 
 loop_envelope.__doc__ = loop_envelope.__doc__.replace("{params}", _LOOP_PARAMETERS)
+
+
+# ----------------------------------------------------------------------------
+# the models
+# ----------------------------------------------------------------------------
+
+
+def loop_arrays(loop) -> tuple:
+    """``(Nc, Dc, np_lower, np_upper, dp_lower, dp_upper)`` as the worst-case engine takes them."""
+    return (list(loop.controller_num), list(loop.controller_den), list(loop.num_lower), list(loop.num_upper),
+            list(loop.den_lower), list(loop.den_upper))
+
+
+def ude_arrays(design) -> tuple:
+    """``(F0, F2, p_lower, p_upper, r1, r2)`` with ``Pc = F0 + r F2 P`` (the engine's UDE family).
+
+    ``F2 = Df - Nf``, ``F0 = Df (Pm + Pk) - F2 Pa`` at the design's ``T``; ``P`` the plant's interval
+    polynomial ``s^n + sum (a_i + f_i) s^(i-1)``; ``r = b0/b`` over the gain interval (one value for a
+    known gain).  Exact coefficients rounded once."""
+    A, B, _ = design.pc_parts()
+    Nf, Df = design.filter_polynomials()
+    m = max(len(Nf), len(Df))
+    F2 = [float((Df[i] if i < len(Df) else 0) - (Nf[i] if i < len(Nf) else 0)) for i in range(m)]
+    F0 = [float(a - b) for a, b in zip(A, B)]
+    a = design.plant.a
+    p_lower = [x + f for x, f in zip(a, design.plant.f_lower)] + [1.0]
+    p_upper = [x + f for x, f in zip(a, design.plant.f_upper)] + [1.0]
+    lo, hi = design.plant.b_interval
+    r = sorted((design.b_nominal / lo, design.b_nominal / hi))
+    return F0, F2, p_lower, p_upper, r[0], r[1]
+
+
+
+def worst_case(model, *, rtol: float = DEFAULT_RTOL):
+    """The worst case in frequency over a whole family, exact per frequency, certified over frequency.
+
+    Parameters
+    ----------
+    model : UDEDesign or IntervalPlantLoop
+        A UDE loop (any filter, a known or uncertain gain; ``T`` required): the
+        largest ``|Y/D(jw)|`` of the disturbance response ``Y/D = r (Df - Nf) / Pc``.
+        A fixed controller around an interval plant: the sensitivity and
+        complementary peaks, the gain margins (exact, over the 32 GKT segments)
+        and the smallest phase margin (an estimate, see :func:`phase_margin`).
+    rtol : float
+        Relative gap at which the certified peak searches stop.
+
+    Returns
+    -------
+    DisturbancePeak or LoopWorstCase
+        ``to_dict()`` has ``disturbance_peak``, ``disturbance_frequency`` (UDE),
+        or ``sensitivity_peak``, ``complementary_peak``, ``gain_margin_lower``,
+        ``gain_margin_upper``, ``phase_margin`` (loops).
+
+    Examples
+    --------
+    >>> import kharitonov_ude as ku
+    >>> d = ku.worst_case(ku.example("servo")).to_dict()
+    >>> round(d["disturbance_peak"], 7), round(d["disturbance_frequency"], 2)   # the member f = 0: 5 T / 50 near w = 5
+    (0.0004998, 5.0)
+    >>> loop = ku.IntervalPlantLoop([2, 1], [0, 1], [1], [2], [1, 2, 1], [1.5, 3, 1])   # PI around [1, 2]/(s^2 + ...)
+    >>> w = ku.worst_case(loop).to_dict()
+    >>> w["gain_margin_upper"] is None, round(w["sensitivity_peak"], 2), round(w["phase_margin"], 1)
+    (True, 4.34, 13.9)
+    """
+    from ..families._loop import IntervalPlantLoop
+    from ..families._model import UDEDesign
+    from .._validate import design_or_family
+
+    model = design_or_family("model", model)
+    if isinstance(model, UDEDesign):
+        if model.T is None:
+            raise SpecError("controller.T", "missing required key (the worst case needs the filter time constant)")
+        return disturbance_peak(*ude_arrays(model), rtol=rtol)
+    if isinstance(model, IntervalPlantLoop):
+        return loop_worst_case(*loop_arrays(model), rtol=rtol)
+    raise SpecTypeError("model", f"the worst case in frequency is computed for a UDE design (disturbance peak) or "
+                        f"a fixed controller around an interval plant (sensitivity, margins); got "
+                        f"{type(model).__name__}")

@@ -78,7 +78,11 @@ def build_parser() -> argparse.ArgumentParser:
                         help="the exact set of filter time constants T > 0 that keep the design robustly stable "
                              "(the spec's T is ignored and may be absent)")
     parser.add_argument("--margins", action="store_true",
-                        help="decay rate and box scaling of the design at its T")
+                        help="decay rate, damping ratio (or spectral radius) and box scaling of the family")
+    parser.add_argument("--worst-case", action="store_true",
+                        help="the worst case in frequency over the family: the disturbance peak of a UDE loop; "
+                             "sensitivity and complementary peaks, gain and phase margins of a fixed controller "
+                             "around an interval plant")
     parser.add_argument("--exact", action="store_true",
                         help="with --t-range/--margins: also give the ends as exact algebraic numbers (sympy)")
     parser.add_argument("--budget", type=_positive_int, metavar="N",
@@ -448,9 +452,17 @@ def main(argv=None) -> int:
                 raise _UsageError("--plot does not combine with --synthesize")
             if args.force and not args.write_spec:
                 raise _UsageError("--force only applies together with --plot FILE or --write-spec FILE")
-            if args.t_range or args.margins or args.exact:
-                raise _UsageError("--synthesize does not combine with --t-range, --margins or --exact")
+            if args.t_range or args.margins or args.exact or args.worst_case:
+                raise _UsageError("--synthesize does not combine with --t-range, --margins, --worst-case or --exact")
             return _run_synthesis(spec, args)
+        if args.worst_case:
+            if args.t_range or args.margins or args.exact:
+                raise _UsageError("--worst-case does not combine with --t-range, --margins or --exact")
+            if args.samples or args.plot or args.force or args.plot_samples is not None:
+                raise _UsageError("--samples and --plot apply to the robustness check, not to --worst-case")
+            from ._cli_worstcase import run as run_worst_case
+
+            return run_worst_case(spec, args, PROG)
         if args.t_range or args.margins:
             if args.samples:
                 raise _UsageError("--samples applies to the robustness check, not to --t-range or --margins")

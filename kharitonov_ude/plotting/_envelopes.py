@@ -76,31 +76,6 @@ def loop_target(target, picture: str) -> IntervalPlantLoop:
                         f"(IntervalPlantLoop); got {kind}{hint}")
 
 
-def loop_arrays(loop: IntervalPlantLoop) -> tuple:
-    """``(Nc, Dc, np_lower, np_upper, dp_lower, dp_upper)`` as the worst-case engine takes them."""
-    return (list(loop.controller_num), list(loop.controller_den), list(loop.num_lower), list(loop.num_upper),
-            list(loop.den_lower), list(loop.den_upper))
-
-
-def ude_arrays(design: UDEDesign) -> tuple:
-    """``(F0, F2, p_lower, p_upper, r1, r2)`` with ``Pc = F0 + r F2 P`` (the engine's UDE family).
-
-    ``F2 = Df - Nf``, ``F0 = Df (Pm + Pk) - F2 Pa`` at the design's ``T``; ``P`` the plant's interval
-    polynomial ``s^n + sum (a_i + f_i) s^(i-1)``; ``r = b0/b`` over the gain interval (one value for a
-    known gain).  Exact coefficients rounded once."""
-    A, B, _ = design.pc_parts()
-    Nf, Df = design.filter_polynomials()
-    m = max(len(Nf), len(Df))
-    F2 = [float((Df[i] if i < len(Df) else 0) - (Nf[i] if i < len(Nf) else 0)) for i in range(m)]
-    F0 = [float(a - b) for a, b in zip(A, B)]
-    a = design.plant.a
-    p_lower = [x + f for x, f in zip(a, design.plant.f_lower)] + [1.0]
-    p_upper = [x + f for x, f in zip(a, design.plant.f_upper)] + [1.0]
-    lo, hi = design.plant.b_interval
-    r = sorted((design.b_nominal / lo, design.b_nominal / hi))
-    return F0, F2, p_lower, p_upper, r[0], r[1]
-
-
 def _kharitonov(lower, upper) -> np.ndarray:
     """The four Kharitonov polynomials K1..K4 of coefficient bounds, rows (4, len)."""
     return np.array([[hi if kharitonov_choice(p, i) else lo for i, (lo, hi) in enumerate(zip(lower, upper))]
@@ -270,7 +245,7 @@ def bode_envelope_data(target, omegas=None, *, count: int = ENVELOPE_POINTS) -> 
     loop = loop_target(target, "A robust Bode envelope")
     count = whole_number("count", count, minimum=2)
     w = _omegas("omegas", omegas, lambda: _loop_grid(loop, count))
-    args = loop_arrays(loop)
+    args = wc.loop_arrays(loop)
     env = wc.loop_envelope(*args, w)
     v = _loop_values(loop, w)
     nominal = np.unwrap(np.angle(np.where(v.defined, v.L0, 1.0)))  # one branch along the frequencies
@@ -512,7 +487,7 @@ def nyquist_band_data(target, omegas=None, *, count: int = ENVELOPE_POINTS, angl
     inner, outer = _radial_range(v.c[:, None] * v.NK, v.DK, u)
     bad = ~np.isfinite(theta)
     inner, outer = np.where(bad, np.nan, inner), np.where(bad, np.nan, outer)
-    peak = wc.sensitivity_peak(*loop_arrays(loop))
+    peak = wc.sensitivity_peak(*wc.loop_arrays(loop))
     return NyquistBand(w, np.where(bad, np.nan, theta), inner, outer, v.L0, bool(peak.robustly_stable),
                        float(peak.peak), peak.frequency)
 
@@ -722,7 +697,7 @@ def disturbance_envelope_data(target, omegas=None, *, T=None, count: int = ENVEL
     count = whole_number("count", count, minimum=2)
     w = _omegas("omegas", omegas, lambda: _grid_around(
         [[float(c) for c in p] for t in family.tests for p in (t.start, t.end) if p is not None], count))
-    F0, F2, p_lower, p_upper, r1, r2 = ude_arrays(design)
+    F0, F2, p_lower, p_upper, r1, r2 = wc.ude_arrays(design)
     env = wc.disturbance_envelope(F0, F2, p_lower, p_upper, w, r1, r2)
     peak = wc.disturbance_peak(F0, F2, p_lower, p_upper, r1, r2)
     q = family.centre()

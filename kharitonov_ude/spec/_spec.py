@@ -17,8 +17,8 @@ from .._errors import SpecError, SpecTypeError
 from ..families._affine import AffinePolynomial
 from ..families._interval import IntervalPolynomial
 from ..families._loop import IntervalPlantLoop
-from ..families._model import IntervalPlant, ReferenceModel, UDEDesign
-from .._validate import describe, quote, real_number
+from ..families._model import IntervalPlant, UDEDesign
+from .._validate import describe, quote
 
 __all__ = ["Spec", "parse_spec", "load_spec", "example", "example_names", "example_spec", "spec_text", "write_spec"]
 
