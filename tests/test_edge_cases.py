@@ -343,6 +343,7 @@ def test_degree_20_interval_family_at_its_exact_threshold():
         assert [v.hurwitz for v in verdict.vertices] == [exact_hurwitz(k) for k in family.kharitonov().values()]
 
 
+@pytest.mark.slow  # a brute-force comparison of a second or more: run in CI (.ci/run)
 def test_degree_20_ude_design_near_its_largest_T():
     # n = 19 (Pc of degree 20): Pm = (s + 1)^19, k = 0, f_i in [-0.9 am_i, 0]: stable as T -> 0
     # (Pc -> Pm), unstable for large T (Pc / T -> s Q, Q's box is not robustly stable).

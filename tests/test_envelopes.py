@@ -286,6 +286,7 @@ def _below(fig, ax, legend_axes):
     return legend.y1 <= legend_axes.get_window_extent(renderer).y0 and fig.bbox.contains(legend.x0, legend.y0)
 
 
+@pytest.mark.slow  # a brute-force comparison of a second or more: run in CI (.ci/run)
 def test_drawings_are_labelled_and_legends_clear_of_the_data():
     fig = plt.figure(figsize=(8, 7), layout="constrained")
     mag, phase = ku.plot_bode_envelope(PID_OK, count=80, ax=fig.subplots(2, 1, sharex=True))

@@ -335,6 +335,7 @@ def ude_designs(draw):
     return UDEDesign(IntervalPlant(a, lo, hi, b=b), ReferenceModel(am), k=k, T=T, filter_num=num, filter_den=den)
 
 
+@pytest.mark.slow  # a brute-force comparison of a second or more: run in CI (.ci/run)
 @settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(ude_designs())
 def test_random_ude_families_agree_with_edge_sampling(design):

@@ -444,6 +444,7 @@ def ude_designs(draw):
     return UDEDesign(plant, ReferenceModel(am, am[0]), k, T)
 
 
+@pytest.mark.slow  # a brute-force comparison of a second or more: run in CI (.ci/run)
 @pytest.mark.filterwarnings("ignore::kharitonov_ude.KharitonovWarning")  # random Pm + Pk may be unstable
 @PROPERTY
 @given(design=ude_designs())
@@ -465,6 +466,7 @@ coefficient_rows = st.integers(1, 12).flatmap(
 ).filter(lambda c: c[-1] != 0)
 
 
+@pytest.mark.slow  # a brute-force comparison of a second or more: run in CI (.ci/run)
 @PROPERTY
 @given(rows=st.lists(coefficient_rows, min_size=1, max_size=8), e=st.integers(-40, 40))
 def test_batch_verdict_is_exact_and_invariant(rows, e):

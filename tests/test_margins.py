@@ -199,6 +199,7 @@ def designs_with_T(draw):
     return d.with_T(T)
 
 
+@pytest.mark.slow  # a brute-force comparison of a second or more: run in CI (.ci/run)
 @pytest.mark.filterwarnings("ignore::kharitonov_ude.KharitonovWarning")  # random gains may make Pm + Pk unstable
 @settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(designs_with_T())
@@ -218,6 +219,7 @@ def test_decay_rate_agrees_with_dense_edge_sampling(d):
         assert check_design(d).robustly_stable == (alpha > 0)
 
 
+@pytest.mark.slow  # a brute-force comparison of a second or more: run in CI (.ci/run)
 @pytest.mark.filterwarnings("ignore::kharitonov_ude.KharitonovWarning")  # random gains may make Pm + Pk unstable
 @settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(designs_with_T())

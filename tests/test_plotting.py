@@ -456,6 +456,7 @@ def _assert_figure_quality(ax):
     assert legend is not None and len(legend.get_texts()) >= 2
 
 
+@pytest.mark.slow  # a brute-force comparison of a second or more: run in CI (.ci/run)
 def test_drawing_functions_return_the_axes_they_draw_on():
     design = soft_servo(0.05)
     region = ku.stability_region_data(design, "k1", "k2", np.linspace(-40, 60, 12), np.linspace(-20, 20, 12))

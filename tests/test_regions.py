@@ -534,6 +534,7 @@ def segment_families(draw):
     return name, _inside_poly(draw, region, n, True), _inside_poly(draw, region, n, True)
 
 
+@pytest.mark.slow  # a brute-force comparison of a second or more: run in CI (.ci/run)
 @settings(max_examples=20, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(segment_families())
 def test_extremes_on_a_segment_against_sampling(case):

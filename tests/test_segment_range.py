@@ -262,6 +262,7 @@ def family_strategy():
     return build()
 
 
+@pytest.mark.slow  # a brute-force comparison of a second or more: run in CI (.ci/run)
 @settings(max_examples=20, deadline=None)
 @given(st.lists(family_strategy(), min_size=1, max_size=2))
 def test_random_segment_families_against_brute_force(families):

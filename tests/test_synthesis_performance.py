@@ -163,6 +163,7 @@ def test_damping_estimate_is_never_above_any_member(m, centre_roots, widths, see
     assert est <= damping_of_rows(rows).min() + 1e-6
 
 
+@pytest.mark.slow  # a brute-force comparison of a second or more: run in CI (.ci/run)
 def test_zeta_requirement_is_met():
     soft = load_spec(SOFT_SPEC).design
     r = quiet(design=soft, k_bound=20.0, alpha=0, zeta=0.5)
@@ -176,6 +177,7 @@ def test_zeta_requirement_is_met():
     assert "damping ratio >= 0.5" in r.report(symbolic=False)
 
 
+@pytest.mark.slow  # a brute-force comparison of a second or more: run in CI (.ci/run)
 def test_cli_zeta_and_the_new_json_keys(capsys):
     code = main([SOFT_SPEC, "--synthesize", "--k-bound", "20", "--zeta", "0.5", "--json"])
     out, err = capsys.readouterr()

@@ -204,6 +204,7 @@ def all_hurwitz(polys):
 # ----------------------------------------------------------------------------
 
 
+@pytest.mark.slow  # a brute-force comparison of a second or more: run in CI (.ci/run)
 @pytest.mark.parametrize("seed", range(6))
 def test_loop_peaks_never_below_brute_force_and_attained(seed):
     rng, fam, res = random_loop(seed)
@@ -414,6 +415,7 @@ def test_narrow_resonance_ude_missed_by_a_plain_grid():
     assert res.peak >= dense * (1 - 1e-12) and res.peak <= dense * (1 + 1e-6)
 
 
+@pytest.mark.slow  # a brute-force comparison of a second or more: run in CI (.ci/run)
 def test_certificate_holds_on_a_dense_grid_of_the_exact_envelope():
     res = loop_worst_case(NC_012, DC, NP_LO, NP_HI, DP_LO, DP_HI, rtol=1e-3)
     w = np.concatenate([np.linspace(0, 3, 15001), np.geomspace(3, 1e4, 2000)])
