@@ -21,6 +21,7 @@ from kharitonov_ude import (
     AffinePolynomial,
     IntervalPlant,
     IntervalPlantLoop,
+    IntervalPolynomial,
     ReferenceModel,
     SpecError,
     UDEDesign,
@@ -388,3 +389,45 @@ def test_sampling_oracle_can_fail():
     assert any(_unstable(p, 1e-7) for p in _box_edges_sampled(fam))
     # and the note's loop: its failing segment (num0 from 1/2 to 2 at den = K1) is an edge of the box
     assert any(_unstable(p, 1e-7) for p in _box_edges_sampled(NOTE_LOOP.family()))
+
+
+# ----------------------------------------------------------------------------
+# discrete time (issue 12): Schur stability, where Kharitonov's vertices are not enough
+# ----------------------------------------------------------------------------
+
+
+def test_schur_family_whose_kharitonov_vertices_pass_is_caught():
+    # shared/notes/families-math.md, 3.3 (a): c0 in [-1/10, 1/5], c1 in [-4/5, -2/5], c2 in [-3/10, 1/10],
+    # c3 = 1: the four Kharitonov polynomials are Schur, the corner (-1/10, -4/5, -3/10, 1) has a root of
+    # modulus 1.1055.
+    fam = IntervalPolynomial([-0.1, -0.8, -0.3, 1], [0.2, -0.4, 0.1, 1], domain="discrete")
+    for k in fam.kharitonov().values():
+        assert max(abs(np.roots(list(k)[::-1]))) < 1
+    v = check(fam)
+    assert not v.robustly_stable and v.method == "edges"
+    assert max(abs(np.roots(list(v.counterexample)[::-1]))) == pytest.approx(1.1055, abs=1e-4)
+    assert ku.margins(fam).spectral_radius == pytest.approx(1.1054882, rel=1e-6)
+
+
+def test_schur_family_whose_corners_pass_is_caught():
+    # 3.3 (b), degree 5: all 4 corners are Schur, the edge a1 = -0.127 is not for a4 in (0.023682, 0.403009)
+    fam = AffinePolynomial([-0.028, 0, -0.118, 0.868, 0, 1],
+                           {"a1": ((-0.127, 0.309), [0, 1, 0, 0, 0, 0]), "a4": ((0.012, 0.404), [0, 0, 0, 0, 1, 0])},
+                           domain="discrete")
+    for corner in fam.family().polytope().corners:
+        assert max(abs(np.roots([float(c) for c in corner][::-1]))) < 1
+    v = check(fam)
+    assert not v.robustly_stable
+    q = v.counterexample_member["q"]
+    assert q["a1"] == -0.127 and 0.023682 < q["a4"] < 0.403009
+    assert max(abs(np.roots(list(v.counterexample_coefficients)[::-1]))) > 1
+
+
+def test_robust_schur_family_agrees_with_sampling():
+    fam = IntervalPolynomial([0.1, 0.2, 1], [0.2, 0.3, 1], domain="discrete")
+    assert check(fam).robustly_stable
+    assert ku.monte_carlo(fam, 5000, seed=3).unstable == 0
+    # z^2 + c1 z + c0 is Schur iff |c0| < 1 and |c1| < 1 + c0 (Jury): the box scaled by rho about its
+    # centre (0.15, 0.25) with half-widths (0.05, 0.05) first fails at c0 = 0.15 - 0.05 rho,
+    # c1 = 0.25 + 0.05 rho: 0.25 + 0.05 rho = 1.15 - 0.05 rho, rho = 9
+    assert ku.box_scaling(fam) == pytest.approx(9.0, rel=1e-9)
