@@ -9,6 +9,7 @@ edge of the parameter box (and random interior points) with numpy roots.
 from __future__ import annotations
 
 import itertools
+from pathlib import Path
 from fractions import Fraction
 
 import numpy as np
@@ -431,3 +432,26 @@ def test_robust_schur_family_agrees_with_sampling():
     # centre (0.15, 0.25) with half-widths (0.05, 0.05) first fails at c0 = 0.15 - 0.05 rho,
     # c1 = 0.25 + 0.05 rho: 0.25 + 0.05 rho = 1.15 - 0.05 rho, rho = 9
     assert ku.box_scaling(fam) == pytest.approx(9.0, rel=1e-9)
+
+
+# ----------------------------------------------------------------------------
+# admissible T for every filter and gain, against the verdict itself
+# ----------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("num, den, b", [
+    ([1], [1, 2, 1], 2500.0),  # special multiplier: vertex polynomials polynomial in T
+    ([1], [1, 3, 3, 1], 2500.0),  # not special: the 4 Kharitonov segments, segment engine in T
+    ([1], [1, 1], (1000.0, 4000.0)),  # uncertain gain: the vertices swept over r, segments in T
+])
+def test_admissible_T_of_other_filters_and_gains_agrees_with_the_verdict(num, den, b):
+    import dataclasses
+
+    soft = ku.load_spec(Path(__file__).resolve().parents[1] / "examples" / "soft-servo.toml").design
+    d = dataclasses.replace(soft, plant=dataclasses.replace(soft.plant, b=b), filter_num=tuple(num),
+                            filter_den=tuple(den), b_nominal=2500.0, T=None)
+    r = ku.admissible_T(d)
+    assert r.T_max is not None and 0 < r.T_max < 1
+    for T in np.geomspace(1e-3, 1.0, 25):
+        if abs(T / r.T_max - 1) > 1e-6:
+            assert check(d.with_T(float(T))).robustly_stable == r.contains(T), T
