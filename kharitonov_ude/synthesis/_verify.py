@@ -74,7 +74,7 @@ def exact_T_range(design: UDEDesign, T: float):
         return None, why
     try:
         intervals = admissible_T(design).intervals
-    except (SpecError, NotImplementedError) as exc:
+    except SpecError as exc:
         return None, f"admissible_T refuses this design ({exc})"
     if paper_family(design):
         return intervals, None
