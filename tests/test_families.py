@@ -455,3 +455,20 @@ def test_admissible_T_of_other_filters_and_gains_agrees_with_the_verdict(num, de
     for T in np.geomspace(1e-3, 1.0, 25):
         if abs(T / r.T_max - 1) > 1e-6:
             assert check(d.with_T(float(T))).robustly_stable == r.contains(T), T
+
+
+def test_segment_counterexample_is_strictly_unstable_when_isolating_intervals_touch():
+    # found by review: the stable pieces' isolating intervals touched, and the rounded boundary root was
+    # returned (exactly Hurwitz) although members around l = 0.95 are unstable
+    p0 = [18.056, 35.586, 26.044, 8.382, 1.0]
+    p1 = [0.011, 0.037, 1.132, 0.503, 1.0]
+    v = check(AffinePolynomial(p0, {"q": ((0, 1), [b - a for a, b in zip(p0, p1)])}))
+    assert not v.robustly_stable
+    assert not hurwitz_exact(list(v.counterexample_coefficients))
+    assert _unstable(v.counterexample_coefficients)
+
+
+def test_discrete_polytope_with_more_than_twelve_parameters_is_checked():
+    params = {f"q{i}": ((0, 0.001), [1.0 if j == i % 4 else 0.0 for j in range(5)]) for i in range(13)}
+    fam = AffinePolynomial([0.01, 0, 0, 0.1, 1], params, domain="discrete")
+    assert check(fam).robustly_stable  # 13 parameters, 53 248 edges (the limit is 16, as in continuous time)

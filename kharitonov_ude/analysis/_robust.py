@@ -11,7 +11,7 @@ import numpy as np
 from .._errors import SpecError
 from .._validate import describe
 from ..exact import _realroots as rr
-from ..families._family import PolynomialFamily
+from ..families._family import MAX_EDGE_PARAMETERS, PolynomialFamily
 from ..families._interval import IntervalPolynomial
 from ..families._model import UDEDesign
 from ..stability._oneparam import affine_family, stable_pieces
@@ -254,6 +254,21 @@ def segment_verdicts(pairs: list) -> np.ndarray:
     return out
 
 
+def _separated(a, b, steps: int = 400):
+    """``(x, y)`` with ``x < y`` between the ends ``a < b`` (rationals or isolated roots), refining
+    touching isolating intervals; None when they do not separate (the same point)."""
+    for _ in range(steps):
+        x = a.hi if isinstance(a, rr.RealRoot) else a
+        y = b.lo if isinstance(b, rr.RealRoot) else b
+        if x < y:
+            return x, y
+        roots = [r for r in (a, b) if isinstance(r, rr.RealRoot) and not r.is_rational]
+        if not roots:
+            return None
+        max(roots, key=lambda r: r.hi - r.lo).bisect()
+    return None
+
+
 def unstable_point_on_segment(p0, p1) -> Fraction:
     """A rational ``l`` in ``[0, 1]`` where ``(1 - l) p0 + l p1`` is not Hurwitz (exact), for a failing segment.
 
@@ -285,15 +300,21 @@ def unstable_point_on_segment(p0, p1) -> Fraction:
         ends.append((lo, False))
         ends.append((hi, True))
     ends.append((Fraction(1), False))
+    def member(lam):
+        return [u + lam * (v - u) for u, v in zip(p0, p1)]
+
     candidates = []
     for (a, _), (b, _) in zip(ends[::2], ends[1::2]):
-        x = a.hi if isinstance(a, rr.RealRoot) else a
-        y = b.lo if isinstance(b, rr.RealRoot) else b
-        if x < y:
-            lam = rr.simplest_between(x, y)
-            if not hurwitz_exact([u + lam * (v - u) for u, v in zip(p0, p1)]):
+        gap = _separated(a, b)
+        if gap is not None:
+            lam = rr.simplest_between(*gap)
+            if not hurwitz_exact(member(lam)):
                 return lam
         candidates.append(a)
+    for k in range(1, 1024):  # an unstable stretch the isolating intervals did not separate: scan exactly
+        lam = Fraction(k, 1024)
+        if not hurwitz_exact(member(lam)):
+            return lam
     for root in candidates:  # a boundary point: the member there has a root on the axis
         if isinstance(root, rr.RealRoot):
             return root.lo if root.is_rational else Fraction(float(root))
@@ -375,7 +396,7 @@ def _check_schur(family: PolynomialFamily) -> RobustVerdict:
     """Robust Schur stability: the edge theorem on the unit disc (exact segment tests after the bilinear map)."""
     from ..stability._regions import disc, region_witness
 
-    poly = family.polytope()
+    poly = family.polytope(MAX_EDGE_PARAMETERS)
     corners = [list(c) for c in poly.corners]
     edges = [tuple(int(x) for x in e) for e in poly.edges]
     witness = region_witness(corners, edges, disc()) if edges else None

@@ -13,12 +13,12 @@ from fractions import Fraction
 
 from .._errors import SpecError
 from .._validate import MAX_ORDER, quote, real_number, real_vector
-from ._family import PolynomialFamily, TestElement, check_degree_invariance
+from ._family import MAX_EDGE_PARAMETERS, PolynomialFamily, TestElement, check_degree_invariance
 
 __all__ = ["AffinePolynomial", "MAX_POLYTOPE_PARAMETERS"]
 
 #: Uncertain parameters above which the ``d 2^(d-1)`` edges are too many to test.
-MAX_POLYTOPE_PARAMETERS = 16
+MAX_POLYTOPE_PARAMETERS = MAX_EDGE_PARAMETERS
 
 
 @dataclass(frozen=True)

@@ -49,6 +49,7 @@ __all__ = [
     "kharitonov_choice",
     "lead_coefficient_range",
     "check_degree_invariance",
+    "MAX_EDGE_PARAMETERS",
     "pad",
 ]
 
@@ -60,6 +61,9 @@ __all__ = [
 KHARITONOV_SEGMENTS = (("K1", "K3"), ("K1", "K4"), ("K2", "K3"), ("K2", "K4"))
 
 Poly = tuple  # of Fraction, lowest power first
+
+#: Uncertain parameters above which the ``d 2^(d-1)`` edges of a box are too many to test one by one.
+MAX_EDGE_PARAMETERS = 16
 
 
 # ----------------------------------------------------------------------------
@@ -522,7 +526,7 @@ class PolynomialFamily:
         """The same family with every edge of its box as the test set (the edge theorem)."""
         from dataclasses import replace
 
-        poly = self.polytope()
+        poly = self.polytope(MAX_EDGE_PARAMETERS)
         tests = [self.edge_element(poly, i) for i in range(len(poly.edges))]
         if not tests:
             tests = [TestElement("nominal", poly.corners[0], None, poly.members[0])]
