@@ -86,18 +86,22 @@ def t_range_report(spec, exact: bool):
     from ..analysis._trange import admissible_T
 
     design = _require_design(spec, "--t-range")
-    result = admissible_T(design, exact=exact)
+    return t_range_text(spec.name, design, admissible_T(design, exact=exact), exact)
+
+
+def t_range_text(name: str, model, result, exact: bool):
+    """``(dict for JSON, text)`` of an :class:`AdmissibleT` of ``model`` (a design with ``k`` and ``T``)."""
     out = result.to_dict()
     if exact:
         out["admissible_T_exact"] = [[str(a), None if b is None else str(b)] for a, b in result.exact_intervals]
         out["T_max_exact"] = None if result.T_max_exact is None else str(result.T_max_exact)
-    ignored = "" if design.T is None else f"; the spec's T = {design.T:g} is ignored"
-    lines = [f"{spec.name}: admissible filter time constants T > 0 (k = {list(design.k)}{ignored})"]
-    width = max([8] + [len(name) + 2 for name in result.per_vertex])
-    label = "vertex" if all(name in ("P11", "P12", "P21", "P22") for name in result.per_vertex) else "test"
+    ignored = "" if model.T is None else f"; the spec's T = {model.T:g} is ignored"
+    lines = [f"{name}: admissible filter time constants T > 0 (k = {list(model.k)}{ignored})"]
+    width = max([8] + [len(n) + 2 for n in result.per_vertex])
+    label = "vertex" if all(n in ("P11", "P12", "P21", "P22") for n in result.per_vertex) else "test"
     lines.append(f"  {label:<{width}}Hurwitz for T in")
-    for name, r in result.per_vertex.items():
-        lines.append(f"  {name:<{width}}{format_intervals(r.intervals)}")
+    for n, r in result.per_vertex.items():
+        lines.append(f"  {n:<{width}}{format_intervals(r.intervals)}")
     lines.append(f"  {'all':<{width}}{format_intervals(result.intervals)}")
     if exact:
         lines.append(f"  {'exact':<{width}}{format_exact_intervals(result.exact_intervals)}")

@@ -199,33 +199,10 @@ def _require_ude(spec, option: str):
 def t_range_report(spec, exact: bool):
     """``(dict for JSON, text)`` of the admissible ``T`` of a UDE loop in named parameters."""
     from ..analysis._trange import admissible_T
-    from ._cli_margins import format_end as fmt10, format_exact_intervals, format_intervals
+    from ._cli_margins import t_range_text
 
     model = _require_ude(spec, "--t-range")
-    result = admissible_T(model, exact=exact)
-    out = result.to_dict()
-    if exact:
-        out["admissible_T_exact"] = [[str(a), None if b is None else str(b)] for a, b in result.exact_intervals]
-        out["T_max_exact"] = None if result.T_max_exact is None else str(result.T_max_exact)
-    ignored = "" if model.T is None else f"; the spec's T = {model.T:g} is ignored"
-    lines = [f"{spec.name}: admissible filter time constants T > 0 (k = {list(model.k)}{ignored})"]
-    width = max(8, max(len(n) for n in result.per_vertex) + 2)
-    lines.append(f"  {'element':<{width}}Hurwitz for T in")
-    for name, r in result.per_vertex.items():
-        lines.append(f"  {name:<{width}}{format_intervals(r.intervals)}")
-    lines.append(f"  {'all':<{width}}{format_intervals(result.intervals)}")
-    if exact:
-        lines.append(f"  {'exact':<{width}}{format_exact_intervals(result.exact_intervals)}")
-    if result.T_max is None:
-        lines.append("T_max: none (every small T works and the interval from 0 is unbounded)")
-    elif result.T_max == 0.0:
-        lines.append("T_max = 0: no small T works")
-    else:
-        exact_text = f" = {result.T_max_exact}" if exact and str(result.T_max_exact) != fmt10(result.T_max) else ""
-        lines.append(f"T_max = {fmt10(result.T_max)}{exact_text} (set by {', '.join(result.limiting)})")
-    if len(result.intervals) > 1:
-        lines.append(f"note: the admissible set has {len(result.intervals)} separate intervals")
-    return out, "\n".join(lines)
+    return t_range_text(spec.name, model, admissible_T(model, exact=exact), exact)
 
 
 def margins_report(spec, exact: bool):
