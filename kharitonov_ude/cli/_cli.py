@@ -20,6 +20,10 @@ from pathlib import Path
 import numpy as np
 
 from .._errors import KharitonovError, KharitonovWarning, SpecError
+from ._format import format_number as _fmt
+from ._format import format_poly as _poly
+from ._format import format_real_part as _fmt_re
+from ._format import format_vector as _vec
 
 EXIT_STABLE, EXIT_UNSTABLE, EXIT_BAD_INPUT, EXIT_UNDECIDED = 0, 1, 2, 3
 PROG = "kharitonov-check"
@@ -176,26 +180,6 @@ def run_monte_carlo(target, args):
             bar.close()
 
 
-def _fmt(x: float) -> str:
-    return f"{x:.6g}"
-
-
-def _fmt_re(x: float) -> str:
-    # max_real_part agrees with the exact verdict; +-5e-324 means "this side of 0, closer than float accuracy"
-    if abs(x) == math.ulp(0.0):
-        return "-0 (tiny)" if x < 0 else "+0 (tiny)"
-    return f"{x:.6g}"
-
-
-def _vec(values) -> str:
-    return "[" + ", ".join(_fmt(c) for c in values) + "]"
-
-
-def _poly(coeffs) -> str:
-    """A polynomial (coefficients lowest power first) in textbook notation, 6 significant digits."""
-    from ..families._parametric import format_polynomial
-
-    return format_polynomial([float(c) for c in coeffs], digits=6)
 
 
 def _member_text(verdict) -> str:

@@ -13,18 +13,11 @@ import sys
 import warnings
 
 from .._errors import KharitonovWarning, SpecError
+from ._format import format_number as _fmt
+from ._format import format_poly as _poly
+from ._format import format_real_part
 
 EXIT_STABLE, EXIT_UNSTABLE, EXIT_UNDECIDED = 0, 1, 3
-
-
-def _fmt(x) -> str:
-    return f"{float(x):.6g}"
-
-
-def _poly(coeffs) -> str:
-    from ..families._parametric import format_polynomial
-
-    return format_polynomial([float(c) for c in coeffs], digits=6)
 
 
 def _members(names, values) -> str:
@@ -83,7 +76,7 @@ def _verdict_lines(verdict, family) -> list[str]:
         pw = max(len(p) for _, p in rows)
         lines.append(f"  {'vertex':<{width}}{'Hurwitz':<9}{'max Re(root)':>14}   {'polynomial':<{pw}}   parameters")
         for v, p in rows:
-            lines.append(f"  {v.name:<{width}}{'yes' if v.hurwitz else 'NO':<9}{v.max_real_part:>14.6g}   "
+            lines.append(f"  {v.name:<{width}}{'yes' if v.hurwitz else 'NO':<9}{format_real_part(v.max_real_part):>14}   "
                          f"{p:<{pw}}   {_members(names, members.get(v.name, ()))}")
     if verdict.segments:
         failing = [sg for sg in verdict.segments if not sg.hurwitz]

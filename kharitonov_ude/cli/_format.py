@@ -1,0 +1,62 @@
+"""Number and polynomial formatting shared by the text reports of ``kharitonov-check``.
+
+Six significant digits throughout; the JSON output keeps full precision.
+"""
+
+from __future__ import annotations
+
+import math
+
+__all__ = ["format_number", "format_real_part", "format_vector", "format_poly"]
+
+
+def format_number(x) -> str:
+    """``x`` to six significant digits.
+
+    Examples
+    --------
+    >>> format_number(0.1234567), format_number(2500)
+    ('0.123457', '2500')
+    """
+    return f"{float(x):.6g}"
+
+
+def format_real_part(x: float) -> str:
+    """A largest real part as the verdict table shows it: six digits, and the float next to 0 made readable.
+
+    ``max_real_part`` agrees with the exact verdict, so a root closer to the axis than float accuracy is
+    reported as the smallest float on the correct side (``+-5e-324``); that is shown as ``-0 (tiny)`` or
+    ``+0 (tiny)``.
+
+    Examples
+    --------
+    >>> format_real_part(-4.764623235), format_real_part(-5e-324), format_real_part(5e-324)
+    ('-4.76462', '-0 (tiny)', '+0 (tiny)')
+    """
+    if abs(x) == math.ulp(0.0):
+        return "-0 (tiny)" if x < 0 else "+0 (tiny)"
+    return f"{x:.6g}"
+
+
+def format_vector(values) -> str:
+    """``[a, b, ...]`` with six significant digits each.
+
+    Examples
+    --------
+    >>> format_vector([1, 0.5, 1 / 3])
+    '[1, 0.5, 0.333333]'
+    """
+    return "[" + ", ".join(format_number(c) for c in values) + "]"
+
+
+def format_poly(coeffs) -> str:
+    """A polynomial (coefficients lowest power first) in textbook notation, six significant digits.
+
+    Examples
+    --------
+    >>> format_poly([25, 10.125, 1.05, 0.0055])
+    '0.0055 s^3 + 1.05 s^2 + 10.125 s + 25'
+    """
+    from ..families._parametric import format_polynomial
+
+    return format_polynomial([float(c) for c in coeffs], digits=6)
