@@ -30,6 +30,7 @@ interval polynomial, an interval-plant loop, an affine polytope).
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass
 from fractions import Fraction
@@ -221,7 +222,9 @@ def _decay(family: PolynomialFamily) -> DecayRate:
     return DecayRate(float(lo), kind, limits)
 
 
-def _margin_family(target) -> PolynomialFamily:
+def _margin_family(target, multilinear: bool = False):
+    """The family of ``target`` for the edge-theorem margins (a SpecError for a multilinear family unless
+    ``multilinear``, when its ParametricFamily is returned)."""
     from ..families._parametric_family import ParametricFamily
     from ..families._parametric_models import ParametricUDEDesign
 
@@ -229,7 +232,7 @@ def _margin_family(target) -> PolynomialFamily:
     if isinstance(target, (UDEDesign, ParametricUDEDesign)) and target.T is None:
         raise SpecError("controller.T", "missing required key (the margins need the filter time constant)")
     family = family_of(target)
-    if isinstance(family, ParametricFamily):
+    if isinstance(family, ParametricFamily) and not (multilinear and family.dependence == "multilinear"):
         free = [n for n, lo, hi in zip(family.names, family.lower, family.upper) if lo != hi]
         raise SpecError("parameters", f"the coefficients are {family.dependence} in the parameters "
                         f"({', '.join(free)}): the decay rate, damping and box scaling are computed by the edge "
@@ -547,7 +550,8 @@ def margins(target, exact: bool = False) -> Margins:
     if isinstance(family, ParametricFamily):  # multilinear: bisection on exact mapping verdicts
         from ._parametric_check import mapping_margins
 
-        return replace(mapping_margins(family), T=T, k=k)
+        zeta, where = _mapping_damping(family)
+        return replace(mapping_margins(family), T=T, k=k, damping_ratio=zeta, damping_limit=where)
     family = _margin_family(target)
     bs = _box_scaling(family, exact)
     if family.domain == "discrete":
@@ -577,6 +581,22 @@ def _extreme(family: PolynomialFamily, quantity: str) -> tuple[float, dict]:
     return float(extreme.value), where
 
 
+def _mapping_damping(family) -> tuple[float | None, dict | None]:
+    """The damping ratio of a multilinear family (branch and bound on vertex polytopes) and where;
+    ``(None, None)`` for polynomial dependence."""
+    from ._parametric_check import mapping_damping
+
+    got = mapping_damping(family)
+    if got is None or math.isnan(got.value):  # polynomial dependence, or no bound within the budget
+        return None, None
+    corners = {tuple(float(x) for x in c) for c in itertools.product(*zip(family.lower, family.upper))}
+    where = {"kind": "corner" if got.member in corners else "member", "member": family.describe_member(got.member),
+             "coefficients": list(got.coefficients), "upper_bound": got.upper, "boxes": got.boxes}
+    if not got.certified:
+        where["certified"] = False
+    return got.value, where
+
+
 def damping_ratio(target) -> float:
     """The smallest damping ratio ``-Re(s)/|s|`` of any root of any member (exact edge tests, bisection).
 
@@ -592,7 +612,9 @@ def damping_ratio(target) -> float:
     >>> round(ku.damping_ratio(ku.example("servo")), 4)
     0.9418
     """
-    family = _margin_family(target)
+    family = _margin_family(target, multilinear=True)
+    if not isinstance(family, PolynomialFamily):
+        return _mapping_damping(family)[0]
     if family.domain == "discrete":
         raise SpecError("domain", "the damping ratio is a continuous-time measure; a discrete-time family has "
                         "spectral_radius")

@@ -11,7 +11,8 @@ a :class:`PolynomialFamily` with an exact finite test set, decided by
 
 from __future__ import annotations
 
-from dataclasses import replace
+from dataclasses import dataclass, replace
+from fractions import Fraction
 
 from .._errors import SpecError
 from .._validate import describe
@@ -21,7 +22,7 @@ from ..families._parametric_models import ParametricUDEDesign, is_parametric_mod
 from ._mapping import MAPPING_BUDGET, check_multilinear
 from ._robust import RobustVerdict, check_family
 
-__all__ = ["check_parametric", "family_dependence"]
+__all__ = ["check_parametric", "family_dependence", "mapping_damping", "MappingDamping"]
 
 
 def family_dependence(family) -> str:
@@ -104,7 +105,6 @@ def shifted(poly, alpha):
     >>> shifted(parse_polynomial("s^2 + a s + 1", ("a",)), 1).to_text()
     's^2 + (a - 2) s - a + 2'
     """
-    from fractions import Fraction
 
     from ..families._parametric import from_terms
 
@@ -153,8 +153,6 @@ def mapping_margins(family: ParametricFamily, budget: int | None = None):
     >>> round(m.decay_rate, 5), round(m.box_scaling, 5)      # the slowest root is -a = -1; a reaches 0 at rho = 3
     (1.0, 3.0)
     """
-    from fractions import Fraction
-
     from ._margins import Margins
 
     budget = MAPPING_BUDGET if budget is None else budget
@@ -214,3 +212,176 @@ def mapping_margins(family: ParametricFamily, budget: int | None = None):
             rho = lo_r
     member = () if limit is None else (tuple(float(limit[n]) for n in family.names),)
     return Margins(float(decay), rho, "member", member, ())
+
+
+# ----------------------------------------------------------------------------
+# damping ratio of a multilinear family: branch and bound on vertex polytopes
+# ----------------------------------------------------------------------------
+
+#: Most sub-boxes the damping-ratio branch and bound examines.
+DAMPING_BOX_BUDGET = 400
+#: The branch and bound stops when the certified bound is this close (relative) to a member's damping.
+DAMPING_RTOL = 1e-3
+
+
+@dataclass(frozen=True)
+class MappingDamping:
+    """The smallest damping ratio of a multilinear family, bracketed.
+
+    Attributes
+    ----------
+    value : float
+        The certified lower bound (every root of every member has damping ratio ``-Re s / |s|`` above it)
+        when ``certified``; otherwise the damping ratio (``<= 0``) of a member that is not Hurwitz.
+    upper : float
+        The smallest damping ratio of a member found (``member``): the true value lies in ``[value, upper]``.
+    member : tuple of float
+        That member's parameters.
+    coefficients : tuple of float
+        Its characteristic polynomial, lowest power first.
+    certified : bool
+    boxes : int
+        Sub-boxes examined.
+
+    Examples
+    --------
+    >>> import kharitonov_ude as ku
+    >>> fam = ku.UncertainPolynomial("(s + a)(s^2 + b s + 1)", {"a": (1, 2), "b": (1, 2)}).family()
+    >>> d = mapping_damping(fam)
+    >>> d.member, round(d.upper, 6), d.certified      # s^2 + s + 1 at b = 1: damping ratio 1/2
+    ((1.0, 1.0), 0.5, True)
+    """
+
+    value: float
+    upper: float
+    member: tuple
+    coefficients: tuple
+    certified: bool
+    boxes: int
+
+
+#: With at most this many certified sub-boxes, each one's own bound (a bisection to 1e-9) tightens the value.
+TIGHTEN_LEAVES = 8
+#: When the budget runs out, an open sub-box is certified at the first of these fractions of the value that it passes.
+BUDGET_LADDER = (Fraction(9, 10), Fraction(1, 2), Fraction(1, 10), Fraction(0))
+
+
+def _all_pairs(corners) -> list[tuple[int, int]]:
+    return [(a, b) for a in range(len(corners)) for b in range(a + 1, len(corners))]
+
+
+def _corners_of(family: ParametricFamily, box) -> list:
+    import itertools
+
+    free = [j for j, (a, b) in enumerate(box) if a != b]
+    out = []
+    for bits in itertools.product((0, 1), repeat=len(free)):
+        q = [a for a, _ in box]
+        for bit, j in zip(bits, free):
+            q[j] = box[j][1] if bit else box[j][0]
+        out.append(q)
+    return out
+
+
+def mapping_damping(family: ParametricFamily, rtol: float = DAMPING_RTOL,
+                    max_boxes: int = DAMPING_BOX_BUDGET) -> MappingDamping | None:
+    """The smallest damping ratio of a family multilinear in its parameters, certified on the safe side.
+
+    A multilinear coefficient map sends a box into the convex hull of its vertex images, so the
+    members over a sub-box lie in the polytope of its vertex polynomials, whose roots lie in a damping
+    sector iff those of every edge do (the edge theorem; every pair of vertices is taken as an edge).
+    With ``best`` the least damping ratio of a member seen so far (the vertices and centres of the
+    sub-boxes, float roots), every sub-box is tested exactly against the sector of
+    ``zeta = best (1 - rtol)`` (:func:`kharitonov_ude.stability._regions.family_in_region`) and halved
+    until it passes; a sub-box that passed stays certified as ``best`` falls.  ``value`` is that ``zeta``
+    once every sub-box passed (or, with at most :data:`TIGHTEN_LEAVES` sub-boxes, the larger of it and
+    their own certified bounds), so the true value lies in ``[value, upper]`` with ``upper = best``.  When
+    ``max_boxes`` runs out first, the open sub-boxes' own certified bounds
+    (:func:`~kharitonov_ude.stability._regions.smallest_damping_ratio`) lower ``value``.  None for
+    polynomial dependence (the vertex hull does not hold the family).
+
+    Examples
+    --------
+    >>> import kharitonov_ude as ku
+    >>> lag = ku.load_spec("examples/servo-lag.toml").parametric
+    >>> d = mapping_damping(lag.family())
+    >>> d.certified, d.value <= d.upper <= d.value * (1 + 1e-3)
+    (True, True)
+
+    The quadratic factor's damping ratio ``(1 + t) / (2 sqrt(1 + 4 t))`` is least at ``t = 1/2`` (``sqrt(3)/4``),
+    inside the box, for every ``a``:
+
+    >>> fam = ku.UncertainPolynomial("(s + a)(s^2 + (1 + t) s + 1 + 4 t)", {"a": (1, 2), "t": (0, 1)}).family()
+    >>> d = mapping_damping(fam)
+    >>> round(d.upper, 6), d.member[1], d.value <= 3 ** 0.5 / 4 <= d.upper * (1 + 1e-12)
+    (0.433013, 0.5, True)
+    """
+    import numpy as np
+
+    from ..stability._regions import damping_sector, family_in_region, smallest_damping_ratio
+    from ..stability._routh import is_hurwitz
+    from ..synthesis._performance import damping_of_rows
+
+    if family.dependence != "multilinear":
+        return None
+    best = [np.inf, None, None]  # the least damped member seen: damping ratio, parameters, coefficients
+
+    def members(box):
+        """The vertex polynomials of ``box`` (and its centre's), updating ``best``; or the unstable member found."""
+        qs = _corners_of(family, box) + [[(a + b) / 2 for a, b in box]]
+        polys = [family.polynomial(q) for q in qs]
+        damp = damping_of_rows(np.array([[float(c) for c in p] for p in polys]))
+        for q, p, z in zip(qs, polys, damp):
+            if not z > 0 and not is_hurwitz(p):
+                return None, (q, p)
+            if z < best[0]:
+                best[:] = [float(z), q, p]
+        return [list(p) for p in polys[:-1]], None
+
+    def result(value, certified, where=None):
+        q, p = where if where is not None else best[1:]
+        return MappingDamping(value, best[0] if where is None else value, tuple(float(x) for x in q),
+                              tuple(float(c) for c in p), certified, boxes)
+
+    def threshold() -> Fraction:
+        return Fraction(max(best[0] * (1 - rtol), 0.0))
+
+    root = family.box()
+    widths = [max(b - a, Fraction(0)) for a, b in root]
+    boxes = 0
+    open_boxes, leaves = [root], []
+    while open_boxes:
+        if boxes >= max_boxes:
+            break
+        box = open_boxes.pop()
+        boxes += 1
+        corners, unstable = members(box)
+        if unstable is not None:
+            p = unstable[1]
+            z = float(damping_of_rows(np.array([[float(c) for c in p]]))[0])
+            return result(min(z, 0.0), False, unstable)
+        zeta = threshold()
+        if family_in_region(corners, _all_pairs(corners), damping_sector(zeta * zeta)):
+            leaves.append(corners)
+            continue
+        j = max(range(len(box)), key=lambda i: (box[i][1] - box[i][0]) / widths[i] if widths[i] else -1)
+        mid = (box[j][0] + box[j][1]) / 2
+        for half in ((box[j][0], mid), (mid, box[j][1])):
+            child = list(box)
+            child[j] = half
+            open_boxes.append(child)
+    value = float(threshold())
+    if not open_boxes and len(leaves) <= TIGHTEN_LEAVES:  # few sub-boxes: their own bounds are tighter
+        value = max(value, min(smallest_damping_ratio(c, _all_pairs(c)).value for c in leaves))
+    for box in open_boxes:  # the budget ran out: each open sub-box's bound from a short ladder of sectors
+        corners, _ = members(box)
+        if corners is None:  # pragma: no cover - examined above before it was split
+            continue
+        for factor in BUDGET_LADDER:
+            zeta = Fraction(value) * factor
+            if family_in_region(corners, _all_pairs(corners), damping_sector(zeta * zeta)):
+                value = float(zeta)
+                break
+        else:  # even the left half-plane fails on its vertex polytope: no bound
+            return result(float("nan"), False)
+    return result(value + 0.0, True)

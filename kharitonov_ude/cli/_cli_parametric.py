@@ -214,7 +214,7 @@ def margins_report(spec, exact: bool):
     where_t = f" at T = {model.T:g}, k = {list(model.k)}" if isinstance(model, ParametricUDEDesign) else ""
     lines = [f"{spec.name}: robustness margins{where_t}"]
     if result.decay_limit_kind == "member":  # a multilinear family: bisection on exact mapping verdicts
-        lines[0] += " (multilinear: bisection on exact mapping verdicts, certified values)"
+        lines[0] += " (multilinear: certified values from exact mapping verdicts and vertex polytopes)"
         where = (f"the member {_members(names, result.decay_limits[0])} (found slower just beyond it)"
                  if result.decay_limits else "the bisection")
     elif result.decay_limit_kind == "vertex":
@@ -226,8 +226,14 @@ def margins_report(spec, exact: bool):
     if result.damping_ratio is not None:
         z = result.damping_ratio
         member = (result.damping_limit or {}).get("member", {}).get("parameters", {})
-        place = f"the {result.damping_limit['kind']} member {_members(member, member.values())}"
-        if z > 0:
+        limit = result.damping_limit or {}
+        kind = limit.get("kind", "")
+        place = f"the {'' if kind == 'member' else kind + ' '}member {_members(member, member.values())}"
+        upper = limit.get("upper_bound")
+        if z > 0 and upper is not None and upper - z > 1e-6 * abs(upper):  # a branch and bound's bracket
+            lines.append(f"  damping      {z:.7g}: every root of every member has damping ratio -Re/|s| >= {z:.6g}; "
+                         f"the least damped member found, {_members(member, member.values())}, has {upper:.6g}")
+        elif z > 0:
             lines.append(f"  damping      {z:.7g}: every root of every member has damping ratio -Re/|s| >= {z:.6g}; "
                          f"least damped at {place}")
         else:
