@@ -234,6 +234,18 @@ def ude_design(field: str, value):
     raise SpecTypeError(field, f"expected a UDEDesign, got {_kind(value)}{_hint(value, 'design')}")
 
 
+def ude_loop(field: str, value):
+    """``value`` if it is a UDE loop: a :class:`UDEDesign` or a :class:`ParametricUDEDesign`
+    (a plant in physical parameters), else :class:`SpecTypeError`."""
+    from .families._model import UDEDesign
+    from .families._parametric_models import ParametricUDEDesign
+
+    if isinstance(value, (UDEDesign, ParametricUDEDesign)):
+        return value
+    raise SpecTypeError(field, f"expected a UDEDesign or a ParametricUDEDesign (a UDE loop), got "
+                        f"{_kind(value)}{_hint(value, 'design')}")
+
+
 def interval_polynomial(field: str, value):
     """``value`` if it is an :class:`IntervalPolynomial`, else :class:`SpecTypeError`."""
     from .families._interval import IntervalPolynomial

@@ -141,7 +141,8 @@ def test_every_other_mode(capsys, tmp_path):
     "args, field",
     [
         (["examples/servo-lag.toml", "--t-range"], "plant.den"),
-        (["examples/servo-physical.toml", "--synthesize"], "--synthesize"),
+        (["examples/marginal-polynomial.toml", "--synthesize"], "--synthesize"),
+        (["examples/servo-physical.toml", "--synthesize", "--write-spec", "x.toml"], "--write-spec"),
         (["examples/marginal-polynomial.toml", "--t-range"], "--t-range"),
     ],
 )

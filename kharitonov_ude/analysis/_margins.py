@@ -242,7 +242,9 @@ def decays_faster_than(target, alpha) -> bool:
 
     The predicate whose bisection gives :func:`decay_rate`: the edge theorem
     on the box with the Bialas segment test on each edge shifted by
-    ``alpha`` (a float is taken as the rational it is).
+    ``alpha`` (a float is taken as the rational it is).  A family multilinear
+    in its parameters: the mapping theorem on ``p(s - alpha, q)`` (a verdict
+    that runs out of its budget is a False).
 
     Examples
     --------
@@ -251,8 +253,14 @@ def decays_faster_than(target, alpha) -> bool:
     >>> decays_faster_than(d, 0.49), decays_faster_than(d, 0.5)
     (True, False)
     """
-    family = _margin_family(target)
     alpha = Fraction(real_number("alpha", alpha)) if not isinstance(alpha, Fraction) else alpha
+    family = _mapping_family(target)
+    if family is not None:  # multilinear: one exact mapping verdict on p(s - alpha, q); its budget is a no
+        from ._parametric_check import mapping_verdict, shifted
+
+        verdict = mapping_verdict(shifted(family.characteristic, alpha), family.box())
+        return verdict is not None and verdict.robustly_stable is True
+    family = _margin_family(target)
     return polytope_decays_faster(exact_polytope(family), alpha)[0]
 
 
@@ -263,6 +271,8 @@ def decay_rate(target) -> float:
     on each shifted edge, bisection on ``alpha`` to 1e-8 relative.  The value
     returned is on the safe side: every member's roots satisfy
     ``Re < -decay_rate``.  Negative when the family is not robustly stable.
+    A family multilinear in its parameters: bisection on exact mapping
+    verdicts to 1e-6 relative (as :func:`margins` does).
 
     Examples
     --------
@@ -273,7 +283,24 @@ def decay_rate(target) -> float:
     >>> round(decay_rate(example("first-order").with_T(0.5)), 6)
     0.5
     """
+    family = _mapping_family(target)
+    if family is not None:
+        from ._parametric_check import mapping_decay_rate
+
+        return float(mapping_decay_rate(family)[0])
     return _decay(_margin_family(target)).value
+
+
+def _mapping_family(target):
+    """The ParametricFamily of ``target`` (multilinear: decided by the mapping theorem), else None."""
+    from ..families._parametric_family import ParametricFamily
+    from ..families._parametric_models import ParametricUDEDesign
+
+    target = design_or_family("design", target)
+    if isinstance(target, ParametricUDEDesign) and target.T is None:
+        raise SpecError("controller.T", "missing required key (the margins need the filter time constant)")
+    family = family_of(target)
+    return family if isinstance(family, ParametricFamily) else None
 
 
 # ----------------------------------------------------------------------------

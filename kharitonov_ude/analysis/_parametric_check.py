@@ -21,7 +21,7 @@ from ..families._parametric_models import ParametricUDEDesign, is_parametric_mod
 from ._mapping import MAPPING_BUDGET, check_multilinear
 from ._robust import RobustVerdict, check_family
 
-__all__ = ["check_parametric", "family_dependence"]
+__all__ = ["check_parametric", "family_dependence", "mapping_verdict", "mapping_decay_rate"]
 
 
 def family_dependence(family) -> str:
@@ -120,14 +120,69 @@ def shifted(poly, alpha):
     return from_terms(poly.names, terms)
 
 
-def _verdict(poly, box, budget):
-    """True / False / None (budget) for a box, a degree drop counted as not stable."""
+def mapping_verdict(poly, box, budget=None):
+    """:func:`check_multilinear` of ``poly`` on ``box``, None when a leading coefficient vanishes on it.
+
+    The verdict's ``robustly_stable`` is True, False or None (budget); callers
+    that must be sure take only True.
+
+    Examples
+    --------
+    >>> from fractions import Fraction
+    >>> from kharitonov_ude import parse_polynomial
+    >>> p = parse_polynomial("(s + a)(s + b)", ("a", "b"))
+    >>> mapping_verdict(p, [(Fraction(1), Fraction(2)), (Fraction(3), Fraction(4))]).robustly_stable
+    True
+    """
+    budget = MAPPING_BUDGET if budget is None else budget
     try:
         return check_multilinear(poly, box, budget)
     except SpecError as exc:
         if "leading coefficient" in exc.problem:
             return None
         raise
+
+
+def mapping_decay_rate(family: ParametricFamily, budget: int | None = None):
+    """``(decay rate, limit)`` of a multilinear family by bisection on exact mapping verdicts
+    (see :func:`mapping_margins`); ``limit`` the unstable member found just beyond it (or None).
+
+    Examples
+    --------
+    >>> import kharitonov_ude as ku
+    >>> fam = ku.UncertainPolynomial("(s + a)(s + b)", {"a": (1, 2), "b": (3, 4)}).family()
+    >>> round(mapping_decay_rate(fam)[0], 5)
+    1.0
+    """
+    from fractions import Fraction
+
+    import numpy as np
+
+    budget = MAPPING_BUDGET if budget is None else budget
+    poly = family.characteristic
+    box = family.box()
+    centre = family.polynomials([family.centre()])[0]
+    slowest = float(np.roots(centre[::-1]).real.max())
+    # decay rate: hi from the centre member (no member decays faster than it), lo searched downwards
+    hi = -slowest
+    lo, step, limit = hi - max(1.0, abs(hi)), max(1.0, abs(hi)), None
+    while True:
+        r = mapping_verdict(shifted(poly, Fraction(lo)), box, budget)
+        if r is not None and r.robustly_stable:
+            break
+        if r is not None and r.counterexample is not None:
+            limit = r.counterexample
+        hi, lo, step = lo, lo - 2 * step, 2 * step
+    while hi - lo > MAPPING_MARGIN_RTOL * max(abs(lo), abs(hi), 1e-12):
+        mid = (lo + hi) / 2
+        r = mapping_verdict(shifted(poly, Fraction(mid)), box, budget)
+        if r is not None and r.robustly_stable:
+            lo = mid
+        else:
+            hi = mid
+            if r is not None and r.counterexample is not None:
+                limit = r.counterexample
+    return lo, limit
 
 
 def mapping_margins(family: ParametricFamily, budget: int | None = None):
@@ -160,30 +215,7 @@ def mapping_margins(family: ParametricFamily, budget: int | None = None):
     budget = MAPPING_BUDGET if budget is None else budget
     poly = family.characteristic
     box = family.box()
-    centre = family.polynomials([family.centre()])[0]
-    import numpy as np
-
-    slowest = float(np.roots(centre[::-1]).real.max())
-    # decay rate: hi from the centre member (no member decays faster than it), lo searched downwards
-    hi = -slowest
-    lo, step, limit = hi - max(1.0, abs(hi)), max(1.0, abs(hi)), None
-    while True:
-        r = _verdict(shifted(poly, Fraction(lo)), box, budget)
-        if r is not None and r.robustly_stable:
-            break
-        if r is not None and r.counterexample is not None:
-            limit = r.counterexample
-        hi, lo, step = lo, lo - 2 * step, 2 * step
-    while hi - lo > MAPPING_MARGIN_RTOL * max(abs(lo), abs(hi), 1e-12):
-        mid = (lo + hi) / 2
-        r = _verdict(shifted(poly, Fraction(mid)), box, budget)
-        if r is not None and r.robustly_stable:
-            lo = mid
-        else:
-            hi = mid
-            if r is not None and r.counterexample is not None:
-                limit = r.counterexample
-    decay = lo
+    decay, limit = mapping_decay_rate(family, budget)
     # box scaling about the centre
     c = [(a + b) / 2 for a, b in box]
     w = [(b - a) / 2 for a, b in box]
@@ -193,7 +225,7 @@ def mapping_margins(family: ParametricFamily, budget: int | None = None):
         return [(ci - rho * wi, ci + rho * wi) for ci, wi in zip(c, w)]
 
     def ok(rho):
-        r = _verdict(poly, scaled(rho), budget)
+        r = mapping_verdict(poly, scaled(rho), budget)
         return r is not None and r.robustly_stable
 
     if not ok(0):

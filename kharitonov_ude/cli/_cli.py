@@ -374,15 +374,30 @@ def _write_spec(spec, result, args) -> None:
         raise cli_spelling(exc, "--write-spec") from None
 
 
+def _synthesis_target(design) -> str:
+    """The first line's description of what is synthesised for."""
+    from ..families._parametric_models import ParametricUDEDesign
+
+    if isinstance(design, ParametricUDEDesign):
+        ranges = ", ".join(f"{n} in [{lo:g}, {hi:g}]" for n, (lo, hi) in design.parameters.items())
+        return f"controller order n = {design.n}, den = {design.den.to_text(6)} with {ranges}"
+    return f"plant order n = {design.n}"
+
+
 def _run_synthesis(spec, args) -> int:
     from ..synthesis._synthesis import synthesize
 
-    if spec.kind == "parametric":  # the canonical design it is exactly, or a clear refusal
-        from ._cli_parametric import synthesis_spec
+    if spec.kind == "parametric":  # the loop in physical parameters itself, or a clear refusal
+        from ._cli_parametric import synthesis_model
 
-        spec = synthesis_spec(spec)
-    if spec.kind != "ude":
+        design = synthesis_model(spec)
+        if args.write_spec:
+            raise SpecError("--write-spec", "writes canonical UDE specs ([plant] a, f_lower, f_upper); a spec in "
+                            "named parameters takes the designed k and T by hand")
+    elif spec.kind != "ude":
         raise SpecError("--synthesize", "needs a UDE design ([plant] and [reference]), not an [interval_polynomial]")
+    else:
+        design = spec.design
     if args.write_spec:
         _check_spec_target(args)
     try:
@@ -390,7 +405,7 @@ def _run_synthesis(spec, args) -> int:
         # print each message once, as one line, like the plain check does.
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always", KharitonovWarning)
-            result = synthesize(spec.design, k_bound=args.k_bound, alpha=args.alpha, zeta=args.zeta)
+            result = synthesize(design, k_bound=args.k_bound, alpha=args.alpha, zeta=args.zeta)
         for message in dict.fromkeys(str(w.message) for w in caught if issubclass(w.category, KharitonovWarning)):
             print(f"{PROG}: warning: {message}", file=sys.stderr)
         for w in caught:  # anything else (from cvxpy, say) as it would have been shown
@@ -412,7 +427,7 @@ def _run_synthesis(spec, args) -> int:
         if not result.robustly_stable:
             print(f"{PROG}: {result.status}: {result.message}", file=sys.stderr)
     else:
-        print(f"{spec.name}: gain synthesis, plant order n = {spec.design.n}")
+        print(f"{spec.name}: gain synthesis, {_synthesis_target(design)}")
         print(result.report(symbolic=False))
         if written:
             print(f"spec written to {args.write_spec} (k and T = T_design = {result.T_design:.6g})")

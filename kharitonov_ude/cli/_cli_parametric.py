@@ -271,14 +271,6 @@ def run_margins(spec, args, prog: str) -> int:
     return 0
 
 
-def synthesis_spec(spec):
-    """The canonical spec that a UDE loop in named parameters is exactly, for ``--synthesize``."""
-    from ..spec._spec import Spec
-
-    model = _require_ude(spec, "--synthesize")
-    if not model.coefficient_box_is_exact:
-        raise SpecError("--synthesize", "the gain synthesis works on a box of plant coefficients with a known "
-                        "leading coefficient and input gain (the canonical plant); this plant's leading coefficient "
-                        "or gain is uncertain, or a parameter enters two coefficients, so its coefficient box would "
-                        "be a different (larger) family")
-    return Spec(spec.name, design=model.coefficient_box())
+def synthesis_model(spec):
+    """The UDE loop in named parameters that ``--synthesize`` designs the gains of (or a clear refusal)."""
+    return _require_ude(spec, "--synthesize")

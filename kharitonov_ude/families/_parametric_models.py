@@ -600,6 +600,24 @@ class ParametricUDEDesign:
                     finite_coefficients("controller.T", f"Pc(s) with T = {T!r}", [_to_float(c) for c in p])
         return fam
 
+    def family_for_all_T(self):
+        """The family model at ``T = 1`` with a test set that is valid for every ``T > 0``.
+
+        The multiplier ``F0`` of an uncertain ``num`` depends on ``T``, so its
+        special form is not taken for granted (segments instead of vertices
+        where ``num`` enters); the members (parameter points) of the test set
+        and the dependence class do not depend on ``T``.
+
+        Examples
+        --------
+        >>> import kharitonov_ude as ku
+        >>> d = ku.ParametricUDEDesign("J s^2 + bs s + ks", {"J": (3.6e-4, 4.4e-4), "bs": (0, 0.01),
+        ...     "ks": (0, 0.17)}, ku.ReferenceModel([25, 10], 25), a=[0, 0], b_nominal=2500)
+        >>> d.family_for_all_T().method      # no T needed
+        'vertices'
+        """
+        return self._family(1.0, T_varies=True)
+
     def element_polynomials_in_T(self) -> list[tuple[str, tuple, tuple | None]]:
         """Each element of the test set as a polynomial in ``s`` and ``T``: ``(name, start, end)``,
         ``start[i][k]`` the coefficient of ``s^i T^k`` (``end`` None for a point).
@@ -607,7 +625,7 @@ class ParametricUDEDesign:
         The test set is one that is valid for every ``T > 0``; for a family
         without a finite test set (multilinear, polynomial) a SpecError.
         """
-        fam = self._family(1.0, T_varies=True)
+        fam = self.family_for_all_T()
         if isinstance(fam, ParametricFamily):
             free = [n for n, lo, hi in zip(self.names, self.lower, self.upper) if lo != hi]
             raise SpecError("plant.den", f"the coefficients of Pc are {fam.dependence} in the parameters "

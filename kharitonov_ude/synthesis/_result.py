@@ -61,8 +61,9 @@ class SynthesisResult:
         The bounds ``|k_i| <= k_bound[i]`` that were used.
     alpha : float or None
         The decay rate required (None for none).
-    design : UDEDesign or None
-        The input design with ``k`` and ``T = T_design``.
+    design : UDEDesign, ParametricUDEDesign or None
+        The input design with ``k`` and ``T = T_design`` (``ku.check(design)``
+        is the exact verdict).
     damping_ratio : float or None
         Smallest damping ratio ``-Re(s)/|s|`` of any root of any member at
         ``(k, T_design)``; an estimate unless ``damping_certified``.
@@ -84,9 +85,11 @@ class SynthesisResult:
         Design warnings and performance warnings (a family slower than the
         reference model).
     method : str or None
-        The exact test set of the family: ``"vertices"`` or ``"segments"``.
+        The exact test of the family: ``"vertices"`` or ``"segments"`` (a
+        loop in physical parameters also ``"edges"``, or ``"mapping"`` for a
+        multilinear family).
     verdict : RobustVerdict or None
-        :func:`check_design` at ``(k, T_design)``.
+        :func:`check_design` (a loop in physical parameters: :func:`check`) at ``(k, T_design)``.
 
     Examples
     --------
@@ -173,6 +176,8 @@ class SynthesisResult:
             Include ``Pc(s)`` with the found gains and free ``T``, ``f``
             (needs sympy); numbers only otherwise.
         """
+        from ._checks import is_parametric
+
         lines = [f"status: {self.status}: {self.message}"]
         if not self.robustly_stable:
             return "\n".join(lines)
@@ -203,7 +208,9 @@ class SynthesisResult:
         if self.certificate_min_eigenvalue is not None:
             lines.append(f"certificate: smallest Gram eigenvalue {self.certificate_min_eigenvalue:.3g}; "
                          f"{self.solves} SDP solves, {self.solver_time:.3f} s in the solver")
-        if symbolic:
+        if is_parametric(d):
+            lines.append(f"Pc(s) at T = {self.T_design:.6g} with these gains: {d.characteristic().to_text(6)}")
+        elif symbolic:
             lines.append(f"Pc(s) with these gains (T, f free): {symbolic_pc_text(d)}")
         lines += self._test_lines()
         return "\n".join(lines)
@@ -224,10 +231,16 @@ class SynthesisResult:
         return "; ".join(parts)
 
     def _test_lines(self) -> list[str]:
+        from ._checks import is_parametric
+
         v = self.verdict
         if v is None:  # pragma: no cover - every design comes with its verdict
             return []
-        if self.design.default_filter and not self.design.plant.b_uncertain:
+        if v.method == "mapping":
+            mapping = v.mapping or {}
+            return [f"the family's exact test (mapping theorem on sub-boxes of the parameter box) at T = "
+                    f"{self.T_design:.6g}: robustly stable, {mapping.get('boxes', '?')} sub-box(es) examined"]
+        if not is_parametric(self.design) and self.design.default_filter and not self.design.plant.b_uncertain:
             head = f"vertex polynomials Pm + Pk + T s P_pq at T = {self.T_design:.6g} (lowest power first):"
         else:
             head = f"the family's exact test set ({v.method}) at T = {self.T_design:.6g} (lowest power first):"

@@ -10,15 +10,20 @@ shifted corners of the family's polytope with one common central polynomial
 propose; the exact family verdict (and the exact decay-rate test) decides
 each step.  A damping requirement ``zeta`` is not in the programs: it is
 checked on each candidate with :func:`._performance.damping_ratio`.
+
+A loop in physical parameters (:class:`kharitonov_ude.ParametricUDEDesign`)
+is searched the same way on its own test set; a multilinear one (no finite
+test set) takes the certificate at every vertex of its box with one common
+central polynomial (``alpha = 0``: the identity shift), and its exact verdict
+is the mapping theorem's.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from ..families._model import UDEDesign
 from ..stability._routh import is_hurwitz_batch
-from ._checks import damping_ok, decay_ok_exact, filter_loop_ok, hurwitz_shifted, shift_exact
+from ._checks import damping_ok, decay_ok_exact, family_stable, filter_loop_ok, hurwitz_shifted, shift_exact
 from ._sos import SOSProgram, normalised_map, shift_matrix
 from ._testset import test_set
 from ._tsets import bisect, edges_ok_float, interval_containing, scan_sup, segments_ok, t_intervals
@@ -29,7 +34,7 @@ __all__ = ["Search"]
 class Search:
     """State of one synthesis: the programs, the counters, the guides."""
 
-    def __init__(self, design: UDEDesign, kb: np.ndarray, alpha: float | None, max_solves: int,
+    def __init__(self, design, kb: np.ndarray, alpha: float | None, max_solves: int,
                  zeta: float | None = None):
         self.design = design
         self.n = design.n
@@ -42,20 +47,22 @@ class Search:
         self.failures: dict[str, str] = {}
         self.tests = ts = test_set(design)
         self.m = ts.degree
-        if alpha is None:
+        if alpha is None and not ts.hull:
             # every test point and both ends of every test segment, one central polynomial per element
             self.constraints = ts.constraints
             self.S = None
         else:
-            # decay rate: every corner of the family's polytope, one common central polynomial
+            # decay rate, or a family known only to lie in the hull of its corners: every corner,
+            # one common central polynomial (alpha = 0: the identity shift)
             self.constraints = tuple((c, ()) for c in range(len(ts.corners)))
-            self.S = shift_matrix(self.m, alpha)
-        # the crossing-point T sets apply when Pc = D + T N and the guide tests points only
-        self.crossings = ts.affine_in_T and (alpha is not None or not ts.has_segments)
+            self.S = shift_matrix(self.m, alpha or 0.0)
+        # the crossing-point T sets apply when Pc = D + T N and the guide tests points only (the
+        # corners of a hull do not decide it)
+        self.crossings = ts.affine_in_T and not ts.hull and (alpha is not None or not ts.has_segments)
         self._program = None
 
     # -- polynomials ---------------------------------------------------------
-    def gains(self, k) -> UDEDesign:
+    def gains(self, k):
         return self.design.with_k(tuple(float(x) for x in k))
 
     def affine(self, T: float):
@@ -99,11 +106,9 @@ class Search:
     def stable(self, k, T: float) -> bool:
         """The exact family verdict at ``(k, T)`` (with ``alpha``: also the
         exact decay rate; with ``zeta``: also the damping ratio)."""
-        from ..analysis._robust import check_family
-
         d = self.gains(k)
-        # check_family, as check_design does it, without its warnings (once per step)
-        if not check_family(d.family(T)).robustly_stable:
+        # the exact verdict, as check_design (check) does it, without its warnings (once per step)
+        if not family_stable(d, T):
             return False
         if self.alpha is not None and not decay_ok_exact(d, T, self.alpha):
             return False

@@ -45,6 +45,17 @@ supremum of the exact admissible set at the found ``K``
 (:func:`kharitonov_ude.admissible_T`) where that covers the family, else
 found by bisection on the exact verdict.  cvxpy is imported only when a
 program is built (:class:`._sos.SOSProgram`).
+
+A loop written in physical parameters (:class:`kharitonov_ude.ParametricUDEDesign`,
+``den(s, q) y = num(q) u + d``: an uncertain inertia in the leading
+coefficient, an actuator lag) is synthesised on its own family, not on a
+coefficient box around it: each member divided by ``num(q)`` (one strict sign)
+is again affine in ``K`` with ``d Pc / d k_j = Df(T s) s^(j-1)``
+(:mod:`._testset`); a box or affine family takes its exact test set, a
+multilinear one the certificate at all vertices of the box with one common
+central polynomial (the family lies in their convex hull), and every step is
+decided by :func:`kharitonov_ude.check` (the mapping theorem for a
+multilinear family, whose ``T`` is then found by bisection).
 """
 
 from __future__ import annotations
@@ -52,8 +63,10 @@ from __future__ import annotations
 import numpy as np
 
 from .._errors import SpecError
-from .._validate import real_number, real_vector, ude_design
+from .._validate import real_number, real_vector, ude_loop
 from ..families._model import UDEDesign
+from ..families._parametric_family import ParametricFamily
+from ..families._parametric_models import ParametricUDEDesign
 from ._result import STATUSES, SynthesisResult
 from ._search import Search
 from ._verify import Requirements, finish, no_design
@@ -67,8 +80,20 @@ DEFAULT = "default"
 def _validate(design, k_bound, alpha, zeta):
     from ._performance import default_alpha, reference_decay_rate
 
-    design = ude_design("design", design)
+    design = ude_loop("design", design)
     n = design.n
+    if isinstance(design, ParametricUDEDesign):
+        family = design.with_k((0.0,) * n).family_for_all_T()  # the class does not depend on k or T
+        if isinstance(family, ParametricFamily):
+            free = [nm for nm, lo, hi in zip(family.names, family.lower, family.upper) if lo != hi]
+            if family.dependence != "multilinear":
+                raise SpecError("plant.den", f"the coefficients of Pc are {family.dependence} in the parameters "
+                                f"({', '.join(free)}): the gain synthesis needs them affine or multilinear (a power "
+                                "of a parameter leaves the convex hull of the box's vertex polynomials)")
+            if zeta is not None and zeta != 0:
+                raise SpecError("zeta", f"the coefficients of Pc are multilinear in the parameters ({', '.join(free)}): "
+                                "the damping ratio is computed by the edge theorem, for families affine in them; "
+                                "give no zeta")
     if k_bound is None:
         kb = (10.0 * max(1.0, max(abs(a) for a in design.reference.am)),) * n
     elif hasattr(k_bound, "__len__") and not isinstance(k_bound, (str, bytes)):
@@ -95,16 +120,18 @@ def _validate(design, k_bound, alpha, zeta):
     return tuple(kb), Requirements(alpha or None, is_default and alpha > 0, zeta, reference)
 
 
-def synthesize(design: UDEDesign, k_bound=None, alpha: float | str | None = DEFAULT, *, zeta: float | None = None,
+def synthesize(design: UDEDesign | ParametricUDEDesign, k_bound=None, alpha: float | str | None = DEFAULT, *, zeta: float | None = None,
                rel_tol: float = 1e-3, max_solves: int = 200, polish: bool = True,
                backoff: float = 0.1) -> SynthesisResult:
     """Gains ``K`` with ``|k_i| <= k_bound`` that maximise the admissible filter time constant ``T``.
 
     Parameters
     ----------
-    design : UDEDesign
+    design : UDEDesign or ParametricUDEDesign
         Plant box, reference model, filter and input gain (a number or an
-        interval); its ``k`` and ``T`` are ignored.
+        interval), or a loop around a plant in physical parameters (its
+        coefficients affine or multilinear in them); its ``k`` and ``T`` are
+        ignored (a ParametricUDEDesign needs no ``T``).
     k_bound : float or sequence of float, optional
         Bound on ``|k_i|`` (one for all gains, or one per gain).  Default
         ``10 * max(1, max |am_i|)``.
@@ -117,7 +144,8 @@ def synthesize(design: UDEDesign, k_bound=None, alpha: float | str | None = DEFA
         Also require the damping ratio ``zeta`` (``0 <= zeta < 1``): every
         root of every member with ``-Re(s) / |s| >= zeta``.  Checked on each
         candidate with the damping-ratio estimate (sampled members of the
-        polytope's edges), not in the semidefinite programs.
+        polytope's edges), not in the semidefinite programs.  Not for a
+        family multilinear in its parameters (no damping ratio there).
     rel_tol : float
         The SOS continuation stops when a relative step in ``T`` of this size fails.
     max_solves : int
@@ -141,7 +169,8 @@ def synthesize(design: UDEDesign, k_bound=None, alpha: float | str | None = DEFA
     ------
     SpecError
         Bad input: a bound that is not > 0, a negative ``alpha``, a ``zeta``
-        outside ``[0, 1)``, not a design.
+        outside ``[0, 1)`` (or with a multilinear family), not a UDE loop, a
+        loop in parameters whose ``Pc`` holds a power of one (``w^2``).
 
     Warns
     -----
@@ -163,8 +192,8 @@ def synthesize(design: UDEDesign, k_bound=None, alpha: float | str | None = DEFA
     3. Polish (optional): the best of the continuation and the gain-box
        corners is refined by a pattern search on ``tau(K)`` and the
        continuation is run again from it.
-    4. The result is verified exactly (:func:`check_design`, the exact decay
-       rate); ``T`` is the supremum of the exact admissible interval at ``K``
+    4. The result is verified exactly (:func:`check_design`, or :func:`check`
+       for a loop in parameters, and the exact decay rate); ``T`` is the supremum of the exact admissible interval at ``K``
        (:func:`admissible_T`, or bisection on the exact verdict for a family
        it does not cover) and ``T_design = T / (1 + backoff)`` is certified
        (SOS with the gains fixed) and verified.
@@ -200,6 +229,19 @@ def synthesize(design: UDEDesign, k_bound=None, alpha: float | str | None = DEFA
     ((20.0, 20.0), 0.497356282)
     >>> ku.synthesize(soft, k_bound=20, alpha=10).status   # roots left of -10 need k1 > 75
     'infeasible'
+
+    The same servo written in its physical parameters, with the inertia ``J``
+    known to 10 % (it sits in the leading coefficient): the family itself
+    admits a larger ``T`` than the coefficient box around it, and
+    ``r.design`` is the loop in parameters with the gains found:
+
+    >>> servo = ku.ParametricUDEDesign("J*s^2 + bs*s + ks", {"J": (3.6e-4, 4.4e-4), "bs": (-0.006, 0.01),
+    ...     "ks": (-0.04, 0.17)}, ku.ReferenceModel([25, 10], 25), a=[0, 0], b_nominal=2500)
+    >>> r = ku.synthesize(servo, k_bound=20, alpha=0)
+    >>> r.k, round(r.T, 3), r.method, ku.check(r.design).robustly_stable
+    ((20.0, 20.0), 0.493, 'vertices', True)
+    >>> round(ku.synthesize(servo.coefficient_box(), k_bound=20, alpha=0).T, 3)
+    0.344
     """
     kb, req = _validate(design, k_bound, alpha, zeta)
     rel_tol = real_number("rel_tol", rel_tol)

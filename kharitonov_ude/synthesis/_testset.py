@@ -9,6 +9,21 @@ members are points, which are joined by segments) is the one
 :meth:`kharitonov_ude.UDEDesign.family` chooses; it does not depend on ``k``
 or ``T``.  Coefficients lowest power first; ``X[j, i]`` multiplies
 ``T^j s^i``.
+
+A loop in physical parameters (:class:`kharitonov_ude.ParametricUDEDesign`,
+``den(s, q) y = num(q) u + d``) has the members
+``Pc = Df (Pm + Pk) - (Df - Nf) Pa + (b0 / num(q)) (Df - Nf) den(s, q)``, each
+divided by ``num(q)`` when that is uncertain (one strict sign over the box:
+the roots stay, segments map onto segments and conic hulls onto conic hulls),
+so again ``d Pc / d k_j = Df(T s) s^(j-1)`` for every member.  A box or
+affine family takes the test set of its exact test (generalized Kharitonov
+vertices or segments, edges).  A multilinear one (an actuator lag ``tau``
+times ``J``) has no finite test set, but every coefficient is multilinear in
+``q``, so each member is a convex combination (product weights, not
+depending on ``k`` or ``T``) of the ``2^d`` vertex polynomials of the box:
+the certificate with ONE common central polynomial at all vertices holds on
+their convex hull, which contains the family (``hull``).  Powers of a
+parameter (``"polynomial"`` dependence) leave the vertex hull: refused.
 """
 
 from __future__ import annotations
@@ -17,7 +32,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._errors import SpecError
 from ..families._model import UDEDesign
+from ..families._parametric_family import ParametricFamily
+from ..families._parametric_models import ParametricUDEDesign
 
 __all__ = ["TestSet", "test_set"]
 
@@ -49,6 +67,11 @@ class TestSet:
         One certificate each: an end and the ends of its element (an end
         shared by two segments is certified once per segment, against each
         one's central polynomial; repeated points once).
+    hull : bool
+        The family lies in the convex hull of ``corners`` and no finite test
+        set decides it (multilinear dependence): the certificate is imposed at
+        every corner with one common central polynomial, even without a
+        decay-rate requirement.
     """
 
     names: tuple[str, ...]
@@ -60,6 +83,7 @@ class TestSet:
     gain: np.ndarray
     method: str
     constraints: tuple[tuple[int, tuple[int, ...]], ...]
+    hull: bool = False
 
     @property
     def degree(self) -> int:
@@ -108,8 +132,19 @@ def _same_shape(arrays: list[np.ndarray]) -> list[np.ndarray]:
     return [np.vstack([a, np.zeros((J - a.shape[0], a.shape[1]))]) for a in arrays]
 
 
-def test_set(design: UDEDesign) -> TestSet:
+def _gain(filter_den, J: int, w: int, n: int) -> np.ndarray:
+    """``Df(T s) s^l`` by powers of ``T`` (rows) and ``s``: the gain part of every member."""
+    gain = np.zeros((J, w, n))
+    for j, dj in enumerate(filter_den):
+        for l in range(n):
+            gain[j, j + l, l] = float(dj)
+    return gain
+
+
+def test_set(design) -> TestSet:
     """The exact test set of ``design.family()`` as polynomials affine in ``k`` (see :class:`TestSet`).
+
+    ``design`` is a :class:`UDEDesign` or a :class:`ParametricUDEDesign`.
 
     Examples
     --------
@@ -119,7 +154,15 @@ def test_set(design: UDEDesign) -> TestSet:
     (('P11', 'P12', 'P21', 'P22'), ((0,), (0,), (1,), (1,)), (2, 2, 3))
     >>> ts.at([0.5], 0.5)[0].tolist()            # 0.5 s^2 + (1 + 0.5 (1.5 - 2)) s + 1.5
     [1.5, 0.75, 0.5]
+
+    The same plant written ``s - f`` in a parameter (``a = 0``, ``b0 = 1``):
+
+    >>> d = ku.ParametricUDEDesign("s - f", {"f": (0.5, 2)}, ku.ReferenceModel([1]), a=[0], b_nominal=1)
+    >>> sorted(test_set(d).at([0.5], 0.5)[:, 1].tolist())      # the s coefficients of both members
+    [0.75, 1.5]
     """
+    if isinstance(design, ParametricUDEDesign):
+        return _parametric_test_set(design)
     zero = design.with_k((0.0,) * design.n)
     fam = zero.family(1.0)  # the members of the test set do not depend on T
     A, B, C = zero.pc_parts_in_T()  # rows i (powers of s), columns j (powers of T)
@@ -152,10 +195,83 @@ def test_set(design: UDEDesign) -> TestSet:
         groups.append((end(t.start_member),) if t.end_member is None else (end(t.start_member), end(t.end_member)))
     poly = fam.polytope()
     corners = np.array([member(q) for q in poly.members])
-    gain = np.zeros((J, w, n))
-    for j, dj in enumerate(design.filter_den):
-        for l in range(n):
-            gain[j, j + l, l] = dj
+    gain = _gain(design.filter_den, J, w, n)
     constraints = tuple(dict.fromkeys((e, group) for group in groups for e in group))
     return TestSet(tuple(t.name for t in fam.tests), np.array(ends), tuple(groups), corners, tuple(poly.members),
                    poly.edges, gain, fam.method, constraints)
+
+
+def _box_vertices(fam) -> tuple[tuple[float, ...], ...]:
+    free = fam.free_parameters()
+    out = []
+    for c in range(2 ** len(free)):
+        q = list(fam.lower)
+        for bit, j in enumerate(free):
+            if c >> (len(free) - 1 - bit) & 1:
+                q[j] = fam.upper[j]
+        out.append(tuple(q))
+    return tuple(out)
+
+
+def _parametric_test_set(design: ParametricUDEDesign) -> TestSet:
+    """:func:`test_set` of a loop in physical parameters (see the module docstring)."""
+    from fractions import Fraction
+
+    zero = design.with_k((0.0,) * design.n)
+    fam = zero.family_for_all_T()  # the members of the test set and the class do not depend on T
+    if isinstance(fam, ParametricFamily) and fam.dependence != "multilinear":
+        free = [nm for nm, lo, hi in zip(fam.names, fam.lower, fam.upper) if lo != hi]
+        raise SpecError("plant.den", f"the coefficients of Pc are {fam.dependence} in the parameters "
+                        f"({', '.join(free)}): the gain synthesis needs them affine or multilinear (a power of a "
+                        "parameter leaves the convex hull of the box's vertex polynomials)")
+    A, B, C = zero.controller.pc_parts_in_T()  # rows i (powers of s), columns j (powers of T)
+    F0 = [[a - b for a, b in zip(ra, rb)] for ra, rb in zip(A, B)]
+    G = C[0]
+    b0 = Fraction(design.b_nominal)
+
+    def degree(rows) -> int:  # pc_parts_in_T pads every part to the rows of Df (Pm + Pk)
+        return max(i for i, row in enumerate(rows) if any(row))
+
+    m = max(degree(F0), degree(G) + design.den.degree)
+    J = max(len(r) for r in list(F0) + list(G))
+
+    def member(q) -> np.ndarray:
+        q = [Fraction(x) for x in q]
+        g = b0 / design.num.evaluate(q)[0]
+        d = design.den.evaluate(q)
+        out = np.zeros((J, m + 1))
+        for i, row in enumerate(F0):
+            for j, x in enumerate(row):
+                out[j, i] += float(x)
+        for i, row in enumerate(G):
+            for l, y in enumerate(d):
+                for j, x in enumerate(row):
+                    if x and y:
+                        out[j, i + l] += float(g * x * y)
+        return out
+
+    ends: list[np.ndarray] = []
+    keys: dict[tuple, int] = {}
+
+    def end(q) -> int:
+        key = tuple(float(x) for x in q)
+        if key not in keys:
+            keys[key] = len(ends)
+            ends.append(member(q))
+        return keys[key]
+
+    vertices = _box_vertices(fam)
+    hull = isinstance(fam, ParametricFamily)
+    if hull:
+        names = tuple(f"vertex {i}" for i in range(len(vertices)))
+        groups = tuple((end(q),) for q in vertices)
+    else:
+        names = tuple(t.name for t in fam.tests)
+        groups = tuple((end(t.start_member),) if t.end_member is None else (end(t.start_member), end(t.end_member))
+                       for t in fam.tests)
+    d = len(fam.free_parameters())
+    edges = [(a, a | (1 << (d - 1 - i))) for a in range(2**d) for i in range(d) if not a & (1 << (d - 1 - i))]
+    corners = np.array([member(q) for q in vertices])
+    constraints = tuple(dict.fromkeys((e, group) for group in groups for e in group))
+    return TestSet(names, np.array(ends), groups, corners, vertices, np.array(edges, dtype=int).reshape(-1, 2),
+                   _gain(design.filter_den, J, m + 1, design.n), fam.method, constraints, hull)

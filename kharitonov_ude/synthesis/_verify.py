@@ -16,9 +16,8 @@ import warnings
 import numpy as np
 
 from .._errors import KharitonovWarning, SpecError
-from ..families._model import UDEDesign
 from ._result import SynthesisResult, fmt_vec
-from ._checks import damping_ok, decay_ok_exact, filter_loop_ok
+from ._checks import damping_ok, decay_ok_exact, family_stable, filter_loop_ok, is_parametric
 from ._search import Search
 from ._tsets import bisect, interval_containing
 
@@ -46,18 +45,16 @@ class Requirements:
         self.reference_rate = reference_rate
 
 
-def paper_family(design: UDEDesign) -> bool:
-    """The paper's family: filter ``1 / (T s + 1)`` and a known gain ``b = b0`` (``Pc`` of eq. (19))."""
+def paper_family(design) -> bool:
+    """The paper's family: filter ``1 / (T s + 1)`` and a known gain ``b = b0`` (``Pc`` of eq. (19)),
+    a canonical design (a loop in physical parameters is cross-checked instead)."""
+    if is_parametric(design):
+        return False
     return design.default_filter and not design.plant.b_uncertain and design.gain_ratio() == 1
 
 
-def _stable(design: UDEDesign, T: float) -> bool:
-    from ..analysis._robust import check_family
 
-    return check_family(design.family(T)).robustly_stable
-
-
-def exact_T_range(design: UDEDesign, T: float):
+def exact_T_range(design, T: float):
     """``(intervals, note)``: the exact admissible ``T`` set at the design's gains, or None and why not.
 
     :func:`kharitonov_ude.admissible_T` decides the paper's family exactly.
@@ -83,15 +80,15 @@ def exact_T_range(design: UDEDesign, T: float):
     ends = sorted({x for iv in intervals for x in iv if x})
     for lo, hi in intervals:
         inside = (2 * lo if lo > 0 else 2 * T) if hi is None else (lo + hi) / 2
-        if not _stable(design, inside):
+        if not family_stable(design, inside):
             return None, why
     gaps = [(0.0, intervals[0][0])] if intervals[0][0] > 0 else []
     gaps += [(a[1], b[0]) for a, b in zip(intervals, intervals[1:])]
     for a, b in gaps:
-        if _stable(design, (a + b) / 2):
+        if family_stable(design, (a + b) / 2):
             return None, why
     for x in ends:
-        if _stable(design, x * (1 + SUP_RTOL)) == _stable(design, x * (1 - SUP_RTOL)):
+        if family_stable(design, x * (1 + SUP_RTOL)) == family_stable(design, x * (1 - SUP_RTOL)):
             return None, why
     return intervals, None
 
@@ -124,7 +121,8 @@ def supremum(ok, Tc: float, guess, cap=None):
 def finish(search: Search, k, Tc, eig, status, kb, req: Requirements, backoff) -> SynthesisResult:
     """The verified result for the gains ``k``, verified at ``Tc``."""
     from ..analysis._margins import decay_rate
-    from ..analysis._robust import check_design
+    from ..analysis._robust import check, check_design
+    from ..families._parametric_family import ParametricFamily
     from ._performance import damping_ratio
 
     d = search.gains(k)
@@ -134,7 +132,7 @@ def finish(search: Search, k, Tc, eig, status, kb, req: Requirements, backoff) -
         how_T = "T range by admissible_T (exact)"
     else:
         lo, intervals = None, ()
-        T_sup = supremum(lambda t: _stable(d, t), Tc, search.base_tau(d.k, Tc))
+        T_sup = supremum(lambda t: family_stable(d, t), Tc, search.base_tau(d.k, Tc))
         how_T = (f"T sup by bisection on the exact verdict (stable at T (1 - {SUP_RTOL:g}), not at T (1 + "
                  f"{SUP_RTOL:g})); {note}")
     if req.alpha is not None or req.zeta is not None:
@@ -151,11 +149,16 @@ def finish(search: Search, k, Tc, eig, status, kb, req: Requirements, backoff) -
     # polynomials its own test polynomials (or the shifted centre of the polytope).
     got = search.sdp(T_design, search.centrals(k, T_design), lo=np.asarray(k), hi=np.asarray(k))
     eig = got[2] if got is not None else None
-    verdict = check_design(final)  # the exact family verdict; warns once about a non-Hurwitz Pm or Pm + Pk
-    if not verdict.robustly_stable:  # pragma: no cover - every step was verified with the same test
-        raise ArithmeticError(f"the design verified during the search fails check_design at T = {T_design!r}")
+    # the exact family verdict; warns once about a non-Hurwitz Pm or Pm + Pk
+    verdict = check(final) if is_parametric(final) else check_design(final)
+    if verdict.robustly_stable is not True:  # pragma: no cover - every step was verified with the same test
+        raise ArithmeticError(f"the design verified during the search fails the exact check at T = {T_design!r}")
     rate = decay_rate(final)
-    damping = damping_ratio(final)
+    if isinstance(final.family(), ParametricFamily):  # no damping ratio of a multilinear family
+        damping_value, damping_certified = None, False
+    else:
+        damping = damping_ratio(final)
+        damping_value, damping_certified = damping.value, damping.certified
     perf = []
     if req.reference_rate is not None and req.reference_rate > 0 and rate < req.reference_rate:
         perf.append(f"the family decays at rate {rate:.6g} at T = {T_design:.6g}, slower than the reference model "
@@ -180,14 +183,14 @@ def finish(search: Search, k, Tc, eig, status, kb, req: Requirements, backoff) -
     notes = [m for st, m in search.failures.items() if st != "optimal"]
     if notes:
         message += "; solver notes: " + "; ".join(sorted(set(notes)))
-    checks = [f"check_design ({verdict.method}) at T = {T_design:.6g}"]
+    checks = [f"{'check' if is_parametric(final) else 'check_design'} ({verdict.method}) at T = {T_design:.6g}"]
     if req.alpha is not None:
         checks.append(f"exact decay rate >= {req.alpha:.6g}")
     if req.zeta is not None:
         checks.append(f"damping ratio estimate >= {req.zeta:.6g}")
     verification = ", ".join(checks) + "; " + how_T
     return SynthesisResult(d.k, T_sup, status, True, T_design, eig, search.solver_time, search.solves, intervals,
-                           rate, message, kb, req.alpha, final, damping.value, damping.certified, req.alpha_default,
+                           rate, message, kb, req.alpha, final, damping_value, damping_certified, req.alpha_default,
                            req.zeta, req.reference_rate, bool(intervals), verification,
                            tuple(verdict.warnings) + tuple(perf), verdict.method, verdict)
 

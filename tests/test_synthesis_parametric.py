@@ -1,0 +1,239 @@
+"""Gain synthesis on UDE loops written in physical parameters (issue 14, item 4).
+
+Every design returned is checked here independently of the package's exact
+tests: numpy roots of a dense grid of members of the parameter box (corners
+included) at ``(k, T_design)``, and, just beyond the reported supremum
+``T (1 + 1e-3)``, a member that fails (unstable, or slower than the required
+decay rate) - so ``T`` really is the boundary.
+"""
+
+from __future__ import annotations
+
+import itertools
+import json
+import time
+import warnings
+from fractions import Fraction
+
+import numpy as np
+import pytest
+
+import kharitonov_ude as ku
+from kharitonov_ude._errors import SpecError
+from kharitonov_ude.analysis._parametric_check import mapping_verdict, shifted
+from kharitonov_ude.cli._cli import main
+from kharitonov_ude.spec._spec import load_spec
+from kharitonov_ude.synthesis._testset import test_set as build_test_set
+
+pytest.importorskip("cvxpy")
+
+REF = ku.ReferenceModel([25, 10], 25)  # Pm = (s + 5)^2
+SERVO = "J*s^2 + bs*s + ks"
+
+
+def servo(J=(3.6e-4, 4.4e-4), bs=(0.0, 0.01), ks=(0.0, 0.17)):
+    """The paper's servo in its physical parameters, the paper's controller (Pa = s^2, b0 = 2500)."""
+    return ku.ParametricUDEDesign(SERVO, {"J": J, "bs": bs, "ks": ks}, REF, a=[0, 0], b_nominal=2500)
+
+
+def quiet(f, *args, **kwargs):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ku.KharitonovWarning)
+        return f(*args, **kwargs)
+
+
+def grid_members(model, T, points=7):
+    """Pc at (k, T) of every point of a points^d grid of the box (corners included), floats, lowest power first."""
+    fam = model.with_T(T).family()
+    axes = [np.linspace(lo, hi, points) if lo != hi else np.array([lo]) for lo, hi in zip(fam.lower, fam.upper)]
+    Q = np.array(list(itertools.product(*axes)))
+    return Q, fam.polynomials(Q)
+
+
+def max_real_parts(P):
+    return np.array([np.roots(p[::-1]).real.max() for p in P])
+
+
+def worst_grid_real_part(model, T, points=7):
+    return max_real_parts(grid_members(model, T, points)[1]).max()
+
+
+# ----------------------------------------------------------------------------
+# the test set of a parametric loop
+# ----------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("path", ["examples/servo-physical.toml", "examples/servo-lag.toml"])
+def test_test_set_corners_are_the_members_divided_by_num(path):
+    model = load_spec(path).parametric
+    ts = build_test_set(model)
+    k, T = np.array([3.0, 1.5]), 0.01
+    pc = model.with_k(tuple(k)).characteristic(T)
+    for q, row in zip(ts.corner_members, ts.at(k, T, "corners")):
+        exact = [float(c) for c in pc.evaluate(list(q))]
+        assert row == pytest.approx(exact, rel=1e-12)
+    assert ts.hull == (path.endswith("lag.toml")) and len(ts.corners) == 2 ** len(model.names)
+
+
+def test_test_set_with_an_uncertain_gain_is_divided_by_it():
+    # num = K uncertain: each member is Pc / K, so the gain part is Df(T s) s^(j-1) for all of them
+    model = ku.ParametricUDEDesign("s^2 + c*s + 1", {"c": (1, 2), "K": (0.5, 2)}, REF, num="K", a=[0, 0],
+                                   b_nominal=1)
+    ts = build_test_set(model)
+    k, T = np.array([2.0, -1.0]), 0.1
+    pc = model.with_k(tuple(k)).characteristic(T)
+    for q, row in zip(ts.corner_members, ts.at(k, T, "corners")):
+        exact = np.array([float(c) for c in pc.evaluate(list(q))]) / q[model.names.index("K")]
+        assert row == pytest.approx(exact, rel=1e-12)
+
+
+# ----------------------------------------------------------------------------
+# a parametric loop that is exactly a canonical box: the same design
+# ----------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("kwargs", [dict(k_bound=20, alpha=0), {}])
+def test_an_exact_coefficient_box_gives_the_canonical_design(kwargs):
+    soft = servo(J=(4e-4, 4e-4), bs=(-0.006, 0.01), ks=(-0.04, 0.17))
+    assert soft.coefficient_box_is_exact
+    r = quiet(ku.synthesize, soft, **kwargs)
+    c = quiet(ku.synthesize, soft.coefficient_box(), **kwargs)
+    assert r.status == c.status == "converged" and r.method == c.method == "vertices"
+    assert r.k == pytest.approx(c.k, abs=1e-6 * max(r.k_bound))
+    assert r.T == pytest.approx(c.T, rel=1e-6) and r.T_exact and c.T_exact
+    assert r.decay_rate == pytest.approx(c.decay_rate, rel=1e-6)
+
+
+# ----------------------------------------------------------------------------
+# J uncertain: a box in (J, bs, ks), not in the canonical coefficients
+# ----------------------------------------------------------------------------
+
+
+def test_soft_servo_with_uncertain_inertia_robust_stability_boundary():
+    soft = servo(bs=(-0.006, 0.01), ks=(-0.04, 0.17))
+    assert not soft.coefficient_box_is_exact
+    r = quiet(ku.synthesize, soft, k_bound=20, alpha=0)
+    box = quiet(ku.synthesize, soft.coefficient_box(), k_bound=20, alpha=0)
+    assert r.status == "converged" and r.robustly_stable and r.T is not None
+    assert isinstance(r.design, ku.ParametricUDEDesign) and r.design.T == r.T_design and r.design.k == r.k
+    assert ku.check(r.design).robustly_stable
+    # measured: T = 0.49261 for the physical family, 0.34449 for its coefficient box (both k = (20, 20))
+    assert r.T >= box.T * (1 - 1e-9)
+    assert worst_grid_real_part(r.design, r.T_design, 9) < 0
+    assert worst_grid_real_part(r.design, r.T * (1 - 1e-3), 9) < 0
+    assert worst_grid_real_part(r.design, r.T * (1 + 1e-3), 9) > 0  # an unstable member just beyond T
+
+
+@pytest.mark.parametrize("J", [(2e-4, 6e-4), (3.6e-4, 4.4e-4)])
+def test_servo_with_uncertain_inertia_default_decay_rate(J):
+    model = servo(J=J)
+    r = quiet(ku.synthesize, model)
+    box = quiet(ku.synthesize, model.coefficient_box())
+    assert r.status == "converged" and r.alpha == 2.5 and r.decay_rate >= 2.5
+    # measured: J in [2e-4, 6e-4]: T = 0.14963 vs 0.06200 (box); J to 10 %: 0.15388 vs 0.13536
+    assert r.T >= box.T * (1 - 1e-9)
+    assert ku.check(r.design).robustly_stable
+    assert worst_grid_real_part(r.design, r.T_design) < -2.5
+    # beyond T (the decay-rate boundary) some member is slower than 2.5: the corners hold the extremes
+    # of this box family's coefficients, and the finer grid finds the member
+    assert worst_grid_real_part(r.design, r.T * (1 + 1e-3), 9) > -2.5
+
+
+# ----------------------------------------------------------------------------
+# an actuator lag: multilinear, decided by the mapping theorem
+# ----------------------------------------------------------------------------
+
+
+def lag():
+    return load_spec("examples/servo-lag.toml").parametric
+
+
+def test_actuator_lag_with_the_default_decay_rate():
+    start = time.perf_counter()
+    r = quiet(ku.synthesize, lag())
+    seconds = time.perf_counter() - start
+    assert seconds < 20  # measured 3.5 s
+    assert r.status == "converged" and r.method == "mapping" and not r.T_exact
+    assert r.alpha == 2.5 and r.decay_rate >= 2.5 and r.damping_ratio is None
+    v = ku.check(r.design)
+    assert v.robustly_stable is True and v.method == "mapping"
+    assert worst_grid_real_part(r.design, r.T_design, 5) < -2.5  # 5^4 members, the 16 corners among them
+    # just beyond T some member decays more slowly than 2.5: the mapping test's counterexample, confirmed by numpy
+    fam = r.design.with_T(r.T * (1 + 1e-3)).family()
+    bad = mapping_verdict(shifted(fam.characteristic, Fraction(2.5)), fam.box())
+    assert bad.robustly_stable is False
+    q = [float(bad.counterexample[n]) for n in fam.names]
+    assert max_real_parts(fam.polynomials([q]))[0] > -2.5
+    text = r.report()
+    assert "mapping theorem" in text and "J tau s^4" in text
+
+
+def test_actuator_lag_robust_stability_only():
+    r = quiet(ku.synthesize, lag(), alpha=0)
+    assert r.robustly_stable and r.method == "mapping" and r.alpha is None
+    assert ku.check(r.design).robustly_stable is True
+    assert worst_grid_real_part(r.design, r.T_design, 5) < 0
+    if r.T is None:  # "unbounded": no T up to 2^40 T_design fails; spot-check large T by sampling
+        assert r.status == "unbounded"
+        for T in (1.0, 100.0):
+            assert worst_grid_real_part(r.design, T, 4) < 0
+    else:  # pragma: no cover - depends on the gains found
+        assert worst_grid_real_part(r.design, r.T * (1 + 1e-3), 7) > 0
+
+
+# ----------------------------------------------------------------------------
+# bad input
+# ----------------------------------------------------------------------------
+
+
+def test_models_without_a_ude_loop_are_refused_in_one_line():
+    poly = ku.UncertainPolynomial("s^2 + a s + 1", {"a": (1, 2)})
+    loop = ku.ParametricPlantLoop([2, 1], [0, 1], "K", "J s^2 + s + 1", {"K": (1, 2), "J": (0.5, 1)})
+    for target in (poly, loop):
+        with pytest.raises(SpecError) as exc:
+            ku.synthesize(target)
+        assert exc.value.field == "design" and "ParametricUDEDesign" in str(exc.value) and "\n" not in str(exc.value)
+
+
+def test_powers_of_a_parameter_and_damping_on_a_multilinear_family_are_refused():
+    square = ku.ParametricUDEDesign("J*s^2 + bs*s + w^2*J", {"J": (3.6e-4, 4.4e-4), "bs": (0, 0.01), "w": (1, 20)},
+                                    REF, a=[0, 0], b_nominal=2500)  # the spring written J w^2
+    with pytest.raises(SpecError) as exc:
+        ku.synthesize(square)
+    assert exc.value.field == "plant.den" and "polynomial in the parameters" in str(exc.value)
+    with pytest.raises(SpecError) as exc:
+        ku.synthesize(lag(), zeta=0.3)
+    assert exc.value.field == "zeta" and "multilinear" in str(exc.value)
+
+
+# ----------------------------------------------------------------------------
+# the command line
+# ----------------------------------------------------------------------------
+
+
+def run(capsys, *argv):
+    code = main([str(a) for a in argv])
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def test_cli_synthesize_on_a_physical_spec(capsys):
+    code, out, _ = run(capsys, "examples/servo-physical.toml", "--synthesize", "--json")
+    data = json.loads(out)
+    canonical = json.loads(run(capsys, "--example", "servo", "--synthesize", "--json")[1])
+    assert code == 0 and set(canonical) <= set(data)
+    r = quiet(ku.synthesize, load_spec("examples/servo-physical.toml").parametric)
+    assert data["k"] == pytest.approx(list(r.k)) and data["T"] == pytest.approx(r.T)
+    assert data["method"] == "vertices" and data["robustly_stable"]
+    code, out, _ = run(capsys, "examples/servo-physical.toml", "--synthesize", "--alpha", "0", "--k-bound", "20")
+    assert code == 0 and out.startswith("servo-physical.toml: gain synthesis, controller order n = 2, den = J s^2")
+    assert "Pc(s) at T = " in out and "P11:" in out
+
+
+@pytest.mark.parametrize("argv, field", [
+    (["examples/servo-lag.toml", "--synthesize", "--zeta", "0.3"], "--zeta"),
+    (["examples/marginal-polynomial.toml", "--synthesize"], "--synthesize"),
+])
+def test_cli_refusals_are_one_line_with_exit_2(capsys, argv, field):
+    code, out, err = run(capsys, *argv)
+    assert code == 2 and out == "" and err.startswith(f"kharitonov-check: error: {field}: ") and err.count("\n") == 1
