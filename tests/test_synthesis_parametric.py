@@ -148,11 +148,12 @@ def lag():
     return load_spec("examples/servo-lag.toml").parametric
 
 
+@pytest.mark.slow  # about 2.5 s of synthesis alone, 5 s with the checks on a loaded machine
 def test_actuator_lag_with_the_default_decay_rate():
     start = time.perf_counter()
     r = quiet(ku.synthesize, lag())
     seconds = time.perf_counter() - start
-    assert seconds < 20  # measured 3.5 s
+    assert seconds < 20  # measured 2.5 s alone
     assert r.status == "converged" and r.method == "mapping" and not r.T_exact
     assert r.alpha == 2.5 and r.decay_rate >= 2.5 and r.damping_ratio is None
     v = ku.check(r.design)
@@ -179,6 +180,36 @@ def test_actuator_lag_robust_stability_only():
             assert worst_grid_real_part(r.design, T, 4) < 0
     else:  # pragma: no cover - depends on the gains found
         assert worst_grid_real_part(r.design, r.T * (1 + 1e-3), 7) > 0
+
+
+def test_actuator_lag_robust_stability_boundary():
+    r = quiet(ku.synthesize, lag(), k_bound=20, alpha=0)
+    assert r.status == "converged" and r.method == "mapping" and r.k == (20.0, 20.0)
+    # measured: T = 0.49300 (the soft servo without the lag, J to 10 %: 0.49261)
+    assert ku.check(r.design).robustly_stable is True
+    assert worst_grid_real_part(r.design, r.T_design, 5) < 0
+    assert worst_grid_real_part(r.design, r.T * (1 - 1e-3), 5) < 0
+    assert worst_grid_real_part(r.design, r.T * (1 + 1e-3), 5) > 0  # unstable members just beyond T
+
+
+def test_decay_rate_of_a_multilinear_family_by_mapping_verdicts():
+    # (s + a)(s + b), a in [1, 2], b in [3, 4]: the slowest root is -a = -1
+    fam = ku.UncertainPolynomial("(s + a)(s + b)", {"a": (1, 2), "b": (3, 4)})
+    assert fam.dependence == "multilinear"
+    assert ku.decay_rate(fam) == pytest.approx(1.0, rel=2e-6) and ku.decay_rate(fam) <= 1.0
+    from kharitonov_ude.analysis._margins import decays_faster_than
+
+    assert decays_faster_than(fam, 0.999) and not decays_faster_than(fam, 1.0)
+
+
+def test_an_affine_family_takes_its_edges():
+    # c enters two coefficients of den: an affine family, decided by the edge theorem
+    model = ku.ParametricUDEDesign("J*s^2 + (bs + c)*s + 10*c - 0.02", {"J": (3.6e-4, 4.4e-4), "bs": (0, 0.01),
+                                   "c": (0, 0.02)}, REF, a=[0, 0], b_nominal=2500)
+    r = quiet(ku.synthesize, model)
+    assert r.status == "converged" and r.method == "edges" and r.T_exact and r.decay_rate >= 2.5
+    assert worst_grid_real_part(r.design, r.T_design) < -2.5
+    assert worst_grid_real_part(r.design, r.T * (1 + 1e-3), 9) > -2.5
 
 
 # ----------------------------------------------------------------------------
@@ -225,6 +256,7 @@ def test_cli_synthesize_on_a_physical_spec(capsys):
     r = quiet(ku.synthesize, load_spec("examples/servo-physical.toml").parametric)
     assert data["k"] == pytest.approx(list(r.k)) and data["T"] == pytest.approx(r.T)
     assert data["method"] == "vertices" and data["robustly_stable"]
+    assert data["kind"] == "parametric" and data["dependence"] == "box"
     code, out, _ = run(capsys, "examples/servo-physical.toml", "--synthesize", "--alpha", "0", "--k-bound", "20")
     assert code == 0 and out.startswith("servo-physical.toml: gain synthesis, controller order n = 2, den = J s^2")
     assert "Pc(s) at T = " in out and "P11:" in out

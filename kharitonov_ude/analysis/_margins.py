@@ -221,7 +221,8 @@ def _decay(family: PolynomialFamily) -> DecayRate:
     return DecayRate(float(lo), kind, limits)
 
 
-def _margin_family(target) -> PolynomialFamily:
+def _margin_family(target, multilinear: bool = False) -> PolynomialFamily:
+    """The family of ``target`` for the edge theorem; with ``multilinear`` a ParametricFamily passes too."""
     from ..families._parametric_family import ParametricFamily
     from ..families._parametric_models import ParametricUDEDesign
 
@@ -229,7 +230,7 @@ def _margin_family(target) -> PolynomialFamily:
     if isinstance(target, (UDEDesign, ParametricUDEDesign)) and target.T is None:
         raise SpecError("controller.T", "missing required key (the margins need the filter time constant)")
     family = family_of(target)
-    if isinstance(family, ParametricFamily):
+    if isinstance(family, ParametricFamily) and not multilinear:
         free = [n for n, lo, hi in zip(family.names, family.lower, family.upper) if lo != hi]
         raise SpecError("parameters", f"the coefficients are {family.dependence} in the parameters "
                         f"({', '.join(free)}): the decay rate, damping and box scaling are computed by the edge "
@@ -253,14 +254,15 @@ def decays_faster_than(target, alpha) -> bool:
     >>> decays_faster_than(d, 0.49), decays_faster_than(d, 0.5)
     (True, False)
     """
+    from ..families._parametric_family import ParametricFamily
+
     alpha = Fraction(real_number("alpha", alpha)) if not isinstance(alpha, Fraction) else alpha
-    family = _mapping_family(target)
-    if family is not None:  # multilinear: one exact mapping verdict on p(s - alpha, q); its budget is a no
+    family = _margin_family(target, multilinear=True)
+    if isinstance(family, ParametricFamily):  # one exact mapping verdict on p(s - alpha, q); its budget is a no
         from ._parametric_check import mapping_verdict, shifted
 
         verdict = mapping_verdict(shifted(family.characteristic, alpha), family.box())
         return verdict is not None and verdict.robustly_stable is True
-    family = _margin_family(target)
     return polytope_decays_faster(exact_polytope(family), alpha)[0]
 
 
@@ -283,24 +285,14 @@ def decay_rate(target) -> float:
     >>> round(decay_rate(example("first-order").with_T(0.5)), 6)
     0.5
     """
-    family = _mapping_family(target)
-    if family is not None:
+    from ..families._parametric_family import ParametricFamily
+
+    family = _margin_family(target, multilinear=True)
+    if isinstance(family, ParametricFamily):
         from ._parametric_check import mapping_decay_rate
 
         return float(mapping_decay_rate(family)[0])
-    return _decay(_margin_family(target)).value
-
-
-def _mapping_family(target):
-    """The ParametricFamily of ``target`` (multilinear: decided by the mapping theorem), else None."""
-    from ..families._parametric_family import ParametricFamily
-    from ..families._parametric_models import ParametricUDEDesign
-
-    target = design_or_family("design", target)
-    if isinstance(target, ParametricUDEDesign) and target.T is None:
-        raise SpecError("controller.T", "missing required key (the margins need the filter time constant)")
-    family = family_of(target)
-    return family if isinstance(family, ParametricFamily) else None
+    return _decay(family).value
 
 
 # ----------------------------------------------------------------------------

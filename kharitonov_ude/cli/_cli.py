@@ -421,6 +421,9 @@ def _run_synthesis(spec, args) -> int:
         _write_spec(spec, result, args)
     if args.json:
         out = result.to_dict()
+        if spec.kind == "parametric":  # as the check's JSON of such a spec says it
+            out["kind"] = "parametric"
+            out["dependence"] = None if result.verdict is None else result.verdict.dependence
         if written:
             out["spec_file"] = args.write_spec
         print(json.dumps(out, indent=2))

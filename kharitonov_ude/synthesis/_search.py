@@ -139,9 +139,11 @@ class Search:
         ok = is_hurwitz_batch(P.reshape(-1, P.shape[2])).reshape(len(Ts), E)
         out = ok.all(axis=1)
         pairs = ts.edges if self.S is not None else np.array([g for g in ts.groups if len(g) == 2]).reshape(-1, 2)
-        if pairs.size:
-            for i in np.flatnonzero(out):
-                out[i] = segments_ok(P[i, pairs[:, 0]], P[i, pairs[:, 1]]).all()
+        idx = np.flatnonzero(out)
+        if pairs.size and idx.size:  # every segment at every t still in question, in one batch
+            w = P.shape[2]
+            seg = segments_ok(P[idx][:, pairs[:, 0]].reshape(-1, w), P[idx][:, pairs[:, 1]].reshape(-1, w))
+            out[idx] = seg.reshape(len(idx), -1).all(axis=1)
         return out
 
     def tau(self, k, T: float) -> float | None:
