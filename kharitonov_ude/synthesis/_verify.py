@@ -53,7 +53,6 @@ def paper_family(design) -> bool:
     return design.default_filter and not design.plant.b_uncertain and design.gain_ratio() == 1
 
 
-
 def exact_T_range(design, T: float):
     """``(intervals, note)``: the exact admissible ``T`` set at the design's gains, or None and why not.
 
