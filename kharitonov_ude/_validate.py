@@ -202,6 +202,10 @@ def _hint(value, wanted: str) -> str:
     from .spec._spec import Spec, example_names
 
     checker = {"design": "check_design", "family": "check_interval_polynomial", "loop": "check", "polytope": "check"}
+    if isinstance(value, Spec) and value.kind == "parametric":  # the model in named parameters
+        if wanted in ("design", "design or family"):
+            return "; did you mean spec.parametric (a model in named parameters: check, synthesize)?"
+        return "; this spec holds a model in named parameters (spec.parametric): use check"
     if isinstance(value, Spec):
         held = {"ude": "design", "interval": "family", "interval_plant": "loop", "affine_polynomial": "polytope"}[
             value.kind]

@@ -224,6 +224,8 @@ def test_models_without_a_ude_loop_are_refused_in_one_line():
         with pytest.raises(SpecError) as exc:
             ku.synthesize(target)
         assert exc.value.field == "design" and "ParametricUDEDesign" in str(exc.value) and "\n" not in str(exc.value)
+    with pytest.raises(SpecError, match="did you mean spec.parametric"):  # the spec, not its model
+        ku.synthesize(load_spec("examples/servo-physical.toml"))
 
 
 def test_powers_of_a_parameter_and_damping_on_a_multilinear_family_are_refused():
