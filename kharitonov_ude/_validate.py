@@ -202,6 +202,10 @@ def _hint(value, wanted: str) -> str:
     from .spec._spec import Spec, example_names
 
     checker = {"design": "check_design", "family": "check_interval_polynomial", "loop": "check", "polytope": "check"}
+    if isinstance(value, Spec) and value.kind == "parametric":  # the model in named parameters
+        if wanted in ("design", "design or family"):
+            return "; did you mean spec.parametric (a model in named parameters: check, synthesize)?"
+        return "; this spec holds a model in named parameters (spec.parametric): use check"
     if isinstance(value, Spec):
         held = {"ude": "design", "interval": "family", "interval_plant": "loop", "affine_polynomial": "polytope"}[
             value.kind]
@@ -232,6 +236,18 @@ def ude_design(field: str, value):
     if isinstance(value, UDEDesign):
         return value
     raise SpecTypeError(field, f"expected a UDEDesign, got {_kind(value)}{_hint(value, 'design')}")
+
+
+def ude_loop(field: str, value):
+    """``value`` if it is a UDE loop: a :class:`UDEDesign` or a :class:`ParametricUDEDesign`
+    (a plant in physical parameters), else :class:`SpecTypeError`."""
+    from .families._model import UDEDesign
+    from .families._parametric_models import ParametricUDEDesign
+
+    if isinstance(value, (UDEDesign, ParametricUDEDesign)):
+        return value
+    raise SpecTypeError(field, f"expected a UDEDesign or a ParametricUDEDesign (a UDE loop), got "
+                        f"{_kind(value)}{_hint(value, 'design')}")
 
 
 def interval_polynomial(field: str, value):

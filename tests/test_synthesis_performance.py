@@ -30,8 +30,8 @@ from kharitonov_ude import (
     synthesize,
 )
 from kharitonov_ude.cli._cli import main
+from kharitonov_ude.analysis._montecarlo import damping_of_rows
 from kharitonov_ude.synthesis._performance import (
-    damping_of_rows,
     damping_ratio,
     default_alpha,
     reference_decay_rate,

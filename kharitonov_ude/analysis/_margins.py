@@ -222,9 +222,8 @@ def _decay(family: PolynomialFamily) -> DecayRate:
     return DecayRate(float(lo), kind, limits)
 
 
-def _margin_family(target, multilinear: bool = False):
-    """The family of ``target`` for the edge-theorem margins (a SpecError for a multilinear family unless
-    ``multilinear``, when its ParametricFamily is returned)."""
+def _margin_family(target, multilinear: bool = False) -> PolynomialFamily:
+    """The family of ``target`` for the edge theorem; with ``multilinear`` a ParametricFamily passes too."""
     from ..families._parametric_family import ParametricFamily
     from ..families._parametric_models import ParametricUDEDesign
 
@@ -232,7 +231,7 @@ def _margin_family(target, multilinear: bool = False):
     if isinstance(target, (UDEDesign, ParametricUDEDesign)) and target.T is None:
         raise SpecError("controller.T", "missing required key (the margins need the filter time constant)")
     family = family_of(target)
-    if isinstance(family, ParametricFamily) and not (multilinear and family.dependence == "multilinear"):
+    if isinstance(family, ParametricFamily) and not multilinear:
         free = [n for n, lo, hi in zip(family.names, family.lower, family.upper) if lo != hi]
         raise SpecError("parameters", f"the coefficients are {family.dependence} in the parameters "
                         f"({', '.join(free)}): the decay rate, damping and box scaling are computed by the edge "
@@ -245,7 +244,9 @@ def decays_faster_than(target, alpha) -> bool:
 
     The predicate whose bisection gives :func:`decay_rate`: the edge theorem
     on the box with the Bialas segment test on each edge shifted by
-    ``alpha`` (a float is taken as the rational it is).
+    ``alpha`` (a float is taken as the rational it is).  A family multilinear
+    in its parameters: the mapping theorem on ``p(s - alpha, q)`` (a verdict
+    that runs out of its budget is a False).
 
     Examples
     --------
@@ -254,8 +255,15 @@ def decays_faster_than(target, alpha) -> bool:
     >>> decays_faster_than(d, 0.49), decays_faster_than(d, 0.5)
     (True, False)
     """
-    family = _margin_family(target)
+    from ..families._parametric_family import ParametricFamily
+
     alpha = Fraction(real_number("alpha", alpha)) if not isinstance(alpha, Fraction) else alpha
+    family = _margin_family(target, multilinear=True)
+    if isinstance(family, ParametricFamily):  # one exact mapping verdict on p(s - alpha, q); its budget is a no
+        from ._parametric_check import mapping_verdict, shifted
+
+        verdict = mapping_verdict(shifted(family.characteristic, alpha), family.box())
+        return verdict is not None and verdict.robustly_stable is True
     return polytope_decays_faster(exact_polytope(family), alpha)[0]
 
 
@@ -266,6 +274,8 @@ def decay_rate(target) -> float:
     on each shifted edge, bisection on ``alpha`` to 1e-8 relative.  The value
     returned is on the safe side: every member's roots satisfy
     ``Re < -decay_rate``.  Negative when the family is not robustly stable.
+    A family multilinear in its parameters: bisection on exact mapping
+    verdicts to 1e-6 relative (as :func:`margins` does).
 
     Examples
     --------
@@ -276,7 +286,14 @@ def decay_rate(target) -> float:
     >>> round(decay_rate(example("first-order").with_T(0.5)), 6)
     0.5
     """
-    return _decay(_margin_family(target)).value
+    from ..families._parametric_family import ParametricFamily
+
+    family = _margin_family(target, multilinear=True)
+    if isinstance(family, ParametricFamily):
+        from ._parametric_check import mapping_decay_rate
+
+        return float(mapping_decay_rate(family)[0])
+    return _decay(family).value
 
 
 # ----------------------------------------------------------------------------
@@ -510,8 +527,10 @@ def margins(target, exact: bool = False) -> Margins:
     target : UDEDesign, IntervalPolynomial, IntervalPlantLoop, AffinePolynomial, a model in named parameters, or PolynomialFamily
         A family multilinear in its parameters gets the decay rate and box
         scaling by bisection on exact mapping verdicts, to 1e-6 relative and
-        on the safe side, and no damping ratio
-        (:func:`kharitonov_ude.analysis._parametric_check.mapping_margins`).
+        on the safe side
+        (:func:`kharitonov_ude.analysis._parametric_check.mapping_margins`), and
+        the damping ratio by branch and bound on sub-box vertex polytopes, a
+        certified lower bound within 1e-3 (:func:`~kharitonov_ude.analysis._parametric_check.mapping_damping`).
     exact : bool
         Also give ``box_scaling`` as a sympy algebraic number (when the test
         set holds points only).
@@ -614,6 +633,9 @@ def damping_ratio(target) -> float:
     """
     family = _margin_family(target, multilinear=True)
     if not isinstance(family, PolynomialFamily):
+        if family.dependence != "multilinear":
+            raise SpecError("parameters", "the coefficients are polynomial in the parameters: the damping ratio "
+                            "needs a family affine or multilinear in them (the hull of the vertex images)")
         return _mapping_damping(family)[0]
     if family.domain == "discrete":
         raise SpecError("domain", "the damping ratio is a continuous-time measure; a discrete-time family has "

@@ -16,7 +16,8 @@ from ..families._family import PolynomialFamily
 from ..stability._routh import is_hurwitz_columns
 from .._validate import design_or_family, real_matrix, whole_number
 
-__all__ = ["MonteCarloResult", "monte_carlo", "sample_members", "sample_roots", "companion_roots", "family_of"]
+__all__ = ["MonteCarloResult", "monte_carlo", "sample_members", "sample_roots", "companion_roots", "damping_of_rows",
+           "family_of"]
 
 #: Samples drawn from one generator; generator ``i`` is ``SeedSequence(seed, spawn_key=(i,))``,
 #: so the samples depend on the seed only, never on how the work is chunked.
@@ -251,6 +252,25 @@ def monte_carlo(
         if first is None:
             first = example
     return MonteCarloResult(tested, unstable, first, corners, seed)
+
+
+def damping_of_rows(rows: np.ndarray) -> np.ndarray:
+    """Smallest damping ratio ``-Re s / |s|`` of the roots of each row (lowest power first); ``-inf`` for a
+    row whose roots are not finite.
+
+    Examples
+    --------
+    >>> damping_of_rows(np.array([[1.0, 1.0, 1.0], [2.0, 3.0, 1.0]])).round(6).tolist()   # s^2 + s + 1: 1/2
+    [0.5, 1.0]
+    """
+    with np.errstate(all="ignore"):
+        lead = rows[:, -1:]
+        rows = rows / np.where(lead != 0, lead, 1.0)
+        roots = companion_roots(rows)
+        mod = np.abs(roots)
+        d = np.where(mod > 0, -roots.real / np.where(mod > 0, mod, 1.0), 0.0)
+    out = np.min(d, axis=1)
+    return np.where(np.all(np.isfinite(roots), axis=1), out, -np.inf)
 
 
 def companion_roots(coeffs: np.ndarray) -> np.ndarray:

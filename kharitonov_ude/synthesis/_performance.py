@@ -14,12 +14,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._errors import SpecError
+from ..analysis._montecarlo import damping_of_rows
 from ..families._model import UDEDesign
+from ..families._parametric_family import ParametricFamily
 
 __all__ = [
     "DampingRatio",
     "damping_ratio",
-    "damping_of_rows",
     "reference_decay_rate",
     "default_alpha",
     "DEFAULT_ALPHA_FRACTION",
@@ -85,20 +87,6 @@ class DampingRatio:
         return {"damping_ratio": self.value, "certified": self.certified}
 
 
-def damping_of_rows(rows: np.ndarray) -> np.ndarray:
-    """Smallest damping ratio of the roots of each row (lowest power first)."""
-    from ..analysis._montecarlo import companion_roots
-
-    with np.errstate(all="ignore"):
-        lead = rows[:, -1:]
-        rows = rows / np.where(lead != 0, lead, 1.0)
-        roots = companion_roots(rows)
-        mod = np.abs(roots)
-        d = np.where(mod > 0, -roots.real / np.where(mod > 0, mod, 1.0), 0.0)
-    out = np.min(d, axis=1)
-    return np.where(np.all(np.isfinite(roots), axis=1), out, -np.inf)
-
-
 def damping_ratio(target) -> DampingRatio:
     """The smallest damping ratio over the family of ``target`` (a design needs its ``T``), certified.
 
@@ -114,6 +102,16 @@ def damping_ratio(target) -> DampingRatio:
     from ..stability._regions import smallest_damping_ratio
 
     family = family_of(target)
+    if isinstance(family, ParametricFamily):  # multilinear: branch and bound on sub-box vertex polytopes
+        from ..analysis._parametric_check import mapping_damping
+
+        got = mapping_damping(family)
+        if got is None or np.isnan(got.value):
+            raise SpecError("plant.den", "no damping ratio for this family: its coefficients are polynomial in the "
+                            "parameters, or the vertex polytopes of its sub-boxes are not Hurwitz within the budget")
+        return DampingRatio(got.value, got.certified, got.coefficients,
+                            "certified lower bound: exact damping-sector tests of sub-box vertex polytopes "
+                            "(multilinear dependence), within 1e-3 of a member's damping ratio")
     poly = family.polytope()
     extreme = smallest_damping_ratio([list(c) for c in poly.corners], [tuple(int(x) for x in e) for e in poly.edges])
     return DampingRatio(float(extreme.value) + 0.0, bool(extreme.certified), tuple(float(c) for c in extreme.member),

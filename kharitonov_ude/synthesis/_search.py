@@ -10,26 +10,34 @@ shifted corners of the family's polytope with one common central polynomial
 propose; the exact family verdict (and the exact decay-rate test) decides
 each step.  A damping requirement ``zeta`` is not in the programs: it is
 checked on each candidate with :func:`._performance.damping_ratio`.
+
+A loop in physical parameters (:class:`kharitonov_ude.ParametricUDEDesign`)
+is searched the same way on its own test set; a multilinear one (no finite
+test set) takes the certificate at every vertex of its box with one common
+central polynomial (``alpha = 0``: the identity shift), and its exact verdict
+is the mapping theorem's.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from ..families._model import UDEDesign
 from ..stability._routh import is_hurwitz_batch
-from ._checks import damping_ok, decay_ok_exact, filter_loop_ok, hurwitz_shifted, shift_exact
+from ._checks import damping_ok, decay_ok_exact, family_stable, filter_loop_ok, hurwitz_shifted, shift_exact
 from ._sos import SOSProgram, normalised_map, shift_matrix
 from ._testset import test_set
 from ._tsets import bisect, edges_ok_float, interval_containing, scan_sup, segments_ok, t_intervals
 
-__all__ = ["Search"]
+__all__ = ["Search", "FIRST_T_EXACT_TRIES"]
+
+#: Exact tests of the start: the largest halvings of the scale guess that the float guide passes.
+FIRST_T_EXACT_TRIES = 8
 
 
 class Search:
     """State of one synthesis: the programs, the counters, the guides."""
 
-    def __init__(self, design: UDEDesign, kb: np.ndarray, alpha: float | None, max_solves: int,
+    def __init__(self, design, kb: np.ndarray, alpha: float | None, max_solves: int,
                  zeta: float | None = None):
         self.design = design
         self.n = design.n
@@ -42,20 +50,23 @@ class Search:
         self.failures: dict[str, str] = {}
         self.tests = ts = test_set(design)
         self.m = ts.degree
-        if alpha is None:
+        if alpha is None and not ts.hull:
             # every test point and both ends of every test segment, one central polynomial per element
             self.constraints = ts.constraints
             self.S = None
         else:
-            # decay rate: every corner of the family's polytope, one common central polynomial
+            # decay rate, or a family known only to lie in the hull of its corners: every corner,
+            # one common central polynomial (alpha = 0: the identity shift)
             self.constraints = tuple((c, ()) for c in range(len(ts.corners)))
-            self.S = shift_matrix(self.m, alpha)
-        # the crossing-point T sets apply when Pc = D + T N and the guide tests points only
-        self.crossings = ts.affine_in_T and (alpha is not None or not ts.has_segments)
+            self.S = shift_matrix(self.m, alpha or 0.0)
+        # the crossing-point T sets apply when Pc = D + T N and the guide tests points only (the
+        # corners of a hull do not decide it)
+        self.crossings = ts.affine_in_T and not ts.hull and (alpha is not None or not ts.has_segments)
         self._program = None
+        self.no_small_T = False  # start gains were found, but no T that the exact test passes
 
     # -- polynomials ---------------------------------------------------------
-    def gains(self, k) -> UDEDesign:
+    def gains(self, k):
         return self.design.with_k(tuple(float(x) for x in k))
 
     def affine(self, T: float):
@@ -99,11 +110,9 @@ class Search:
     def stable(self, k, T: float) -> bool:
         """The exact family verdict at ``(k, T)`` (with ``alpha``: also the
         exact decay rate; with ``zeta``: also the damping ratio)."""
-        from ..analysis._robust import check_family
-
         d = self.gains(k)
-        # check_family, as check_design does it, without its warnings (once per step)
-        if not check_family(d.family(T)).robustly_stable:
+        # the exact verdict, as check_design (check) does it, without its warnings (once per step)
+        if not family_stable(d, T):
             return False
         if self.alpha is not None and not decay_ok_exact(d, T, self.alpha):
             return False
@@ -134,9 +143,11 @@ class Search:
         ok = is_hurwitz_batch(P.reshape(-1, P.shape[2])).reshape(len(Ts), E)
         out = ok.all(axis=1)
         pairs = ts.edges if self.S is not None else np.array([g for g in ts.groups if len(g) == 2]).reshape(-1, 2)
-        if pairs.size:
-            for i in np.flatnonzero(out):
-                out[i] = segments_ok(P[i, pairs[:, 0]], P[i, pairs[:, 1]]).all()
+        idx = np.flatnonzero(out)
+        if pairs.size and idx.size:  # every segment at every t still in question, in one batch
+            w = P.shape[2]
+            seg = segments_ok(P[idx][:, pairs[:, 0]].reshape(-1, w), P[idx][:, pairs[:, 1]].reshape(-1, w))
+            out[idx] = seg.reshape(len(idx), -1).all(axis=1)
         return out
 
     def tau(self, k, T: float) -> float | None:
@@ -154,7 +165,7 @@ class Search:
         ``t`` in ``Ts``: the roots of the polytope's corners and of ``samples``
         points along each edge (the guide of ``zeta``; the checks use
         :func:`._performance.damping_ratio`)."""
-        from ._performance import damping_of_rows
+        from ..analysis._montecarlo import damping_of_rows
 
         Ts = np.atleast_1d(np.asarray(Ts, dtype=float))
         X = self.tests.in_T(k, "corners")
@@ -234,9 +245,10 @@ class Search:
         return bool(np.all(-roots.real >= self.zeta * np.abs(roots)))
 
     def first_T(self, k, exact: bool = True):
-        """A small ``T`` that works at ``k``: from a scale guess down until the
-        exact test passes, or (``exact=False``) half the end of the guide's
-        first interval."""
+        """A small ``T`` that works at ``k``: of the halvings of a scale guess,
+        the largest that the float guide and then the exact test pass (at most
+        :data:`FIRST_T_EXACT_TRIES` exact tests), or (``exact=False``) half the
+        end of the guide's first interval."""
         D = np.concatenate([np.array(self.design.reference.am) + k, [1.0]])
         rho = max(float(np.max(np.abs(np.roots(D[::-1])))), self.alpha or 0.0, 1e-12)
         if not exact:
@@ -252,11 +264,13 @@ class Search:
                     return 1.0 / rho if t is None else max(T, t / 2)
                 T /= 2
             return None
-        T = 1.0 / rho
-        for _ in range(60):
-            if self.stable(k, T):
-                return T
-            T /= 2
+        # the float guide screens the halvings; the exact test (costly with the mapping theorem or a
+        # damping requirement) decides the few it passes, largest first
+        grid = (1.0 / rho) * 0.5 ** np.arange(60)
+        for T in grid[self.float_ok(k, grid)][:FIRST_T_EXACT_TRIES]:
+            if self.stable(k, float(T)):
+                return float(T)
+        self.no_small_T = True
         return None
 
     def _start_sdp(self, am, alpha):
