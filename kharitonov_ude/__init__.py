@@ -64,6 +64,7 @@ from .spec._spec import Spec, example, example_names, load_spec, parse_spec, spe
 from .synthesis._synthesis import SynthesisResult, synthesize
 from .synthesis._export import ControllerSystems, DiscreteFilter, controller_systems, discretize_filter
 from .analysis._trange import AdmissibleT, admissible_T
+from .analysis._trange_bounds import AdmissibleTBounds, admissible_T_bounds
 from .analysis._worstcase import (
     DisturbancePeak,
     GainMargins,
@@ -187,6 +188,8 @@ __all__ = [
     "segment_parameter_range",
     "AdmissibleT",
     "admissible_T",
+    "AdmissibleTBounds",
+    "admissible_T_bounds",
     "Margins",
     "worst_case",
     "DisturbancePeak",

@@ -132,7 +132,7 @@ def vertex_families(design: UDEDesign) -> dict[str, list[list[Fraction]]]:
     return {name: [list(r) for r in start] for name, start, end in element_polynomials_in_T(design) if end is None}
 
 
-def admissible_T(design: UDEDesign, exact: bool = False) -> AdmissibleT:
+def admissible_T(design: UDEDesign, exact: bool = False, *, budget=None, tolerance=None, dask=None):
     """The exact set of ``T > 0`` for which the design (gains fixed) is robustly stable.
 
     By the paper's theorem the loop is robustly stable iff the four vertex
@@ -146,15 +146,23 @@ def admissible_T(design: UDEDesign, exact: bool = False) -> AdmissibleT:
     the exact stability set of segment families in ``T``.  ``design.T`` is
     ignored.
 
+    A :class:`~kharitonov_ude.ParametricUDEDesign` whose family is multilinear
+    or polynomial in its parameters has no finite test set and no exact method:
+    the answer is then a pair of certified bounds on ``T_max``
+    (:func:`~kharitonov_ude.analysis._trange_bounds.admissible_T_bounds`).
+
     Parameters
     ----------
-    design : UDEDesign
+    design : UDEDesign or ParametricUDEDesign
     exact : bool
-        Also give the ends as sympy algebraic numbers.
+        Also give the ends as sympy algebraic numbers (not for a bounds result).
+    budget, tolerance, dask
+        Only for a bounds result (see ``admissible_T_bounds``): the most
+        sub-boxes of the mapping test, the relative gap aimed for, dask.
 
     Returns
     -------
-    AdmissibleT
+    AdmissibleT, or AdmissibleTBounds for a multilinear or polynomial family
 
     Examples
     --------
@@ -169,6 +177,15 @@ def admissible_T(design: UDEDesign, exact: bool = False) -> AdmissibleT:
 
     if not isinstance(exact, bool):
         raise SpecError("exact", f"expected True or False, got {exact!r}")
+    if isinstance(design, ParametricUDEDesign) and not design.has_finite_T_test_set():
+        from ._mapping import MAPPING_BUDGET
+        from ._trange_bounds import T_BOUNDS_TOLERANCE, admissible_T_bounds
+
+        if exact:
+            raise SpecError("exact", "the admissible T of a family multilinear or polynomial in its parameters is a "
+                            "pair of certified bounds (mapping theorem), not an exact set: leave out exact")
+        return admissible_T_bounds(design, budget=MAPPING_BUDGET if budget is None else budget,
+                                   tolerance=T_BOUNDS_TOLERANCE if tolerance is None else tolerance, dask=dask)
     if isinstance(design, ParametricUDEDesign):  # a plant in physical parameters: its own test set in (s, T)
         elements = design.element_polynomials_in_T()
     else:

@@ -561,6 +561,34 @@ class ParametricUDEDesign:
                 out = out + ParametricPolynomial(names, list(g.multiplier)) * self.den
         return out
 
+    def characteristic_in_T(self, name: str = "T") -> ParametricPolynomial:
+        """``Pc(s, q, T)`` with the filter time constant as one more parameter, exactly, over
+        ``names + (name,)`` (``name`` must not be a parameter's name).
+
+        Examples
+        --------
+        >>> import kharitonov_ude as ku
+        >>> d = ku.ParametricUDEDesign("s + f", {"f": (0.5, 2)}, ku.ReferenceModel([1]), a=[0], b_nominal=1)
+        >>> d.characteristic_in_T().to_text()      # (T s + 1)(s + 1) - T s^2 + T s (s + f)
+        'T s^2 + (f T + T + 1) s + 1'
+        """
+        if name in self.names:
+            raise SpecError("parameters", f"{name!r} names a parameter and the filter time constant at once")
+        A, B, C = self.controller.pc_parts_in_T()
+        names = self.names
+        width = len(names)
+
+        def in_T(rows) -> ParametricPolynomial:
+            terms = {(i, (0,) * width + (k,)): Fraction(x) for i, r in enumerate(rows) for k, x in enumerate(r) if x}
+            return from_terms(names + (name,), terms)
+
+        F0 = in_T([[x - y for x, y in zip(ra, rb)] for ra, rb in zip(A, B)])
+        G = in_T(C[0]) * Fraction(self.b_nominal)
+        if self.num_is_constant:
+            c = self.num.evaluate([Fraction(x) for x in self.lower])[0]
+            return F0 + G * self.den / c
+        return self.num * F0 + G * self.den
+
     def family(self, T=None):
         """The family model at ``T``: a PolynomialFamily (GKT vertices or segments, or edges) or a ParametricFamily.
 
@@ -599,6 +627,20 @@ class ParametricUDEDesign:
                 for p in (t.start, t.end or ()):
                     finite_coefficients("controller.T", f"Pc(s) with T = {T!r}", [_to_float(c) for c in p])
         return fam
+
+    def has_finite_T_test_set(self) -> bool:
+        """Whether one finite test set (vertices, segments or edges) is valid for every ``T > 0``:
+        the family is ``box`` or ``affine`` in the parameters; multilinear and polynomial ones have none.
+
+        Examples
+        --------
+        >>> import kharitonov_ude as ku
+        >>> lag = ku.ParametricUDEDesign("(s + f)*(tau*s + 1)", {"f": (0.5, 2), "tau": (0.01, 0.1)},
+        ...                              ku.ReferenceModel([1]), a=[0], b_nominal=1)     # f tau: multilinear
+        >>> lag.has_finite_T_test_set(), lag.with_T(0.1).family().dependence
+        (False, 'multilinear')
+        """
+        return not isinstance(self._family(1.0, T_varies=True), ParametricFamily)
 
     def element_polynomials_in_T(self) -> list[tuple[str, tuple, tuple | None]]:
         """Each element of the test set as a polynomial in ``s`` and ``T``: ``(name, start, end)``,
