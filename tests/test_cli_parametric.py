@@ -140,7 +140,7 @@ def test_every_other_mode(capsys, tmp_path):
 @pytest.mark.parametrize(
     "args, field",
     [
-        (["examples/servo-lag.toml", "--t-range"], "plant.den"),
+        (["examples/servo-lag.toml", "--t-range", "--exact"], "--exact"),
         (["examples/servo-physical.toml", "--synthesize"], "--synthesize"),
         (["examples/marginal-polynomial.toml", "--t-range"], "--t-range"),
     ],

@@ -398,11 +398,14 @@ def test_bad_gains():
         ku.ParametricUDEDesign("s^2 + s + c", {"c": (0, 1)}, SERVO, T=0.01, a="2 s^2")
 
 
-def test_t_range_refuses_multilinear_families_and_margins_bisect():
+def test_t_range_of_multilinear_families_is_a_pair_of_bounds_and_margins_bisect():
     d = ku.ParametricUDEDesign("(s^2 + b*s + 1)*(tau*s + 1)", {"b": (1, 2), "tau": (0.01, 0.02)}, SERVO, T=0.01,
                                a=[1, 1.5], b_nominal=1)
     with pytest.raises(SpecError, match="admissible T needs a family affine"):
-        ku.admissible_T(d)
+        d.element_polynomials_in_T()  # no finite test set: admissible_T bounds T_max instead
+    assert isinstance(ku.admissible_T(d), ku.AdmissibleTBounds)
+    with pytest.raises(SpecError, match="^exact: "):
+        ku.admissible_T(d, exact=True)
     assert ku.monte_carlo(d, 500).samples == 504  # sampling works for every class
     assert ku.sample_roots(d, 10).shape == (10, 4)
     m = ku.margins(d)

@@ -15,14 +15,14 @@ There is no finite exact method, so the answer is a pair of bounds, each exact:
   (:func:`~kharitonov_ude.analysis._mapping.check_multilinear`) on
   ``Pc(s; q, T)`` over the box times a slab ``[a, b]`` of ``T`` certifies every
   ``T`` of the slab for every member.  Slabs are certified from ``t0`` upwards;
-  one that is not certified within its share of the budget is halved; a
+  one that is not certified within its share of the budget is halved (at its
+  geometric mean while it spans more than a factor 4); a
   counterexample ``(q*, T*)`` (exact) adds ``q*`` to the outer bound, which is
   recomputed (slabs above it are dropped).  ``[t0, T_max_lower]`` is certified.
 
 Near ``T = 0`` the degree of ``Pc`` drops (its leading coefficient is
 proportional to ``T``), so no slab reaches 0: ``(0, t0)`` is not covered.  ``t0``
-is ``2^-20`` (about 1e-6) of the scale of the answer (``T_max_upper``), and the
-slabs below it are geometric (ratio 2), where the roots of ``Pc`` scale like ``1/T``.
+is ``2^-20`` (about 1e-6) of the scale of the answer (``T_max_upper``).
 
 The search stops when ``T_max_lower >= (1 - tolerance) T_max_upper`` or the
 budget of sub-boxes (summed over all slabs) runs out: the bounds are valid either
@@ -313,14 +313,7 @@ def admissible_T_bounds(model, *, budget: int = MAPPING_BUDGET, tolerance: float
     start = Fraction(t0) if t0 is not None else Fraction(_float_below(scale * Fraction(T0_FRACTION)))
     if start >= target:
         raise SpecError("t0", f"expected t0 below the certified target {float(target):.6g}, got {float(start):.6g}")
-    # Geometric slabs of ratio 2 from t0 (the roots of Pc scale like 1/T there), then the rest.
-    slabs, a = [], start
-    while 2 * a < target:
-        b = Fraction(_float_below(2 * a))
-        slabs.append((a, b))
-        a = b
-    slabs.append((a, target))
-
+    slabs = [(start, target)]  # one slab first: the mapping test often certifies all of it in a box
     slab_budget = max(64, budget // SLAB_SHARE)
     spent = 0
     certified_to = None  # [start, certified_to] is certified
@@ -342,8 +335,9 @@ def admissible_T_bounds(model, *, budget: int = MAPPING_BUDGET, tolerance: float
             target = target_of(end) if end is not None else cap
             slabs = [(x, min(y, target)) for x, y in slabs if x < target]
             continue
-        # Undecided: halve the slab (the mapping test then works on narrower T ranges).
-        mid = Fraction(_float_below((a + b) / 2))
+        # Undecided: halve the slab (the mapping test then works on narrower T ranges); a wide one
+        # at its geometric mean (near 0 the roots of Pc scale like 1/T).
+        mid = Fraction(_float_below(Fraction(math.sqrt(a * b)) if b > 4 * a else (a + b) / 2))
         if not a < mid < b:  # pragma: no cover - a slab one float wide
             break
         slabs[0:1] = [(a, mid), (mid, b)]

@@ -196,13 +196,64 @@ def _require_ude(spec, option: str):
     return model
 
 
-def t_range_report(spec, exact: bool):
-    """``(dict for JSON, text)`` of the admissible ``T`` of a UDE loop in named parameters."""
+def t_range_report(spec, exact: bool, budget=None, dask=None):
+    """``(dict for JSON, text)`` of the admissible ``T`` of a UDE loop in named parameters: the exact
+    set for a box or affine family, certified bounds for a multilinear or polynomial one."""
     from ..analysis._trange import admissible_T
+    from ..analysis._trange_bounds import AdmissibleTBounds
     from ._cli_margins import t_range_text
 
     model = _require_ude(spec, "--t-range")
-    return t_range_text(spec.name, model, admissible_T(model, exact=exact), exact)
+    try:
+        result = admissible_T(model, exact=exact, budget=budget, dask=dask)
+    except SpecError as exc:
+        if exc.field in ("exact", "budget"):
+            raise SpecError(f"--{exc.field}", exc.problem.replace("leave out exact", "leave out --exact")) from None
+        raise
+    if isinstance(result, AdmissibleTBounds):
+        return result.to_dict(), t_range_bounds_text(spec.name, model, result)
+    return t_range_text(spec.name, model, result, exact)
+
+
+def _end(x) -> str:
+    return f"{x:.10g}"
+
+
+def _boxes(n: int) -> str:
+    return f"{n} sub-box" + ("" if n == 1 else "es")
+
+
+def t_range_bounds_text(name: str, model, result) -> str:
+    """The report of an :class:`AdmissibleTBounds` (a family without a finite test set)."""
+    ignored = "" if model.T is None else f"; the spec's T = {model.T:g} is ignored"
+    lines = [f"{name}: admissible filter time constants T > 0 (k = {list(model.k)}{ignored})",
+             f"  {model.with_T(1.0).family().dependence} family, no finite test set: certified bounds "
+             "(mapping theorem on slabs of T)"]
+    from ._cli_margins import format_intervals
+
+    lines.append(f"  outer      {format_intervals(result.outer.intervals)}: where all {result.members_tested} tested "
+                 "members (corners, centre, counterexamples) are Hurwitz")
+    if result.certified:
+        lo, hi = result.certified[0]
+        lines.append(f"  certified  [{_end(lo)}, {_end(hi)}]: every member Hurwitz ({_boxes(result.boxes)} of "
+                     f"the budget {result.budget})")
+        lines.append(f"  not covered: (0, {_end(result.t0)}) (the degree of Pc drops at T = 0)")
+    else:
+        lines.append(f"  certified  nothing ({_boxes(result.boxes)} of the budget {result.budget})")
+    upper, lower = result.T_max_upper, result.T_max_lower
+    if upper is None:
+        lines.append(f"T_max >= {_end(lower)}: every tested member is Hurwitz for all T > 0; certified up to "
+                     f"the cap {_end(result.T_cap)}")
+    elif upper == 0.0:
+        lines.append("T_max = 0: a tested member is unstable for every small T")
+    else:
+        member = result.to_dict()["limiting_member"]
+        lines.append(f"T_max in [{_end(lower)}, {_end(upper)}] (gap {100 * result.gap:.2g} %); unstable just above "
+                     f"{_end(upper)}: {_members(member, member.values())}")
+    if not result.converged:
+        lines.append(f"note: the budget of {result.budget} sub-boxes ran out before the gap closed to "
+                     f"{result.tolerance:g} (raise it with --budget N)")
+    return "\n".join(lines)
 
 
 def margins_report(spec, exact: bool):
@@ -260,7 +311,7 @@ def run_margins(spec, args, prog: str) -> int:
             print(f"{prog}: warning: {message}", file=sys.stderr)
     outs, texts = {}, []
     if args.t_range:
-        out, text = t_range_report(spec, args.exact)
+        out, text = t_range_report(spec, args.exact, args.budget, args.dask)
         outs.update(out)
         texts.append(text)
     if args.margins:
