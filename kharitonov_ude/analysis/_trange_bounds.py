@@ -49,7 +49,7 @@ T_BOUNDS_TOLERANCE = 1e-3
 #: ``t0`` as a fraction of the answer's scale (``T_max_upper``): 2^-20, about 1e-6.
 T0_FRACTION = 2.0**-20
 
-#: Most of the budget one slab may spend before it is halved: budget / SLAB_SHARE (at least 64 boxes).
+#: The first slab may spend budget / SLAB_SHARE boxes (at least 8) before it is halved; each half twice its parent's.
 SLAB_SHARE = 16
 
 
@@ -231,8 +231,9 @@ def admissible_T_bounds(model, *, budget: int = MAPPING_BUDGET, tolerance: float
         ``model.T`` is ignored.
     budget : int
         Most sub-boxes of the mapping test over all slabs (default
-        :data:`~kharitonov_ude.analysis._mapping.MAPPING_BUDGET`); one slab spends
-        at most ``budget / 16`` (at least 64) before it is halved.
+        :data:`~kharitonov_ude.analysis._mapping.MAPPING_BUDGET`); the first slab
+        spends at most ``budget / 16`` (at least 8) before it is halved, each half
+        twice its parent's share.
     tolerance : float
         Stop when ``T_max_lower >= (1 - tolerance) T_max_upper`` (0 < tolerance < 1).
     t0 : float, optional
@@ -301,9 +302,13 @@ def admissible_T_bounds(model, *, budget: int = MAPPING_BUDGET, tolerance: float
         if end is None:
             return None
         r = end.root
-        while r.hi - r.lo > r.lo * Fraction(tolerance) / 1024:  # an exact rational just below the algebraic end
+        while r.hi - r.lo > r.lo * Fraction(tolerance) / 1024:  # rationals just around the algebraic end
             r.bisect()
-        return Fraction(_float_below(r.lo * (1 - Fraction(tolerance))))
+        # (1 - tolerance) of the end from above, with a little slack so that the float gap is within it too
+        aim = r.hi * (1 - Fraction(tolerance) * (1 - Fraction(1, 1 << 20)))
+        up = float(aim)
+        up = up if Fraction(up) >= aim else math.nextafter(up, math.inf)
+        return Fraction(up) if Fraction(up) < r.lo else Fraction(_float_below(r.lo))
 
     cap = None
     if end is None:
@@ -313,13 +318,15 @@ def admissible_T_bounds(model, *, budget: int = MAPPING_BUDGET, tolerance: float
     start = Fraction(t0) if t0 is not None else Fraction(_float_below(scale * Fraction(T0_FRACTION)))
     if start >= target:
         raise SpecError("t0", f"expected t0 below the certified target {float(target):.6g}, got {float(start):.6g}")
-    slabs = [(start, target)]  # one slab first: the mapping test often certifies all of it in a box
-    slab_budget = max(64, budget // SLAB_SHARE)
+    # One slab first: the mapping test often certifies all of it in a box.  Each slab carries its share
+    # of the budget; the halves of an undecided one get twice its share (the parameter box may need the
+    # boxes, not T).
+    slabs = [(start, target, max(8, budget // SLAB_SHARE))]
     spent = 0
     certified_to = None  # [start, certified_to] is certified
     while slabs and spent < budget:
-        a, b = slabs[0]
-        res = check_multilinear(pc, {**box, tname: (a, b)}, budget=min(slab_budget, budget - spent), dask=dask)
+        a, b, share = slabs[0]
+        res = check_multilinear(pc, {**box, tname: (a, b)}, budget=min(share, budget - spent), dask=dask)
         spent += res.boxes
         if res.robustly_stable:
             certified_to = b
@@ -333,14 +340,14 @@ def admissible_T_bounds(model, *, budget: int = MAPPING_BUDGET, tolerance: float
                 slabs = []  # the new member fails below the certified part's end: that end is the answer
                 break
             target = target_of(end) if end is not None else cap
-            slabs = [(x, min(y, target)) for x, y in slabs if x < target]
+            slabs = [(x, min(y, target), sh) for x, y, sh in slabs if x < target]
             continue
         # Undecided: halve the slab (the mapping test then works on narrower T ranges); a wide one
         # at its geometric mean (near 0 the roots of Pc scale like 1/T).
         mid = Fraction(_float_below(Fraction(math.sqrt(a * b)) if b > 4 * a else (a + b) / 2))
         if not a < mid < b:  # pragma: no cover - a slab one float wide
             break
-        slabs[0:1] = [(a, mid), (mid, b)]
+        slabs[0:1] = [(a, mid, 2 * share), (mid, b, 2 * share)]
     certified_exact = () if certified_to is None else ((start, certified_to),)
     if end is None:
         converged = certified_to is not None and certified_to >= cap
