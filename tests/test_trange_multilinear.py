@@ -7,6 +7,7 @@ the exact ``admissible_T`` where it applies.
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import json
 from fractions import Fraction
@@ -18,6 +19,7 @@ import pytest
 import kharitonov_ude as ku
 from kharitonov_ude import SpecError
 from kharitonov_ude.cli._cli import main
+from kharitonov_ude.cli._cli_parametric import t_range_bounds_text
 from kharitonov_ude.stability._routh import hurwitz_exact
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -116,6 +118,27 @@ def test_random_multilinear_families(make, seed):
     r = ku.admissible_T(model)
     assert r.converged and r.gap <= 1e-3
     check_bounds(model, r, seed=seed)
+
+
+def test_a_second_order_filter_makes_T_enter_polynomially():
+    # 1/(T s + 1)^2: Pc has T^2 terms; the mapping engine takes T as two copies (a larger hull: still sound)
+    model = dataclasses.replace(servo_lag(), filter_num=(1.0,), filter_den=(1.0, 2.0, 1.0))
+    assert model.characteristic_in_T().parameter_degrees()[-1] == 2
+    r = ku.admissible_T(model)
+    assert r.converged and r.gap <= 1e-3
+    check_bounds(model, r, samples=2000)
+
+
+def test_an_interval_away_from_0_is_reported_not_certified():
+    # (1 + 3 T s)/(1 + 3 T s + T^2 s^2): no small T works, the tested members are all Hurwitz on an interval above
+    model = dataclasses.replace(servo_lag(), filter_num=(1.0, 3.0), filter_den=(1.0, 3.0, 1.0))
+    r = ku.admissible_T(model)
+    assert r.T_max_upper == r.T_max_lower == 0.0 and r.certified == () and len(r.outer.intervals) == 1
+    lo, hi = r.outer.intervals[0]
+    assert 0 < lo < hi
+    assert max_real_part(model, lo / 2, members(model, 0, 0)) > 0  # a corner fails below it
+    text = t_range_bounds_text("x", model, r)
+    assert "T_max = 0" in text and "are not examined" in text
 
 
 def test_a_tighter_tolerance_closes_the_gap():

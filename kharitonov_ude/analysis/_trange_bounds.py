@@ -15,14 +15,16 @@ There is no finite exact method, so the answer is a pair of bounds, each exact:
   (:func:`~kharitonov_ude.analysis._mapping.check_multilinear`) on
   ``Pc(s; q, T)`` over the box times a slab ``[a, b]`` of ``T`` certifies every
   ``T`` of the slab for every member.  Slabs are certified from ``t0`` upwards;
-  one that is not certified within its share of the budget is halved (at its
-  geometric mean while it spans more than a factor 4); a
+  one that is not certified within its share of the budget is halved; a
   counterexample ``(q*, T*)`` (exact) adds ``q*`` to the outer bound, which is
-  recomputed (slabs above it are dropped).  ``[t0, T_max_lower]`` is certified.
+  recomputed (slabs above it are dropped).  Each time that end moves, the mapping
+  test first looks for a member unstable at the new target ``T`` alone.  ``[t0, T_max_lower]`` is certified.
 
 Near ``T = 0`` the degree of ``Pc`` drops (its leading coefficient is
 proportional to ``T``), so no slab reaches 0: ``(0, t0)`` is not covered.  ``t0``
-is ``2^-20`` (about 1e-6) of the scale of the answer (``T_max_upper``).
+is ``2^-20`` (about 1e-6) of the scale of the answer (``T_max_upper``); the slabs
+are ``[t0, 2 t0], [2 t0, 4 t0], ...`` at first (the roots of ``Pc`` scale like
+``1/T`` near 0).
 
 The search stops when ``T_max_lower >= (1 - tolerance) T_max_upper`` or the
 budget of sub-boxes (summed over all slabs) runs out: the bounds are valid either
@@ -41,7 +43,7 @@ from .._validate import describe
 from ..stability._oneparam import polynomial_family, stable_pieces, to_range
 from ._mapping import MAPPING_BUDGET, check_multilinear
 
-__all__ = ["AdmissibleTBounds", "admissible_T_bounds", "T_BOUNDS_TOLERANCE", "T0_FRACTION", "SLAB_SHARE"]
+__all__ = ["AdmissibleTBounds", "admissible_T_bounds", "T_BOUNDS_TOLERANCE", "T0_FRACTION", "SLAB_PARTS", "SLAB_SHARE"]
 
 #: Default relative gap between the certified and the outer ``T_max`` at which the search stops.
 T_BOUNDS_TOLERANCE = 1e-3
@@ -49,8 +51,10 @@ T_BOUNDS_TOLERANCE = 1e-3
 #: ``t0`` as a fraction of the answer's scale (``T_max_upper``): 2^-20, about 1e-6.
 T0_FRACTION = 2.0**-20
 
-#: The first slab may spend budget / SLAB_SHARE boxes (at least 8) before it is halved; each half twice its parent's.
-SLAB_SHARE = 16
+#: A slab of T may spend budget / SLAB_PARTS sub-boxes (at least SLAB_SHARE) before it is halved;
+#: looking for a member unstable at the target T, twice that (each time the target moves).
+SLAB_PARTS = 32
+SLAB_SHARE = 8
 
 
 @dataclass(frozen=True)
@@ -231,9 +235,8 @@ def admissible_T_bounds(model, *, budget: int = MAPPING_BUDGET, tolerance: float
         ``model.T`` is ignored.
     budget : int
         Most sub-boxes of the mapping test over all slabs (default
-        :data:`~kharitonov_ude.analysis._mapping.MAPPING_BUDGET`); the first slab
-        spends at most ``budget / 16`` (at least 8) before it is halved, each half
-        twice its parent's share.
+        :data:`~kharitonov_ude.analysis._mapping.MAPPING_BUDGET`); a slab of
+        ``T`` spends at most ``budget / 32`` (at least 8) before it is halved.
     tolerance : float
         Stop when ``T_max_lower >= (1 - tolerance) T_max_upper`` (0 < tolerance < 1).
     t0 : float, optional
@@ -318,13 +321,43 @@ def admissible_T_bounds(model, *, budget: int = MAPPING_BUDGET, tolerance: float
     start = Fraction(t0) if t0 is not None else Fraction(_float_below(scale * Fraction(T0_FRACTION)))
     if start >= target:
         raise SpecError("t0", f"expected t0 below the certified target {float(target):.6g}, got {float(start):.6g}")
-    # One slab first: the mapping test often certifies all of it in a box.  Each slab carries its share
-    # of the budget; the halves of an undecided one get twice its share (the parameter box may need the
-    # boxes, not T).
-    slabs = [(start, target, max(8, budget // SLAB_SHARE))]
+    # Slabs of ratio 2 from t0 (the roots of Pc scale like 1/T near 0, and the mapping test bisects T
+    # arithmetically), then the rest; each may spend a share of the budget before it is halved.
+    share = max(SLAB_SHARE, budget // SLAB_PARTS)
+    slabs, a = [], start
+    while 2 * a < target:
+        b = Fraction(_float_below(2 * a))
+        slabs.append((a, b, share))
+        a = b
+    slabs.append((a, target, share))
     spent = 0
     certified_to = None  # [start, certified_to] is certified
-    while slabs and spent < budget:
+    probed = None
+
+    def refute(cex) -> bool:
+        """Add an unstable member to the outer bound; False when nothing is left to certify."""
+        nonlocal rng, end, limiting, from_zero, target, slabs
+        outer.add({n: Fraction(cex[n]) for n in names})
+        rng, end, limiting, from_zero = outer.compute()
+        if not from_zero or (end is not None and float(end) <= float(certified_to or start)):
+            return False  # the new member fails below the certified part's end: that end is the answer
+        target = target_of(end) if end is not None else cap
+        slabs = [(x, min(y, target), sh) for x, y, sh in slabs if x < target]
+        return True
+
+    while spent < budget:
+        if probed != target:
+            # First look for a member unstable at the target itself (the parameter box at that one T):
+            # an interior member that limits T is found here without certifying the slabs below.
+            probed = target
+            res = check_multilinear(pc, {**box, tname: (target, target)}, budget=min(2 * share, budget - spent),
+                                    dask=dask)
+            spent += res.boxes
+            if res.robustly_stable is False and not refute(res.counterexample):
+                break
+            continue
+        if not slabs:
+            break
         a, b, share = slabs[0]
         res = check_multilinear(pc, {**box, tname: (a, b)}, budget=min(share, budget - spent), dask=dask)
         spent += res.boxes
@@ -333,21 +366,14 @@ def admissible_T_bounds(model, *, budget: int = MAPPING_BUDGET, tolerance: float
             slabs.pop(0)
             continue
         if res.robustly_stable is False:
-            cex = res.counterexample
-            outer.add({n: Fraction(cex[n]) for n in names})
-            rng, end, limiting, from_zero = outer.compute()
-            if not from_zero or (end is not None and float(end) <= float(certified_to or start)):
-                slabs = []  # the new member fails below the certified part's end: that end is the answer
+            if not refute(res.counterexample):
                 break
-            target = target_of(end) if end is not None else cap
-            slabs = [(x, min(y, target), sh) for x, y, sh in slabs if x < target]
             continue
-        # Undecided: halve the slab (the mapping test then works on narrower T ranges); a wide one
-        # at its geometric mean (near 0 the roots of Pc scale like 1/T).
-        mid = Fraction(_float_below(Fraction(math.sqrt(a * b)) if b > 4 * a else (a + b) / 2))
+        # Undecided: halve the slab, so that the part below a hard spot gets certified.
+        mid = Fraction(_float_below((a + b) / 2))
         if not a < mid < b:  # pragma: no cover - a slab one float wide
             break
-        slabs[0:1] = [(a, mid, 2 * share), (mid, b, 2 * share)]
+        slabs[0:1] = [(a, mid, share), (mid, b, share)]
     certified_exact = () if certified_to is None else ((start, certified_to),)
     if end is None:
         converged = certified_to is not None and certified_to >= cap

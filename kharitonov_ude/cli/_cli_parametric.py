@@ -250,6 +250,10 @@ def t_range_bounds_text(name: str, model, result) -> str:
         member = result.to_dict()["limiting_member"]
         lines.append(f"T_max in [{_end(lower)}, {_end(upper)}] (gap {100 * result.gap:.2g} %); unstable just above "
                      f"{_end(upper)}: {_members(member, member.values())}")
+    away = [iv for iv in result.outer.intervals if iv[0] > 0]
+    if away:
+        lines.append(f"note: the outer set's intervals away from 0, {format_intervals(away)}, are not examined "
+                     "(only T_max is bounded)")
     if not result.converged:
         lines.append(f"note: the budget of {result.budget} sub-boxes ran out before the gap closed to "
                      f"{result.tolerance:g} (raise it with --budget N)")
