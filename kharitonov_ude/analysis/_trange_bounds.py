@@ -272,6 +272,15 @@ def admissible_T_bounds(model, *, budget: int = MAPPING_BUDGET, tolerance: float
         if value is not None and (isinstance(value, bool) or not isinstance(value, (int, float, Fraction))
                                   or not math.isfinite(value) or value <= 0):
             raise SpecError(label, f"expected a positive finite number, got {describe(value)}")
+    if dask is not None:  # one cluster for all the mapping tests
+        from .._parallel import dask_client
+
+        with dask_client(dask) as client:
+            return _bounds(model, budget, tolerance, t0, T_cap, client)
+    return _bounds(model, budget, tolerance, t0, T_cap, None)
+
+
+def _bounds(model, budget: int, tolerance: float, t0, T_cap, dask) -> AdmissibleTBounds:
     names = model.names
     tname = _tname(names)
     pc = model.characteristic_in_T(tname)
