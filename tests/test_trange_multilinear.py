@@ -15,6 +15,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 import kharitonov_ude as ku
 from kharitonov_ude import SpecError
@@ -45,7 +47,8 @@ def product_family(seed):
     """The damping is a product of two uncertain parameters, c d."""
     rng = np.random.default_rng(seed)
     c_lo, d_lo = rng.uniform(-2, -0.5), rng.uniform(3, 8)
-    box = {"c": (round(c_lo, 3), round(c_lo + rng.uniform(1, 3), 3)), "d": (round(d_lo, 3), round(d_lo + rng.uniform(1, 5), 3))}
+    box = {"c": (round(c_lo, 3), round(c_lo + rng.uniform(1, 3), 3)),
+           "d": (round(d_lo, 3), round(d_lo + rng.uniform(1, 5), 3))}
     return ku.ParametricUDEDesign("(s^2 + c*d*s + 400)*(0.01*s + 1)", box, REF, a=[0, 0], b_nominal=1)
 
 
@@ -234,6 +237,7 @@ def test_budgets_widen_the_bounds_monotonically_on_servo_lag():
         ({"budget": True}, "budget"),
         ({"budget": 2.5}, "budget"),
         ({"tolerance": 0}, "tolerance"),
+        ({"tolerance": 1e-13}, "tolerance"),
         ({"tolerance": 1}, "tolerance"),
         ({"tolerance": float("nan")}, "tolerance"),
         ({"tolerance": "small"}, "tolerance"),
@@ -312,3 +316,22 @@ def test_dask_gives_the_same_bounds():
     pytest.importorskip("distributed")
     model = interior_family()
     assert ku.admissible_T(model, dask="local") == ku.admissible_T(model)
+
+
+@settings(max_examples=8, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(b_lo=st.integers(-20, 0), b_w=st.integers(2, 30), k_lo=st.integers(50, 500), k_w=st.integers(10, 300),
+       t_lo=st.integers(1, 20), t_w=st.integers(1, 30))
+def test_bounds_hold_on_drawn_lag_families(b_lo, b_w, k_lo, k_w, t_lo, t_w):
+    box = {"b": (b_lo, b_lo + b_w), "k": (k_lo, k_lo + k_w), "tau": (t_lo / 1000, (t_lo + t_w) / 1000)}
+    model = ku.ParametricUDEDesign("(s^2 + b*s + k)*(tau*s + 1)", box, REF, a=[0, 0], b_nominal=1)
+    r = ku.admissible_T(model, budget=2000)
+    Q = members(model, 300, 0)
+    if r.T_max_upper == 0.0:  # a corner or the centre is unstable for every small T
+        tested = np.vstack([Q[-8:], [(np.array(model.lower) + np.array(model.upper)) / 2]])
+        small = min(r.outer.intervals[0][0] / 2, 1e-6) if r.outer.intervals else 1e-6
+        assert r.certified == () and max_real_part(model, small, tested) > 0
+        return
+    for T in np.geomspace(r.t0, r.T_max_lower, 4):
+        assert max_real_part(model, T, Q) < 0
+    if r.T_max_upper is not None:
+        assert not hurwitz_at(model, r.limiting[0], r.T_max_upper * (1 + 1e-6))

@@ -2,7 +2,7 @@
 whose family has no finite test set (coefficients multilinear or polynomial in
 the physical parameters, e.g. an actuator lag ``(J s^2 + bs s + ks)(tau s + 1)``).
 
-There is no finite exact method, so the answer is a pair of bounds, each exact:
+There is no finite exact method, so the answer is a pair of bounds, each certified:
 
 * **Outer (necessary).**  For one member ``q``, ``Pc(s; q, T)`` is a polynomial
   in ``(s, T)``: its exact stable ``T`` set comes from the one-parameter engine
@@ -18,7 +18,8 @@ There is no finite exact method, so the answer is a pair of bounds, each exact:
   one that is not certified within its share of the budget is halved; a
   counterexample ``(q*, T*)`` (exact) adds ``q*`` to the outer bound, which is
   recomputed (slabs above it are dropped).  Each time that end moves, the mapping
-  test first looks for a member unstable at the new target ``T`` alone.  ``[t0, T_max_lower]`` is certified.
+  test first looks for a member unstable at the new target ``T`` alone.
+  ``[t0, T_max_lower]`` is certified.
 
 Near ``T = 0`` the degree of ``Pc`` drops (its leading coefficient is
 proportional to ``T``), so no slab reaches 0: ``(0, t0)`` is not covered.  ``t0``
@@ -47,6 +48,9 @@ __all__ = ["AdmissibleTBounds", "admissible_T_bounds", "T_BOUNDS_TOLERANCE", "T0
 
 #: Default relative gap between the certified and the outer ``T_max`` at which the search stops.
 T_BOUNDS_TOLERANCE = 1e-3
+
+#: The smallest tolerance accepted (the outer end is isolated to tolerance / 1024 exactly).
+MIN_TOLERANCE = 1e-12
 
 #: ``t0`` as a fraction of the answer's scale (``T_max_upper``): 2^-20, about 1e-6.
 T0_FRACTION = 2.0**-20
@@ -238,7 +242,7 @@ def admissible_T_bounds(model, *, budget: int = MAPPING_BUDGET, tolerance: float
         :data:`~kharitonov_ude.analysis._mapping.MAPPING_BUDGET`); a slab of
         ``T`` spends at most ``budget / 32`` (at least 8) before it is halved.
     tolerance : float
-        Stop when ``T_max_lower >= (1 - tolerance) T_max_upper`` (0 < tolerance < 1).
+        Stop when ``T_max_lower >= (1 - tolerance) T_max_upper`` (1e-12 <= tolerance < 1).
     t0 : float, optional
         Where the certificate starts (default ``2^-20`` of the scale of ``T_max_upper``).
     T_cap : float, optional
@@ -263,11 +267,12 @@ def admissible_T_bounds(model, *, budget: int = MAPPING_BUDGET, tolerance: float
     from ..families._parametric_models import ParametricUDEDesign
 
     if not isinstance(model, ParametricUDEDesign):
-        raise SpecError("model", f"expected a ParametricUDEDesign (a UDE loop in named parameters), got {describe(model)}")
+        raise SpecError("model", "expected a ParametricUDEDesign (a UDE loop in named parameters), got "
+                        f"{describe(model)}")
     if isinstance(budget, bool) or not isinstance(budget, int) or budget < 1:
         raise SpecError("budget", f"expected a positive whole number of boxes, got {describe(budget)}")
-    if isinstance(tolerance, bool) or not isinstance(tolerance, (int, float)) or not 0 < tolerance < 1:
-        raise SpecError("tolerance", f"expected a number strictly between 0 and 1, got {describe(tolerance)}")
+    if isinstance(tolerance, bool) or not isinstance(tolerance, (int, float)) or not MIN_TOLERANCE <= tolerance < 1:
+        raise SpecError("tolerance", f"expected a number in [{MIN_TOLERANCE:g}, 1), got {describe(tolerance)}")
     for label, value in (("t0", t0), ("T_cap", T_cap)):
         if value is not None and (isinstance(value, bool) or not isinstance(value, (int, float, Fraction))
                                   or not math.isfinite(value) or value <= 0):
