@@ -398,11 +398,14 @@ def test_bad_gains():
         ku.ParametricUDEDesign("s^2 + s + c", {"c": (0, 1)}, SERVO, T=0.01, a="2 s^2")
 
 
-def test_t_range_refuses_multilinear_families_and_margins_bisect():
+def test_t_range_of_multilinear_families_is_a_pair_of_bounds_and_margins_bisect():
     d = ku.ParametricUDEDesign("(s^2 + b*s + 1)*(tau*s + 1)", {"b": (1, 2), "tau": (0.01, 0.02)}, SERVO, T=0.01,
                                a=[1, 1.5], b_nominal=1)
     with pytest.raises(SpecError, match="admissible T needs a family affine"):
-        ku.admissible_T(d)
+        d.element_polynomials_in_T()  # no finite test set: admissible_T bounds T_max instead
+    assert isinstance(ku.admissible_T(d), ku.AdmissibleTBounds)
+    with pytest.raises(SpecError, match="^exact: "):
+        ku.admissible_T(d, exact=True)
     assert ku.monte_carlo(d, 500).samples == 504  # sampling works for every class
     assert ku.sample_roots(d, 10).shape == (10, 4)
     m = ku.margins(d)
@@ -411,7 +414,12 @@ def test_t_range_refuses_multilinear_families_and_margins_bisect():
     # certified on the safe side, and within the bisection's resolution of the grid's slowest member
     assert m.decay_rate <= -worst + 1e-9
     assert m.decay_rate >= -worst - 1e-5 * abs(worst)
-    assert m.damping_ratio is None and m.decay_limit_kind == "member" and m.T == 0.01
+    assert m.decay_limit_kind == "member" and m.T == 0.01
+    # the damping ratio: a certified lower bound (branch and bound), below the grid's least damped member
+    roots = [np.roots(fam.polynomial(q)[::-1]) for q in itertools.product(*(np.linspace(lo, hi, 9)
+             for lo, hi in zip(fam.lower, fam.upper)))]
+    sampled = min(float(np.min(-r.real / np.abs(r))) for r in roots)
+    assert m.damping_ratio <= sampled + 1e-12 and m.damping_ratio >= sampled * (1 - 2e-3)
 
 
 def test_mapping_box_scaling_by_hand():

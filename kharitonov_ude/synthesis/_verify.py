@@ -68,6 +68,9 @@ def exact_T_range(design, T: float):
            "b = b0 only")
     if not (paper_family(design) or ADMISSIBLE_T_READS_THE_FAMILY):
         return None, why
+    if is_parametric(design) and not design.has_finite_T_test_set():
+        return None, ("the family is multilinear in its parameters: admissible_T gives certified bounds on T "
+                      "(mapping theorem), not an exact set")
     try:
         intervals = admissible_T(design).intervals
     except SpecError as exc:
