@@ -155,7 +155,9 @@ def test_actuator_lag_with_the_default_decay_rate():
     seconds = time.perf_counter() - start
     assert seconds < 20  # measured 2.5 s alone
     assert r.status == "converged" and r.method == "mapping" and not r.T_exact
-    assert r.alpha == 2.5 and r.decay_rate >= 2.5 and r.damping_ratio is None
+    assert r.alpha == 2.5 and r.decay_rate >= 2.5 and r.damping_certified
+    Q, P = grid_members(r.design, r.T_design, points=5)  # the damping ratio is a lower bound over the family
+    assert min(float(np.min(-z.real / np.abs(z))) for z in (np.roots(p[::-1]) for p in P)) >= r.damping_ratio - 1e-12
     v = ku.check(r.design)
     assert v.robustly_stable is True and v.method == "mapping"
     assert worst_grid_real_part(r.design, r.T_design, 5) < -2.5  # 5^4 members, the 16 corners among them

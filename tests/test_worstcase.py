@@ -253,11 +253,17 @@ def test_disturbance_peak_never_below_brute_force_and_attained(seed):
 @settings(max_examples=25, deadline=None)
 @given(st.integers(0, 10**6))
 def test_random_families_property(seed):
+    # the guarantee: peak <= sup <= upper_bound <= peak (1 + rtol); a sampled value lies below the certificate
+    # and may lie above the reported peak, by at most the tolerance (seed 324044: by 9e-10 relative)
     rng, fam, res = random_loop(seed)
     for kind, peak in (("S", res.sensitivity), ("T", res.complementary)):
-        assert peak.peak >= loop_brute(*fam, kind, rng) * (1 - 1e-12)
+        brute = loop_brute(*fam, kind, rng)
+        assert brute <= peak.upper_bound * (1 + 1e-12)
+        assert peak.peak >= brute / (1 + wc.DEFAULT_RTOL) * (1 - 1e-12)
     rng, fam, res = random_ude(seed)
-    assert res.peak >= ude_brute(*fam, rng) * (1 - 1e-12)
+    brute = ude_brute(*fam, rng)
+    assert brute <= res.upper_bound * (1 + 1e-12)
+    assert res.peak >= brute / (1 + wc.DEFAULT_RTOL) * (1 - 1e-12)
 
 
 def test_robust_stability_verdict_agrees_with_sampled_roots():
