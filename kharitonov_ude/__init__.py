@@ -14,97 +14,11 @@ call its ``to_control()`` for a python-control object).  The numeric core import
 only; sympy, cvxpy and matplotlib are imported by the functions that need them.
 """
 
+import importlib
+
 from ._errors import KharitonovError, KharitonovWarning, OutputError, SpecError, SpecTypeError
-from .families._affine import AffinePolynomial
-from .families._family import PolynomialFamily, TestElement, is_special_multiplier
-from .families._interval import IntervalPolynomial
-from .families._loop import IntervalPlantLoop
-from .analysis._margins import Margins, box_scaling, damping_ratio, decay_rate, decays_faster_than, margins, spectral_radius
-from .stability._segments import segment_is_stable
-from .families._model import IntervalPlant, ReferenceModel, UDEDesign
-from .families._parametric import ParametricPolynomial, format_polynomial
-from .families._parametric_family import ParametricFamily
-from .families._parametric_models import ParametricPlantLoop, ParametricUDEDesign, UncertainPolynomial
-from .analysis._mapping import MappingResult, check_multilinear
-from .spec._expr import parse_polynomial
-from .simulation._paper import (
-    PAPER_FIGURES,
-    PAPER_SCENARIOS,
-    PaperScenario,
-    paper_figure,
-    paper_metrics,
-    paper_scenario,
-    plot_signal,
-    run_paper_scenarios,
-)
-from .analysis._montecarlo import MonteCarloResult, companion_roots, monte_carlo, sample_members, sample_roots
-from .analysis._robust import RobustVerdict, SegmentVerdict, VertexVerdict, check, check_design, check_family, check_interval_polynomial
-from .stability._routh import (
-    RouthResult,
-    hurwitz_matrix,
-    is_hurwitz,
-    is_hurwitz_batch,
-    max_real_part,
-    root_counts_exact,
-    routh_array,
-)
-from .simulation._simulate import (
-    LowPassFilter,
-    SimulationResult,
-    StructuralConstraintError,
-    TDCController,
-    UDEController,
-    canonical_matrices,
-    check_structural_constraint,
-    linear_plant,
-    simulate,
-    total_variation,
-)
-from .spec._spec import Spec, example, example_names, load_spec, parse_spec, spec_text, write_spec
-from .synthesis._synthesis import SynthesisResult, synthesize
-from .synthesis._export import ControllerSystems, DiscreteFilter, controller_systems, discretize_filter
-from .analysis._trange import AdmissibleT, admissible_T
-from .analysis._trange_bounds import AdmissibleTBounds, admissible_T_bounds
-from .analysis._worstcase import (
-    DisturbancePeak,
-    GainMargins,
-    LoopPeak,
-    LoopWorstCase,
-    PhaseMargin,
-    complementary_peak,
-    disturbance_peak,
-    gain_margins,
-    loop_worst_case,
-    phase_margin,
-    sensitivity_peak,
-    worst_case,
-)
-from .stability._oneparam import ParameterRange, common_parameter_range, parameter_range
-from .stability._segment_range import SegmentFamily, segment_family, segment_parameter_range
 
-__version__ = "0.1.0"
-
-
-def __getattr__(name):
-    # The symbolic layer needs sympy: load it only when asked for.
-    if name in _SYMBOLIC:
-        from .symbolic import _symbolic
-
-        return getattr(_symbolic, name)
-    if name in _SYMBOLIC_TRANGE:
-        from .symbolic import _symbolic_trange
-
-        return getattr(_symbolic_trange, name)
-    # The pictures need matplotlib (the drawing functions import it): load them only when asked for.
-    if name in _PLOTTING:
-        from . import plotting
-
-        return getattr(plotting, name)
-    raise AttributeError(f"module 'kharitonov_ude' has no attribute {name!r}")
-
-
-_SYMBOLIC = ("hurwitz_conditions", "symbolic_pc", "symbolic_vertex_polynomials")
-_SYMBOLIC_TRANGE = ("vertex_conditions", "solve_T_conditions", "SymbolicTRange")
+#: The pictures (matplotlib is imported by the drawing functions only).
 _PLOTTING = (
     "StabilityRegion",
     "stability_region_data",
@@ -129,6 +43,76 @@ _PLOTTING = (
     "disturbance_envelope_data",
     "plot_disturbance_envelope",
 )
+
+#: The module (under this package) of each public name, loaded on first use.
+_MODULES = {
+    "families._affine": ("AffinePolynomial",),
+    "families._family": ("PolynomialFamily", "TestElement", "is_special_multiplier",),
+    "families._interval": ("IntervalPolynomial",),
+    "families._loop": ("IntervalPlantLoop",),
+    "analysis._margins": (
+        "Margins", "box_scaling", "damping_ratio", "decay_rate", "decays_faster_than", "margins", "spectral_radius"
+    ),
+    "stability._segments": ("segment_is_stable",),
+    "families._model": ("IntervalPlant", "ReferenceModel", "UDEDesign",),
+    "families._parametric": ("ParametricPolynomial", "format_polynomial",),
+    "families._parametric_family": ("ParametricFamily",),
+    "families._parametric_models": ("ParametricPlantLoop", "ParametricUDEDesign", "UncertainPolynomial",),
+    "analysis._mapping": ("MappingResult", "check_multilinear",),
+    "spec._expr": ("parse_polynomial",),
+    "simulation._paper": (
+        "PAPER_FIGURES", "PAPER_SCENARIOS", "PaperScenario", "paper_figure", "paper_metrics", "paper_scenario",
+        "plot_signal", "run_paper_scenarios"
+    ),
+    "analysis._montecarlo": ("MonteCarloResult", "companion_roots", "monte_carlo", "sample_members", "sample_roots",),
+    "analysis._robust": (
+        "RobustVerdict", "SegmentVerdict", "VertexVerdict", "check", "check_design", "check_family",
+        "check_interval_polynomial"
+    ),
+    "stability._routh": (
+        "RouthResult", "hurwitz_matrix", "is_hurwitz", "is_hurwitz_batch", "max_real_part", "root_counts_exact",
+        "routh_array"
+    ),
+    "simulation._simulate": (
+        "LowPassFilter", "SimulationResult", "StructuralConstraintError", "TDCController", "UDEController",
+        "canonical_matrices", "check_structural_constraint", "linear_plant", "simulate", "total_variation"
+    ),
+    "spec._spec": ("Spec", "example", "example_names", "load_spec", "parse_spec", "spec_text", "write_spec",),
+    "synthesis._synthesis": ("SynthesisResult", "synthesize",),
+    "synthesis._export": ("ControllerSystems", "DiscreteFilter", "controller_systems", "discretize_filter",),
+    "analysis._trange": ("AdmissibleT", "admissible_T",),
+    "analysis._trange_bounds": ("AdmissibleTBounds", "admissible_T_bounds",),
+    "analysis._worstcase": (
+        "DisturbancePeak", "GainMargins", "LoopPeak", "LoopWorstCase", "PhaseMargin", "complementary_peak",
+        "disturbance_peak", "gain_margins", "loop_worst_case", "phase_margin", "sensitivity_peak", "worst_case"
+    ),
+    "stability._oneparam": ("ParameterRange", "common_parameter_range", "parameter_range",),
+    "stability._segment_range": ("SegmentFamily", "segment_family", "segment_parameter_range",),
+    "symbolic._symbolic": ("hurwitz_conditions", "symbolic_pc", "symbolic_vertex_polynomials"),  # sympy
+    "symbolic._symbolic_trange": ("vertex_conditions", "solve_T_conditions", "SymbolicTRange"),
+    "plotting": _PLOTTING,  # matplotlib, imported by the drawing functions
+}
+_LAZY = {name: module for module, names in _MODULES.items() for name in names}
+
+__version__ = "0.1.0"
+
+
+def __getattr__(name):
+    # Every public name is loaded from its module on first use (PEP 562), so that the command line and a
+    # script that needs one function do not pay for the whole package; sympy (the symbolic layer) and
+    # matplotlib (the pictures) are imported by those modules only.
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module 'kharitonov_ude' has no attribute {name!r}")
+    value = getattr(importlib.import_module(f".{module}", __name__), name)
+    globals()[name] = value  # the next lookup is a plain attribute
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__))
+
+
 
 __all__ = [
     "KharitonovError",
@@ -234,7 +218,7 @@ __all__ = [
     "controller_systems",
     "DiscreteFilter",
     "discretize_filter",
-    *_SYMBOLIC,
-    *_SYMBOLIC_TRANGE,
+    *_MODULES["symbolic._symbolic"],
+    *_MODULES["symbolic._symbolic_trange"],
     *_PLOTTING,
 ]

@@ -114,6 +114,25 @@ def test_plain_check_imports_no_optional_layer():
     assert out.strip().splitlines()[-1] == "0 []"
 
 
+def test_the_package_loads_its_modules_on_first_use():
+    # the command line and a script that needs one function do not load the synthesis, the worst case,
+    # the pictures or the simulation (issue 7's start-up target); every public name still resolves
+    code = (
+        "import sys, kharitonov_ude as ku; from kharitonov_ude.cli._cli import main; rc = main(['--example', 'servo']); "
+        "loaded = sorted(m for m in ('kharitonov_ude.synthesis._synthesis', 'kharitonov_ude.analysis._worstcase', "
+        "'kharitonov_ude.plotting', 'kharitonov_ude.simulation._simulate', 'kharitonov_ude.stability._regions') "
+        "if m in sys.modules); print(rc, loaded, all(hasattr(ku, n) for n in ku.__all__))"
+    )
+    out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, check=True).stdout
+    assert out.strip().splitlines()[-1] == "0 [] True"
+    import kharitonov_ude as ku
+
+    assert set(ku._LAZY) | {"KharitonovError", "KharitonovWarning", "SpecError", "SpecTypeError", "OutputError"} \
+        == set(ku.__all__)
+    with pytest.raises(AttributeError, match="no attribute 'not_a_name'"):
+        ku.not_a_name  # noqa: B018
+
+
 def test_console_script_or_module_runs():
     exe = shutil.which("kharitonov-check")
     cmd = [exe] if exe else [sys.executable, "-m", "kharitonov_ude"]
