@@ -191,7 +191,10 @@ def test_actuator_lag_robust_stability_boundary():
     assert ku.check(r.design).robustly_stable is True
     assert worst_grid_real_part(r.design, r.T_design, 5) < 0
     assert worst_grid_real_part(r.design, r.T * (1 - 1e-3), 5) < 0
-    assert worst_grid_real_part(r.design, r.T * (1 + 1e-3), 5) > 0  # unstable members just beyond T
+    # T is the certified lower bound of admissible_T_bounds, within its tolerance 1e-3 of the supremum:
+    # members are unstable just beyond that
+    assert worst_grid_real_part(r.design, r.T * (1 + 2e-3), 5) > 0
+    assert "certified for every T in" in r.message and "admissible_T_bounds" in r.verification
 
 
 def test_decay_rate_of_a_multilinear_family_by_mapping_verdicts():

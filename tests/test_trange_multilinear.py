@@ -335,3 +335,41 @@ def test_bounds_hold_on_drawn_lag_families(b_lo, b_w, k_lo, k_w, t_lo, t_w):
         assert max_real_part(model, T, Q) < 0
     if r.T_max_upper is not None:
         assert not hurwitz_at(model, r.limiting[0], r.T_max_upper * (1 + 1e-6))
+
+
+# ----------------------------------------------------------------------------
+# a decay rate, and an interval away from 0 (what the gain synthesis asks for)
+# ----------------------------------------------------------------------------
+
+
+def test_decay_rate_bounds_against_sampled_roots():
+    lag = servo_lag()
+    r = ku.admissible_T_bounds(lag, alpha=2.0)
+    plain = ku.admissible_T(lag)
+    assert r.converged and r.gap < 1e-3 and r.T_max_upper < plain.T_max_lower  # a stricter requirement
+    Q = members(lag, 1500, seed=3)
+    for T in np.linspace(r.certified[0][0], r.T_max_lower, 5)[1:]:
+        assert max_real_part(lag, T, Q) < -2.0
+    worst = max(max_real_part(lag, r.T_max_upper * (1 + 1e-6), np.array([[float(m[n]) for n in lag.names]]))
+                for m in r.limiting)
+    assert worst > -2.0  # the limiting member decays more slowly than 2 just beyond the upper bound
+
+
+def test_an_interval_away_from_zero_is_certified_from_a_given_T():
+    # the synthesis's gains for examples/servo-lag.toml: with the 20 ms lag a fast pair is unstable at small T
+    # (at T = 0.01 the corner tau = 0.02, J = 0.00036 has roots 7.1 +- 100.6j), so the decay rate 2.5 holds on
+    # an interval away from 0 only (measured outer set (0.0399, 0.0504))
+    lag = servo_lag().with_k((235.2534029319579, 69.93881254552404))
+    from_zero = ku.admissible_T_bounds(lag, alpha=2.5)
+    assert from_zero.certified == () and from_zero.T_max_upper == 0.0
+    (lo, hi), = from_zero.outer.intervals
+    r = ku.admissible_T_bounds(lag, alpha=2.5, from_T=0.045)
+    assert r.certified[0][0] == 0.045 and r.converged and r.gap < 1e-3 and r.T_max_upper == pytest.approx(hi)
+    Q = members(lag, 1500, seed=4)
+    for T in np.linspace(0.045, r.T_max_lower, 5):
+        assert max_real_part(lag, T, Q) < -2.5
+    assert max_real_part(lag, lo * (1 - 1e-3), Q) > -2.5  # below the interval's start some member is slower
+    with pytest.raises(SpecError, match="^from_T: "):
+        ku.admissible_T_bounds(lag, from_T=-1)
+    with pytest.raises(SpecError, match="^alpha: "):
+        ku.admissible_T_bounds(lag, alpha=-1)

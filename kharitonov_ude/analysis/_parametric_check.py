@@ -23,7 +23,7 @@ from ._mapping import MAPPING_BUDGET, check_multilinear
 from ._robust import RobustVerdict, check_family
 
 __all__ = ["check_parametric", "family_dependence", "mapping_verdict", "mapping_decay_rate", "mapping_damping",
-           "MappingDamping"]
+           "MappingDamping", "shifted"]
 
 
 def family_dependence(family) -> str:

@@ -40,7 +40,8 @@ from fractions import Fraction
 from itertools import product
 
 from .._errors import SpecError
-from .._validate import describe
+from .._validate import describe, real_number
+from ..exact._realroots import compare
 from ..stability._oneparam import polynomial_family, stable_pieces, to_range
 from ._mapping import MAPPING_BUDGET, check_multilinear
 
@@ -213,20 +214,25 @@ class _Outer:
         self.families.append(polynomial_family(self.rows(q), "Pc"))
         return True
 
-    def compute(self):
-        """``(range, first piece end or None, limiting members, starts at 0)``."""
+    def compute(self, at: Fraction | None = None):
+        """``(range, end of the piece from 0 (or holding ``at``) or None, limiting members, found)``."""
         zero = Fraction(0)
         pieces = stable_pieces(self.families, zero, None)
         rng = to_range(pieces, False, zero, None)
-        if not pieces or not (pieces[0].lo is not None and pieces[0].lo.root.is_rational and pieces[0].lo.root.lo == 0):
+        if at is None:
+            found = [p for p in pieces[:1] if p.lo is not None and p.lo.root.is_rational and p.lo.root.lo == 0]
+        else:  # the open piece that holds ``at``
+            found = [p for p in pieces if (p.lo is None or compare(p.lo.root, at) < 0)
+                     and (p.hi is None or compare(p.hi.root, at) > 0)]
+        if not found:
             return rng, None, (), False
-        end = pieces[0].hi
+        end = found[0].hi
         limiting = () if end is None else tuple(self.members[i] for i in sorted(end.sources))
         return rng, end, limiting, True
 
 
 def admissible_T_bounds(model, *, budget: int = MAPPING_BUDGET, tolerance: float = T_BOUNDS_TOLERANCE,
-                        t0=None, T_cap=None, dask=None) -> AdmissibleTBounds:
+                        t0=None, T_cap=None, dask=None, alpha=0, from_T=None) -> AdmissibleTBounds:
     """Certified bounds on the admissible ``T`` of a UDE loop in physical parameters (gains fixed).
 
     Works on any :class:`~kharitonov_ude.ParametricUDEDesign` (it is what
@@ -251,6 +257,15 @@ def admissible_T_bounds(model, *, budget: int = MAPPING_BUDGET, tolerance: float
         ``T`` if larger).
     dask : None, str or distributed.Client
         Passed to the mapping test (same answer).
+    alpha : float
+        Bound the ``T`` for which every root of every member lies left of
+        ``-alpha`` (a decay rate), instead of robust stability (``alpha = 0``):
+        the same bounds on ``Pc(s - alpha)``, exactly.
+    from_T : float, optional
+        Certify upwards from this ``T`` instead of from ``t0``: the bounds are
+        then on the supremum of the interval that holds ``from_T`` (an
+        interval away from 0, such as a decay rate's at high gains), and
+        ``certified`` starts at ``from_T``.
 
     Returns
     -------
@@ -263,6 +278,14 @@ def admissible_T_bounds(model, *, budget: int = MAPPING_BUDGET, tolerance: float
     >>> r = admissible_T_bounds(d, T_cap=10)    # an interval plant: every T > 0 works (admissible_T: exact)
     >>> r.T_max_upper, r.T_max_lower, r.certified
     (None, 10.0, ((9.5367431640625e-06, 10.0),))
+
+    With a decay rate: the members are ``T s^2 + (1 + T (1 + f)) s + 1``; shifted by ``1/4``, the
+    constant coefficient ``1 + T/16 - (1 + T (1 + f))/4`` stays positive iff ``T (f + 3/4) < 3``, so
+    the member ``f = 2`` limits, at ``T = 12/11``:
+
+    >>> r = admissible_T_bounds(d, alpha=0.25)
+    >>> round(r.T_max_upper, 6), round(12 / 11, 6), r.gap < 1e-3, r.limiting
+    (1.090909, 1.090909, True, ({'f': Fraction(2, 1)},))
     """
     from ..families._parametric_models import ParametricUDEDesign
 
@@ -273,22 +296,30 @@ def admissible_T_bounds(model, *, budget: int = MAPPING_BUDGET, tolerance: float
         raise SpecError("budget", f"expected a positive whole number of boxes, got {describe(budget)}")
     if isinstance(tolerance, bool) or not isinstance(tolerance, (int, float)) or not MIN_TOLERANCE <= tolerance < 1:
         raise SpecError("tolerance", f"expected a number in [{MIN_TOLERANCE:g}, 1), got {describe(tolerance)}")
-    for label, value in (("t0", t0), ("T_cap", T_cap)):
+    for label, value in (("t0", t0), ("T_cap", T_cap), ("from_T", from_T)):
         if value is not None and (isinstance(value, bool) or not isinstance(value, (int, float, Fraction))
                                   or not math.isfinite(value) or value <= 0):
             raise SpecError(label, f"expected a positive finite number, got {describe(value)}")
+    alpha = real_number("alpha", alpha)
+    if not alpha >= 0:
+        raise SpecError("alpha", f"expected a decay rate >= 0, got {alpha!r}")
     if dask is not None:  # one cluster for all the mapping tests
         from .._parallel import dask_client
 
         with dask_client(dask) as client:
-            return _bounds(model, budget, tolerance, t0, T_cap, client)
-    return _bounds(model, budget, tolerance, t0, T_cap, None)
+            return _bounds(model, budget, tolerance, t0, T_cap, client, alpha, from_T)
+    return _bounds(model, budget, tolerance, t0, T_cap, None, alpha, from_T)
 
 
-def _bounds(model, budget: int, tolerance: float, t0, T_cap, dask) -> AdmissibleTBounds:
+def _bounds(model, budget: int, tolerance: float, t0, T_cap, dask, alpha: float = 0.0,
+            from_T=None) -> AdmissibleTBounds:
     names = model.names
     tname = _tname(names)
     pc = model.characteristic_in_T(tname)
+    if alpha:
+        from ._parametric_check import shifted
+
+        pc = shifted(pc, Fraction(alpha))  # roots left of -alpha iff Pc(s - alpha) is Hurwitz
     box = {n: (Fraction(lo), Fraction(hi)) for n, (lo, hi) in model.parameters.items()}
     free = [n for n in names if box[n][0] != box[n][1]]
 
@@ -299,7 +330,8 @@ def _bounds(model, budget: int, tolerance: float, t0, T_cap, dask) -> Admissible
             q[n] = box[n][b]
         outer.add(q)
     outer.add({n: (box[n][0] + box[n][1]) / 2 for n in names})
-    rng, end, limiting, from_zero = outer.compute()
+    at = None if from_T is None else Fraction(from_T)
+    rng, end, limiting, from_zero = outer.compute(at)
 
     def result(certified_exact, spent, converged, cap=None, t0_=None):
         certified = tuple((float(a), float(b)) for a, b in certified_exact)
@@ -332,7 +364,12 @@ def _bounds(model, budget: int, tolerance: float, t0, T_cap, dask) -> Admissible
         cap = Fraction(T_cap) if T_cap is not None else _default_cap(model)
     target = target_of(end) if end is not None else cap
     scale = target
-    start = Fraction(t0) if t0 is not None else Fraction(_float_below(scale * Fraction(T0_FRACTION)))
+    if at is not None:
+        start = at
+    else:
+        start = Fraction(t0) if t0 is not None else Fraction(_float_below(scale * Fraction(T0_FRACTION)))
+    if start >= target and at is not None:  # from_T is within the tolerance of the end: nothing to certify
+        return result((), 0, False, cap, start)
     if start >= target:
         raise SpecError("t0", f"expected t0 below the certified target {float(target):.6g}, got {float(start):.6g}")
     # Slabs of ratio 2 from t0 (the roots of Pc scale like 1/T near 0, and the mapping test bisects T
@@ -352,7 +389,7 @@ def _bounds(model, budget: int, tolerance: float, t0, T_cap, dask) -> Admissible
         """Add an unstable member to the outer bound; False when nothing is left to certify."""
         nonlocal rng, end, limiting, from_zero, target, slabs
         outer.add({n: Fraction(cex[n]) for n in names})
-        rng, end, limiting, from_zero = outer.compute()
+        rng, end, limiting, from_zero = outer.compute(at)
         if not from_zero or (end is not None and float(end) <= float(certified_to or start)):
             return False  # the new member fails below the certified part's end: that end is the answer
         target = target_of(end) if end is not None else cap

@@ -21,7 +21,7 @@ from ._checks import damping_ok, decay_ok_exact, family_stable, filter_loop_ok, 
 from ._search import Search
 from ._tsets import bisect, interval_containing
 
-__all__ = ["Requirements", "paper_family", "exact_T_range", "supremum", "finish", "no_design",
+__all__ = ["Requirements", "paper_family", "exact_T_range", "certified_T_bounds", "supremum", "finish", "no_design",
            "ADMISSIBLE_T_READS_THE_FAMILY"]
 
 #: Relative distance of the checks just below and above a supremum found by bisection.
@@ -95,6 +95,21 @@ def exact_T_range(design, T: float):
     return intervals, None
 
 
+def certified_T_bounds(design, Tc: float, alpha):
+    """For a loop in physical parameters with no finite test set (multilinear): the certified bounds of
+    :func:`kharitonov_ude.admissible_T_bounds` on the interval of ``T`` that holds ``Tc`` where every root
+    of every member lies left of ``-alpha`` (robust stability when ``alpha`` is None), certified upwards
+    from ``Tc``, if that interval is bounded; else None (the bisection on the exact verdict decides)."""
+    from ..analysis._trange_bounds import admissible_T_bounds
+
+    if not is_parametric(design) or design.has_finite_T_test_set():
+        return None
+    bounds = admissible_T_bounds(design, alpha=alpha or 0, from_T=Tc)
+    if bounds.T_max_upper is None or not bounds.certified:
+        return None
+    return bounds
+
+
 def supremum(ok, Tc: float, guess, cap=None):
     """Supremum of the ``T`` interval around ``Tc`` (``ok(Tc)`` holds) where ``ok`` holds.
 
@@ -129,17 +144,25 @@ def finish(search: Search, k, Tc, eig, status, kb, req: Requirements, backoff) -
 
     d = search.gains(k)
     intervals, note = exact_T_range(d, Tc)
+    bounds = certified_T_bounds(d, Tc, req.alpha) if intervals is None else None
+    alpha_done = False
     if intervals is not None:
         lo, T_sup = interval_containing(intervals, Tc)
         how_T = "T range by admissible_T (exact)"
+    elif bounds is not None:
+        lo, intervals = None, ()
+        T_sup, alpha_done = bounds.T_max_lower, True
+        what = f"every root of every member left of -{req.alpha:g}" if req.alpha else "robustly stable"
+        how_T = (f"T sup certified by admissible_T_bounds: {what} for every T in [{Tc:.6g}, T] (mapping "
+                 f"theorem on slabs of T), and some member not just above {bounds.T_max_upper:.9g}")
     else:
         lo, intervals = None, ()
         T_sup = supremum(lambda t: family_stable(d, t), Tc, search.base_tau(d.k, Tc))
         how_T = (f"T sup by bisection on the exact verdict (stable at T (1 - {SUP_RTOL:g}), not at T (1 + "
                  f"{SUP_RTOL:g})); {note}")
-    if req.alpha is not None or req.zeta is not None:
+    if (req.alpha is not None and not alpha_done) or req.zeta is not None:
         def ok(t):
-            return ((req.alpha is None or decay_ok_exact(d, t, req.alpha))
+            return ((req.alpha is None or alpha_done or decay_ok_exact(d, t, req.alpha))
                     and (req.zeta is None or damping_ok(d, t, req.zeta)))
 
         T_sup = supremum(ok, Tc, search.tau(d.k, Tc), T_sup)
@@ -173,7 +196,10 @@ def finish(search: Search, k, Tc, eig, status, kb, req: Requirements, backoff) -
     else:
         what = f"every T > {lo:.9g} is admissible"
     message = f"gains verified exactly at T = {T_design:.6g}; {what}"
-    if not intervals:
+    if bounds is not None and req.zeta is None:
+        message += (f" (certified for every T in [{Tc:.6g}, T]; the exact T set is not available for this "
+                    f"family, its supremum is below {bounds.T_max_upper:.9g})")
+    elif not intervals:
         message += " (T found by bisection on the exact verdict: the exact T set is not available for this family)"
     if eig is None:
         message += "; no SOS certificate with the gains fixed (the exact test decides)"
