@@ -24,6 +24,7 @@ from ._format import format_number as _fmt
 from ._format import format_poly as _poly
 from ._format import format_real_part as _fmt_re
 from ._format import format_vector as _vec
+from ._format import STABLE_BECAUSE, segment_lines
 
 EXIT_STABLE, EXIT_UNSTABLE, EXIT_BAD_INPUT, EXIT_UNDECIDED = 0, 1, 2, 3
 PROG = "kharitonov-check"
@@ -231,17 +232,10 @@ def _table(spec, verdict, mc) -> str:
             lines.append(f"  {v.name:<{width}}{'yes' if v.hurwitz else 'NO':<9}{_fmt_re(v.max_real_part):>14}   "
                          f"{_poly(v.coefficients)}")
     if verdict.segments:
-        failing = [sg for sg in verdict.segments if not sg.hurwitz]
-        lines.append(f"{len(verdict.segments)} segments tested exactly, {len(failing)} not Hurwitz"
-                     + (":" if failing else ""))
-        for sg in failing[:10]:
-            lines.append(f"  {sg.name}: {_poly(sg.start)} -- {_poly(sg.end)}")
-        if len(failing) > 10:
-            lines.append(f"  ... and {len(failing) - 10} more")
+        lines += segment_lines(verdict.segments, lambda sg: f"{_poly(sg.start)} -- {_poly(sg.end)}")
     lines.append(f"method: {verdict.method}: {verdict.reason}")
     if verdict.robustly_stable:
-        what = {"vertices": "all vertex polynomials are Hurwitz", "segments": "every segment is Hurwitz",
-                "edges": "every edge is Hurwitz"}[verdict.method]
+        what = STABLE_BECAUSE[verdict.method]
         if spec.kind in ("ude", "interval") and verdict.method == "vertices":
             what = "all four vertex polynomials are Hurwitz"
         lines.append(f"verdict: ROBUSTLY STABLE ({what})")

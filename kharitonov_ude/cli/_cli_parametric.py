@@ -15,7 +15,7 @@ import warnings
 from .._errors import KharitonovWarning, SpecError
 from ._format import format_number as _fmt
 from ._format import format_poly as _poly
-from ._format import format_real_part
+from ._format import STABLE_BECAUSE, format_real_part, segment_lines
 
 EXIT_STABLE, EXIT_UNSTABLE, EXIT_UNDECIDED = 0, 1, 3
 
@@ -79,17 +79,11 @@ def _verdict_lines(verdict, family) -> list[str]:
             lines.append(f"  {v.name:<{width}}{'yes' if v.hurwitz else 'NO':<9}{format_real_part(v.max_real_part):>14}   "
                          f"{p:<{pw}}   {_members(names, members.get(v.name, ()))}")
     if verdict.segments:
-        failing = [sg for sg in verdict.segments if not sg.hurwitz]
-        lines.append(f"{len(verdict.segments)} segments tested exactly, {len(failing)} not Hurwitz"
-                     + (":" if failing else ""))
-        for sg in failing[:10]:
-            lines.append(f"  {sg.name}: {_members(names, sg.start_member)} -- {_members(names, sg.end_member)}")
-        if len(failing) > 10:
-            lines.append(f"  ... and {len(failing) - 10} more")
+        lines += segment_lines(verdict.segments,
+                               lambda sg: f"{_members(names, sg.start_member)} -- {_members(names, sg.end_member)}")
     lines.append(f"method: {verdict.method} (dependence: {verdict.dependence}): {verdict.reason}")
     if verdict.robustly_stable:
-        what = {"vertices": "all vertex polynomials are Hurwitz", "segments": "every segment is Hurwitz",
-                "edges": "every edge is Hurwitz"}.get(verdict.method)
+        what = STABLE_BECAUSE.get(verdict.method)
         if verdict.method == "mapping":
             boxes = verdict.mapping["boxes"]
             what = ("the mapping theorem certifies the whole box at once" if boxes == 1 else

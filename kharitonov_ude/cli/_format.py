@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import math
 
-__all__ = ["format_number", "format_real_part", "format_vector", "format_poly"]
+__all__ = ["format_number", "format_real_part", "format_vector", "format_poly", "segment_lines", "STABLE_BECAUSE"]
 
 
 def format_number(x) -> str:
@@ -60,3 +60,27 @@ def format_poly(coeffs) -> str:
     from ..families._parametric import format_polynomial
 
     return format_polynomial([float(c) for c in coeffs], digits=6)
+
+
+#: Why a family is robustly stable, by the method of its exact test set (the verdict line's reason).
+STABLE_BECAUSE = {"vertices": "all vertex polynomials are Hurwitz", "segments": "every segment is Hurwitz",
+                  "edges": "every edge is Hurwitz"}
+
+
+def segment_lines(segments, ends) -> list[str]:
+    """The verdict table's lines on the segments tested: how many failed, and the first ten failing ones,
+    each shown by ``ends(segment)`` (its end polynomials, or its end members).
+
+    Examples
+    --------
+    >>> from types import SimpleNamespace as S
+    >>> segs = [S(name="a", hurwitz=True), S(name="b", hurwitz=False, start=(1, 1), end=(2, 1))]
+    >>> segment_lines(segs, lambda sg: f"{format_poly(sg.start)} -- {format_poly(sg.end)}")
+    ['2 segments tested exactly, 1 not Hurwitz:', '  b: s + 1 -- s + 2']
+    """
+    failing = [sg for sg in segments if not sg.hurwitz]
+    lines = [f"{len(segments)} segments tested exactly, {len(failing)} not Hurwitz" + (":" if failing else "")]
+    lines += [f"  {sg.name}: {ends(sg)}" for sg in failing[:10]]
+    if len(failing) > 10:
+        lines.append(f"  ... and {len(failing) - 10} more")
+    return lines
