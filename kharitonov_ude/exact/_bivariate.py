@@ -127,22 +127,7 @@ def interpolate_range(ys: list[int]) -> list[int]:
     >>> interpolate_range([1, 2, 5, 10])   # 1 + x^2
     [1, 0, 1, 0]
     """
-    n = len(ys)
-    diffs = []
-    row = list(ys)
-    for _ in range(n):
-        diffs.append(row[0])
-        row = [b - a for a, b in zip(row, row[1:])]
-    total = [0] * n
-    falling = [1]  # x (x - 1) ... (x - j + 1), lowest power first
-    fact = math.factorial(n - 1) if n else 1
-    jfact = 1
-    for j in range(n):
-        weight = diffs[j] * (fact // jfact)
-        for i, c in enumerate(falling):
-            total[i] += weight * c
-        falling = [-j * falling[0]] + [falling[i - 1] - j * falling[i] for i in range(1, len(falling))] + [falling[-1]]
-        jfact *= j + 1
+    total, fact = rr.interpolate_range_scaled(ys)
     out = []
     for c in total:
         q, r = divmod(c, fact)

@@ -18,6 +18,7 @@ from . import _exactpoly as xp
 
 __all__ = [
     "RealRoot",
+    "interpolate_range_scaled",
     "int_primitive",
     "squarefree_int",
     "lcm_int",
@@ -640,7 +641,8 @@ def interpolate_int(xs: list[int], ys: list[int]) -> list[Fraction]:
     """The polynomial of degree < len(xs) through ``(xs[i], ys[i])`` (Newton form,
     exact), lowest power first."""
     if list(xs) == list(range(len(xs))):
-        return [Fraction(c) for c in _interpolate_range(list(ys))]
+        total, fact = interpolate_range_scaled(list(ys))
+        return [Fraction(c, fact) for c in total]
     n = len(xs)
     coef = [Fraction(y) for y in ys]
     for j in range(1, n):
@@ -659,9 +661,16 @@ def interpolate_int(xs: list[int], ys: list[int]) -> list[Fraction]:
     return poly
 
 
-def _interpolate_range(ys: list[int]) -> list[Fraction]:
-    """Interpolation at ``x = 0, 1, ..., n-1`` in integers: Newton's forward
-    differences over falling factorials, scaled by ``(n-1)!``."""
+def interpolate_range_scaled(ys: list[int]) -> tuple[list[int], int]:
+    """``(c, f)``: ``f`` times the polynomial of degree ``< len(ys)`` through ``(x, ys[x])`` at
+    ``x = 0, 1, ..., n-1`` has the integer coefficients ``c`` (Newton's forward differences over
+    falling factorials, ``f = (n-1)!``), lowest power first.
+
+    Examples
+    --------
+    >>> interpolate_range_scaled([1, 2, 5, 10])   # 6 (1 + x^2)
+    ([6, 0, 6, 0], 6)
+    """
     n = len(ys)
     diffs = []
     row = list(ys)
@@ -669,17 +678,17 @@ def _interpolate_range(ys: list[int]) -> list[Fraction]:
         diffs.append(row[0])
         row = [b - a for a, b in zip(row, row[1:])]
     total = [0] * n
-    falling = [1]  # x (x-1) ... (x-j+1), lowest power first
-    fact = math.factorial(n - 1)
+    falling = [1]  # x (x - 1) ... (x - j + 1), lowest power first
+    fact = math.factorial(n - 1) if n else 1
     jfact = 1
     for j in range(n):
         weight = diffs[j] * (fact // jfact)
         for i, c in enumerate(falling):
             total[i] += weight * c
         # next falling factorial: times (x - j)
-        falling = [(-j * falling[0])] + [falling[i - 1] - j * falling[i] for i in range(1, len(falling))] + [falling[-1]]
+        falling = [-j * falling[0]] + [falling[i - 1] - j * falling[i] for i in range(1, len(falling))] + [falling[-1]]
         jfact *= j + 1
-    return [Fraction(c, fact) for c in total]
+    return total, fact
 
 
 def simplest_between(a: Fraction, b: Fraction) -> Fraction:
