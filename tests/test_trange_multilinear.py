@@ -55,7 +55,7 @@ def product_family(seed):
 def interior_family():
     """The spring ``0.4 q (3/2 - q)`` is stiffest at q = 3/4, neither a corner nor the centre of [0, 1]: the stiffest
     spring limits T, so the corners and the centre give a wider outer bound than the truth (polynomial in q: the
-    mapping engine duplicates q; no multilinear UDE loop with an interior limiter turned up in a search)."""
+    mapping engine duplicates q; a multilinear loop with an interior limiter is in test_multilinear_interior.py)."""
     return ku.ParametricUDEDesign("(3.6e-4*s^2 - 0.006*s + 0.4*q*(3/2 - q))*(tau*s + 1)",
                                   {"q": (0, 1), "tau": (0.005, 0.02)}, SERVO, a=[0, 0], b_nominal=2500)
 
