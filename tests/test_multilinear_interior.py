@@ -242,13 +242,14 @@ def test_synthesis_design_is_robustly_stable_by_sampling():
     Q = grid(BOX)
     A, B = by_hand(Q[:, 0], Q[:, 1], gains=gains)
     assert (max_real_part(A, B, r.T_design) < 0).all()
-    assert (max_real_part(A, B, r.T * (1 + 1e-3)) > 0).any()  # T really is the boundary
+    assert (max_real_part(A, B, r.T * (1 + 2e-3)) > 0).any()  # T really is the boundary (within its 1e-3)
     # the supremum is the sampled one, and a member inside the box limits it (by 0.26 %: the corners and the
     # centre alone would allow more)
     members = corners_and_centre(BOX)
     naive = t_max_by_hand(*by_hand(members[:, 0], members[:, 1], gains=gains)).min()
     sampled = t_max_by_hand(A, B).min()
-    assert sampled < 0.998 * naive and r.T == pytest.approx(sampled, rel=1e-4)
+    # r.T is the certified lower bound of admissible_T_bounds (within 1e-3 of the supremum)
+    assert sampled < 0.998 * naive and sampled * (1 - 1.001e-3) <= r.T <= sampled * (1 + 1e-9)
 
 
 # ----------------------------------------------------------------------------
