@@ -96,3 +96,27 @@ def test_a_tiny_budget_still_gives_a_safe_bound():
     d = mapping_damping(fam, max_boxes=3)
     assert d.certified and d.boxes == 3
     assert d.value <= math.sqrt(3) / 4 <= d.upper * (1 + 1e-12)
+
+
+def test_an_unstable_member_found_when_the_budget_runs_out_is_reported():
+    # review finding: the open sub-boxes left at the end of the budget have vertices and centres never
+    # examined; here the member x = 1/2, y = 0 (a vertex of the first halves) has roots 0.019 +- 1.25j, while the
+    # corners and the centre of the box are Hurwitz (a2 a1 - a0 = (1 + x)^2 - 9/10 - 3x < 0 near x = 1/2, y = 0)
+    fam = ku.UncertainPolynomial("s^3 + (1 + x) s^2 + (1 + x + 5 y) s + 9/10 + 3 x + x y/100",
+                                 {"x": (0, 1), "y": (0, 1)}).family()
+    for budget in (1, 2, 3, DAMPING_BOX_BUDGET):
+        d = mapping_damping(fam, max_boxes=budget)
+        assert not d.certified and d.value <= 0, budget
+        assert np.max(np.roots(np.array(d.coefficients)[::-1]).real) > 0
+
+
+def test_no_bound_within_the_budget_is_said_not_guessed():
+    # review finding: lightly damped members ((1 + t)/10 s in the quadratic) over a wide range of a: the vertex
+    # polytopes of the sub-boxes still reach the right half-plane after 400 of them (the family is Hurwitz)
+    model = ku.UncertainPolynomial("(s + a)*(s^2 + (1 + t)/10*s + 1 + 4*t)", {"a": (0.1, 10), "t": (0, 1)})
+    assert ku.check(model).robustly_stable is True
+    d = mapping_damping(model.family())
+    assert math.isnan(d.value) and not d.certified
+    with pytest.raises(ku.SpecError) as exc:
+        ku.damping_ratio(model)
+    assert exc.value.field == "parameters" and "no bound within" in str(exc.value) and "\n" not in str(exc.value)

@@ -606,8 +606,12 @@ def _mapping_damping(family) -> tuple[float | None, dict | None]:
     from ._parametric_check import mapping_damping
 
     got = mapping_damping(family)
-    if got is None or math.isnan(got.value):  # polynomial dependence, or no bound within the budget
+    if got is None:  # polynomial dependence
         return None, None
+    if math.isnan(got.value):  # no bound within the budget: say so
+        return None, {"kind": "undecided", "boxes": got.boxes,
+                      "reason": f"no bound within {got.boxes} sub-boxes of the branch and bound: the vertex "
+                                "polytope of some sub-box still reaches the right half-plane (lightly damped members over a wide box)"}
     corners = {tuple(float(x) for x in c) for c in itertools.product(*zip(family.lower, family.upper))}
     where = {"kind": "corner" if got.member in corners else "member", "member": family.describe_member(got.member),
              "coefficients": list(got.coefficients), "upper_bound": got.upper, "boxes": got.boxes}
@@ -621,7 +625,17 @@ def damping_ratio(target) -> float:
 
     By the edge theorem on the damping sector (Bartlett, Hollot & Lin 1988):
     every edge of the family's polytope is tested exactly on the sector's
-    boundary.  Certified on the safe side, to ~1e-9 relative.
+    boundary.  Certified on the safe side, to ~1e-9 relative.  A family
+    multilinear in its parameters: a certified lower bound within 1e-3 of a
+    member's damping ratio, by branch and bound on the vertex polytopes of
+    sub-boxes (:func:`~kharitonov_ude.analysis._parametric_check.mapping_damping`).
+
+    Raises
+    ------
+    SpecError
+        A family polynomial in its parameters, a discrete-time family, or a
+        multilinear family that the branch and bound cannot bound within its
+        budget (a member near the stability boundary).
 
     Examples
     --------
@@ -636,7 +650,10 @@ def damping_ratio(target) -> float:
         if family.dependence != "multilinear":
             raise SpecError("parameters", "the coefficients are polynomial in the parameters: the damping ratio "
                             "needs a family affine or multilinear in them (the hull of the vertex images)")
-        return _mapping_damping(family)[0]
+        value, where = _mapping_damping(family)
+        if value is None:
+            raise SpecError("parameters", f"the damping ratio: {where['reason']}")
+        return value
     if family.domain == "discrete":
         raise SpecError("domain", "the damping ratio is a continuous-time measure; a discrete-time family has "
                         "spectral_radius")

@@ -376,6 +376,10 @@ def mapping_damping(family: ParametricFamily, rtol: float = DAMPING_RTOL,
         return MappingDamping(value, best[0] if where is None else value, tuple(float(x) for x in q),
                               tuple(float(c) for c in p), certified, boxes)
 
+    def unstable_result(found):
+        z = float(damping_of_rows(np.array([[float(c) for c in found[1]]]))[0])
+        return result(min(z, 0.0), False, found)
+
     def threshold() -> Fraction:
         return Fraction(max(best[0] * (1 - rtol), 0.0))
 
@@ -390,9 +394,7 @@ def mapping_damping(family: ParametricFamily, rtol: float = DAMPING_RTOL,
         boxes += 1
         corners, unstable = members(box)
         if unstable is not None:
-            p = unstable[1]
-            z = float(damping_of_rows(np.array([[float(c) for c in p]]))[0])
-            return result(min(z, 0.0), False, unstable)
+            return unstable_result(unstable)
         zeta = threshold()
         if family_in_region(corners, _all_pairs(corners), damping_sector(zeta * zeta)):
             leaves.append(corners)
@@ -407,9 +409,9 @@ def mapping_damping(family: ParametricFamily, rtol: float = DAMPING_RTOL,
     if not open_boxes and len(leaves) <= TIGHTEN_LEAVES:  # few sub-boxes: their own bounds are tighter
         value = max(value, min(smallest_damping_ratio(c, _all_pairs(c)).value for c in leaves))
     for box in open_boxes:  # the budget ran out: each open sub-box's bound from a short ladder of sectors
-        corners, _ = members(box)
-        if corners is None:  # pragma: no cover - examined above before it was split
-            continue
+        corners, unstable = members(box)  # its vertices and centre are new (midpoints of its parent's edges)
+        if unstable is not None:
+            return unstable_result(unstable)
         for factor in BUDGET_LADDER:
             zeta = Fraction(value) * factor
             if family_in_region(corners, _all_pairs(corners), damping_sector(zeta * zeta)):

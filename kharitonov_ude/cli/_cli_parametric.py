@@ -272,6 +272,8 @@ def margins_report(spec, exact: bool):
         where = "the edge " + "; ".join(f"{_members(names, a)} -- {_members(names, b)}" for a, b in result.decay_limits)
     a = result.decay_rate
     lines.append(f"  decay rate   {a:.7g}: every root of every member has Re <= {-a:.7g}; set by {where}")
+    if result.damping_ratio is None and (result.damping_limit or {}).get("kind") == "undecided":
+        lines.append(f"  damping      undecided: {result.damping_limit['reason']}")
     if result.damping_ratio is not None:
         z = result.damping_ratio
         member = (result.damping_limit or {}).get("member", {}).get("parameters", {})

@@ -106,9 +106,10 @@ def damping_ratio(target) -> DampingRatio:
         from ..analysis._parametric_check import mapping_damping
 
         got = mapping_damping(family)
-        if got is None or np.isnan(got.value):
-            raise SpecError("plant.den", "no damping ratio for this family: its coefficients are polynomial in the "
-                            "parameters, or the vertex polytopes of its sub-boxes are not Hurwitz within the budget")
+        if got is None:  # pragma: no cover - the synthesis refuses polynomial dependence first
+            raise SpecError("plant.den", "no damping ratio for a family polynomial in its parameters")
+        if np.isnan(got.value):  # no bound within the budget: fails any requirement, reported as none
+            return DampingRatio(float("nan"), False, (), "undecided: the branch and bound ran out of sub-boxes")
         return DampingRatio(got.value, got.certified, got.coefficients,
                             "certified lower bound: exact damping-sector tests of sub-box vertex polytopes "
                             "(multilinear dependence), within 1e-3 of a member's damping ratio")

@@ -11,6 +11,7 @@ report says so.
 
 from __future__ import annotations
 
+import math
 import warnings
 
 import numpy as np
@@ -181,6 +182,8 @@ def finish(search: Search, k, Tc, eig, status, kb, req: Requirements, backoff) -
     rate = decay_rate(final)
     damping = damping_ratio(final)
     damping_value, damping_certified = damping.value, damping.certified
+    if math.isnan(damping_value):  # a multilinear family the damping branch and bound could not bound
+        damping_value = None
     perf = []
     if req.reference_rate is not None and req.reference_rate > 0 and rate < req.reference_rate:
         perf.append(f"the family decays at rate {rate:.6g} at T = {T_design:.6g}, slower than the reference model "
