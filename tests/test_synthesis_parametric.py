@@ -161,8 +161,9 @@ def test_actuator_lag_with_the_default_decay_rate():
     v = ku.check(r.design)
     assert v.robustly_stable is True and v.method == "mapping"
     assert worst_grid_real_part(r.design, r.T_design, 5) < -2.5  # 5^4 members, the 16 corners among them
-    # just beyond T some member decays more slowly than 2.5: the mapping test's counterexample, confirmed by numpy
-    fam = r.design.with_T(r.T * (1 + 1e-3)).family()
+    # just beyond T (the certified lower bound, within 1e-3 of the supremum) some member decays more slowly
+    # than 2.5: the mapping test's counterexample, confirmed by numpy
+    fam = r.design.with_T(r.T * (1 + 2e-3)).family()
     bad = mapping_verdict(shifted(fam.characteristic, Fraction(2.5)), fam.box())
     assert bad.robustly_stable is False
     q = [float(bad.counterexample[n]) for n in fam.names]

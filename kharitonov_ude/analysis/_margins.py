@@ -611,7 +611,8 @@ def _mapping_damping(family) -> tuple[float | None, dict | None]:
     if math.isnan(got.value):  # no bound within the budget: say so
         return None, {"kind": "undecided", "boxes": got.boxes,
                       "reason": f"no bound within {got.boxes} sub-boxes of the branch and bound: the vertex "
-                                "polytope of some sub-box still reaches the right half-plane (lightly damped members over a wide box)"}
+                                "polytope of some sub-box still reaches the right half-plane (lightly damped "
+                                "members over a wide box)"}
     corners = {tuple(float(x) for x in c) for c in itertools.product(*zip(family.lower, family.upper))}
     where = {"kind": "corner" if got.member in corners else "member", "member": family.describe_member(got.member),
              "coefficients": list(got.coefficients), "upper_bound": got.upper, "boxes": got.boxes}
