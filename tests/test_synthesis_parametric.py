@@ -290,3 +290,16 @@ def test_cli_synthesize_on_a_physical_spec(capsys):
 def test_cli_refusals_are_one_line_with_exit_2(capsys, argv, field):
     code, out, err = run(capsys, *argv)
     assert code == 2 and out == "" and err.startswith(f"kharitonov-check: error: {field}: ") and err.count("\n") == 1
+
+
+@pytest.mark.slow  # about 4 s
+def test_an_unbounded_multilinear_design_is_certified_up_to_the_span():
+    # review finding: "no T from T_design to 2^40 T_design fails" rested on a 10 % grid of verdicts; it is now
+    # certified by admissible_T_bounds with that cap (and checked here by sampled roots on a log grid)
+    d = ku.ParametricUDEDesign("(s^2 + b*s + k)*(tau*s + 1)", {"b": (-17.43, 6.81), "k": (56.6, 293.6),
+                               "tau": (0.001, 0.0092)}, ku.ReferenceModel([25, 10]), a=[0, 0], b_nominal=1)
+    r = quiet(ku.synthesize, d, k_bound=50, alpha=0)
+    assert r.status == "unbounded" and r.T is None
+    assert "certified by admissible_T_bounds for every T in" in r.message
+    for T in np.geomspace(r.T_design, 1e6, 12):
+        assert worst_grid_real_part(r.design, T, 4) < 0

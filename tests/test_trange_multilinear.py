@@ -373,3 +373,24 @@ def test_an_interval_away_from_zero_is_certified_from_a_given_T():
         ku.admissible_T_bounds(lag, from_T=-1)
     with pytest.raises(SpecError, match="^alpha: "):
         ku.admissible_T_bounds(lag, alpha=-1)
+
+
+def test_review_refusals_and_the_kwargs_of_exact_sets():
+    lag = ku.ParametricUDEDesign("(s^2 + b*s + 400)*(tau*s + 1)", {"b": (-16, 25), "tau": (0.001, 0.02)}, REF,
+                                 a=[0, 0], b_nominal=1)
+    with pytest.raises(SpecError, match="^from_T: 10.0 is outside the stable set of the tested members"):
+        ku.admissible_T_bounds(lag, from_T=10.0)  # every corner with tau = 0.02 is unstable there
+    for kwargs in (dict(budget=-5), dict(tolerance="x"), dict(dask=12), dict(budget=100)):
+        with pytest.raises(SpecError) as exc:  # an exact T set has no mapping test to tune: not silently ignored
+            ku.admissible_T(ku.example("servo"), **kwargs)
+        assert exc.value.field == next(iter(kwargs)) and "exact" in str(exc.value)
+
+
+@pytest.mark.slow  # about 3 s: 700 sub-boxes from t0 = 1e-200
+def test_a_tiny_t0_is_decided_without_a_traceback():
+    # review finding: at t0 = 1e-200 the float segment test's SVD did not converge (LinAlgError); the exact
+    # test now decides those segments
+    lag = ku.ParametricUDEDesign("(s^2 + b*s + 400)*(tau*s + 1)", {"b": (-16, 25), "tau": (0.001, 0.02)}, REF,
+                                 a=[0, 0], b_nominal=1)
+    r = ku.admissible_T_bounds(lag, t0=1e-200)
+    assert r.converged and r.certified[0][0] == 1e-200 and r.T_max_upper == pytest.approx(0.06444, rel=1e-4)

@@ -30,7 +30,6 @@ interval polynomial, an interval-plant loop, an affine polytope).
 
 from __future__ import annotations
 
-import itertools
 import math
 from dataclasses import dataclass
 from fractions import Fraction
@@ -603,6 +602,7 @@ def _extreme(family: PolynomialFamily, quantity: str) -> tuple[float, dict]:
 def _mapping_damping(family) -> tuple[float | None, dict | None]:
     """The damping ratio of a multilinear family (branch and bound on vertex polytopes) and where;
     ``(None, None)`` for polynomial dependence."""
+    from ..families._parametric_family import box_corners
     from ._parametric_check import mapping_damping
 
     got = mapping_damping(family)
@@ -613,7 +613,7 @@ def _mapping_damping(family) -> tuple[float | None, dict | None]:
                       "reason": f"no bound within {got.boxes} sub-boxes of the branch and bound: the vertex "
                                 "polytope of some sub-box still reaches the right half-plane (lightly damped "
                                 "members over a wide box)"}
-    corners = {tuple(float(x) for x in c) for c in itertools.product(*zip(family.lower, family.upper))}
+    corners = {tuple(float(x) for x in c) for c in box_corners(list(zip(family.lower, family.upper)))}
     where = {"kind": "corner" if got.member in corners else "member", "member": family.describe_member(got.member),
              "coefficients": list(got.coefficients), "upper_bound": got.upper, "boxes": got.boxes}
     if not got.certified:

@@ -17,7 +17,7 @@ from fractions import Fraction
 from .._errors import SpecError
 from .._validate import describe
 from ..families._family import PolynomialFamily
-from ..families._parametric_family import ParametricFamily
+from ..families._parametric_family import ParametricFamily, box_corners
 from ..families._parametric_models import ParametricUDEDesign, is_parametric_model
 from ._mapping import MAPPING_BUDGET, check_multilinear
 from ._robust import RobustVerdict, check_family
@@ -303,19 +303,6 @@ def _all_pairs(corners) -> list[tuple[int, int]]:
     return [(a, b) for a in range(len(corners)) for b in range(a + 1, len(corners))]
 
 
-def _corners_of(family: ParametricFamily, box) -> list:
-    import itertools
-
-    free = [j for j, (a, b) in enumerate(box) if a != b]
-    out = []
-    for bits in itertools.product((0, 1), repeat=len(free)):
-        q = [a for a, _ in box]
-        for bit, j in zip(bits, free):
-            q[j] = box[j][1] if bit else box[j][0]
-        out.append(q)
-    return out
-
-
 def mapping_damping(family: ParametricFamily, rtol: float = DAMPING_RTOL,
                     max_boxes: int = DAMPING_BOX_BUDGET) -> MappingDamping | None:
     """The smallest damping ratio of a family multilinear in its parameters, certified on the safe side.
@@ -361,7 +348,7 @@ def mapping_damping(family: ParametricFamily, rtol: float = DAMPING_RTOL,
 
     def members(box):
         """The vertex polynomials of ``box`` (and its centre's), updating ``best``; or the unstable member found."""
-        qs = _corners_of(family, box) + [[(a + b) / 2 for a, b in box]]
+        qs = box_corners(box) + [[(a + b) / 2 for a, b in box]]
         polys = [family.polynomial(q) for q in qs]
         damp = damping_of_rows(np.array([[float(c) for c in p] for p in polys]))
         for q, p, z in zip(qs, polys, damp):

@@ -186,6 +186,10 @@ def admissible_T(design: UDEDesign, exact: bool = False, *, budget=None, toleran
                             "pair of certified bounds (mapping theorem), not an exact set: leave out exact")
         return admissible_T_bounds(design, budget=MAPPING_BUDGET if budget is None else budget,
                                    tolerance=T_BOUNDS_TOLERANCE if tolerance is None else tolerance, dask=dask)
+    for name, value in (("budget", budget), ("tolerance", tolerance), ("dask", dask)):
+        if value is not None:  # a finite test set: the exact set, no mapping test to tune
+            raise SpecError(name, "applies to the certified bounds of a loop in physical parameters with no finite "
+                            "test set (multilinear); this design's admissible T set is exact")
     if isinstance(design, ParametricUDEDesign):  # a plant in physical parameters: its own test set in (s, T)
         elements = design.element_polynomials_in_T()
     else:

@@ -338,11 +338,14 @@ def _bounds(model, budget: int, tolerance: float, t0, T_cap, dask, alpha: float 
         upper = (None if end is None else float(end)) if from_zero else 0.0
         lower = certified[0][1] if certified else 0.0
         if upper is not None and lower > upper:  # a member fails inside (0, t0): no T_max above 0 is certified
-            lower = upper
+            lower = 0.0
         return AdmissibleTBounds(certified, rng, lower, upper, float(t0_ or 0.0), limiting if from_zero else (),
                                  len(outer.members), spent, budget, float(tolerance), converged,
                                  None if cap is None else float(cap), "mapping", tuple(certified_exact))
 
+    if not from_zero and at is not None:
+        raise SpecError("from_T", f"{float(at)!r} is outside the stable set of the tested members (the corners "
+                        "and the centre): a member is unstable there")
     if not from_zero:  # some corner or the centre fails for every small T: nothing to certify
         return result((), 0, True)
 

@@ -9,6 +9,7 @@ import json
 import sys
 
 from .._errors import SpecError
+from ._format import format_vector as _vec
 
 
 def format_end(x) -> str:
@@ -180,8 +181,6 @@ def _where(limit: dict) -> str:
     return f"the {limit['kind']} member {text}"
 
 
-def _vec(f) -> str:
-    return "[" + ", ".join(f"{x:g}" for x in f) + "]"
 
 
 def run(spec, args, prog: str) -> int:

@@ -235,8 +235,8 @@ def t_range_bounds_text(name: str, model, result) -> str:
         lines.append("T_max = 0: a tested member is unstable for every small T")
     else:
         member = result.to_dict()["limiting_member"]
-        lines.append(f"T_max in [{_end(lower)}, {_end(upper)}] (gap {100 * result.gap:.2g} %); unstable just above "
-                     f"{_end(upper)}: {_members(member, member.values())}")
+        lines.append(f"T_max in [{_end(lower)}, {_end(upper)}] (gap {100 * result.gap:.2g} %) if no member is unstable "
+                     f"in (0, {result.t0:.3g}); unstable just above {_end(upper)}: {_members(member, member.values())}")
     away = [iv for iv in result.outer.intervals if iv[0] > 0]
     if away:
         lines.append(f"note: the outer set's intervals away from 0, {format_intervals(away)}, are not examined "

@@ -78,6 +78,25 @@ MAX_EDGE_PARAMETERS = 16
 # ----------------------------------------------------------------------------
 
 
+def box_corners(box) -> list[list]:
+    """The corners of a box of ``(lo, hi)`` pairs: each parameter with ``lo != hi`` at either end (a fixed
+    one stays), the first free parameter varying slowest.
+
+    Examples
+    --------
+    >>> box_corners([(0, 1), (5, 5), (2, 3)])
+    [[0, 5, 2], [0, 5, 3], [1, 5, 2], [1, 5, 3]]
+    """
+    free = [j for j, (lo, hi) in enumerate(box) if lo != hi]
+    out = []
+    for bits in itertools.product((0, 1), repeat=len(free)):
+        q = [lo for lo, _ in box]
+        for bit, j in zip(bits, free):
+            q[j] = box[j][1] if bit else box[j][0]
+        out.append(q)
+    return out
+
+
 def parameter_box(field: str, ranges) -> tuple[tuple[str, ...], tuple[float, ...], tuple[float, ...]]:
     """Names and bounds of a box given as ``{name: (lo, hi)}`` (``lo == hi`` fixes a parameter).
 

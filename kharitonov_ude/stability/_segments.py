@@ -111,12 +111,16 @@ def bialas_float(P0: np.ndarray, P1: np.ndarray):
     Q1 /= np.max(np.abs(Q1), axis=1, keepdims=True)
     H0 = hurwitz_matrices(Q0)
     H1 = hurwitz_matrices(Q1)
-    with np.errstate(all="ignore"):
-        cond = np.linalg.cond(H0)
-        singular = ~np.isfinite(cond) | (cond > 1e15)
-        H0 = np.where(singular[:, None, None], np.eye(m)[None], H0)  # decided exactly below
-        M = np.linalg.solve(H0, H1)
-        mu = np.linalg.eigvals(M)
+    try:
+        with np.errstate(all="ignore"):
+            cond = np.linalg.cond(H0)
+            singular = ~np.isfinite(cond) | (cond > 1e15)
+            H0 = np.where(singular[:, None, None], np.eye(m)[None], H0)  # decided exactly below
+            M = np.linalg.solve(H0, H1)
+            mu = np.linalg.eigvals(M)
+    except np.linalg.LinAlgError:  # extreme scales (an SVD or QR that does not converge): the exact test decides
+        undecided = np.zeros(len(P0), dtype=bool)
+        return undecided, undecided
     finite = np.all(np.isfinite(mu), axis=1) & ~singular
     mu = np.where(finite[:, None], mu, 0.0)
     # Relative to the spectral radius (at least 1: M = I + H0^-1 (H1 - H0) has

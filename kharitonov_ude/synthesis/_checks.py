@@ -19,7 +19,14 @@ __all__ = ["shift_exact", "hurwitz_shifted", "family_stable", "decay_ok_exact", 
 
 
 def is_parametric(design) -> bool:
-    """Whether ``design`` is a loop in physical parameters (a :class:`ParametricUDEDesign`)."""
+    """Whether ``design`` is a loop in physical parameters (a :class:`ParametricUDEDesign`).
+
+    Examples
+    --------
+    >>> import kharitonov_ude as ku
+    >>> is_parametric(ku.load_spec("examples/servo-lag.toml").parametric), is_parametric(ku.example("servo"))
+    (True, False)
+    """
     from ..families._parametric_models import ParametricUDEDesign
 
     return isinstance(design, ParametricUDEDesign)

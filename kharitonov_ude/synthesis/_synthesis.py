@@ -166,8 +166,8 @@ def synthesize(design: UDEDesign | ParametricUDEDesign, k_bound=None, alpha: flo
     ------
     SpecError
         Bad input: a bound that is not > 0, a negative ``alpha``, a ``zeta``
-        outside ``[0, 1)`` (or with a multilinear family), not a UDE loop, a
-        loop in parameters whose ``Pc`` holds a power of one (``w^2``).
+        outside ``[0, 1)``, not a UDE loop, a loop in parameters whose ``Pc``
+        holds a power of one (``w^2``).
 
     Warns
     -----

@@ -34,7 +34,7 @@ import numpy as np
 
 from .._errors import SpecError
 from ..families._model import UDEDesign
-from ..families._parametric_family import ParametricFamily
+from ..families._parametric_family import ParametricFamily, box_corners
 from ..families._parametric_models import ParametricUDEDesign
 
 __all__ = ["TestSet", "test_set"]
@@ -201,18 +201,6 @@ def test_set(design) -> TestSet:
                    poly.edges, gain, fam.method, constraints)
 
 
-def _box_vertices(fam) -> tuple[tuple[float, ...], ...]:
-    free = fam.free_parameters()
-    out = []
-    for c in range(2 ** len(free)):
-        q = list(fam.lower)
-        for bit, j in enumerate(free):
-            if c >> (len(free) - 1 - bit) & 1:
-                q[j] = fam.upper[j]
-        out.append(tuple(q))
-    return tuple(out)
-
-
 def _parametric_test_set(design: ParametricUDEDesign) -> TestSet:
     """:func:`test_set` of a loop in physical parameters (see the module docstring)."""
     from fractions import Fraction
@@ -260,7 +248,7 @@ def _parametric_test_set(design: ParametricUDEDesign) -> TestSet:
             ends.append(member(q))
         return keys[key]
 
-    vertices = _box_vertices(fam)
+    vertices = tuple(tuple(q) for q in box_corners(list(zip(fam.lower, fam.upper))))
     hull = isinstance(fam, ParametricFamily)
     if hull:
         names = tuple(f"vertex {i}" for i in range(len(vertices)))

@@ -100,13 +100,29 @@ def certified_T_bounds(design, Tc: float, alpha):
     """For a loop in physical parameters with no finite test set (multilinear): the certified bounds of
     :func:`kharitonov_ude.admissible_T_bounds` on the interval of ``T`` that holds ``Tc`` where every root
     of every member lies left of ``-alpha`` (robust stability when ``alpha`` is None), certified upwards
-    from ``Tc``, if that interval is bounded; else None (the bisection on the exact verdict decides)."""
+    from ``Tc``, when the search for them converged (to their tolerance, 1e-3); an interval that the tested
+    members leave unbounded is certified up to ``Tc`` times :data:`SUP_SPAN` (``T_max_upper`` None).  Else
+    None (the bisection on the exact verdict decides).
+
+    Examples
+    --------
+    >>> import kharitonov_ude as ku
+    >>> lag = ku.ParametricUDEDesign("(s^2 + b*s + 400)*(tau*s + 1)", {"b": (-16, 25), "tau": (0.001, 0.02)},
+    ...                              ku.ReferenceModel([25, 10]), a=[0, 0], b_nominal=1)
+    >>> b = certified_T_bounds(lag, 0.01, None)    # robust stability, certified upwards from T = 0.01
+    >>> b.certified[0][0], round(b.T_max_lower, 5), round(b.T_max_upper, 5)
+    (0.01, 0.06437, 0.06444)
+    >>> certified_T_bounds(ku.example("servo"), 0.01, None) is None     # an exact T set applies
+    True
+    """
     from ..analysis._trange_bounds import admissible_T_bounds
 
     if not is_parametric(design) or design.has_finite_T_test_set():
         return None
     bounds = admissible_T_bounds(design, alpha=alpha or 0, from_T=Tc)
-    if bounds.T_max_upper is None or not bounds.certified:
+    if bounds.T_max_upper is None:  # every tested member stable above Tc: certify up to the span instead
+        bounds = admissible_T_bounds(design, alpha=alpha or 0, from_T=Tc, T_cap=Tc * SUP_SPAN)
+    if not bounds.converged or not bounds.certified:
         return None
     return bounds
 
@@ -152,10 +168,16 @@ def finish(search: Search, k, Tc, eig, status, kb, req: Requirements, backoff) -
         how_T = "T range by admissible_T (exact)"
     elif bounds is not None:
         lo, intervals = None, ()
-        T_sup, alpha_done = bounds.T_max_lower, True
+        alpha_done = True
         what = f"every root of every member left of -{req.alpha:g}" if req.alpha else "robustly stable"
-        how_T = (f"T sup certified by admissible_T_bounds: {what} for every T in [{Tc:.6g}, T] (mapping "
-                 f"theorem on slabs of T), and some member not just above {bounds.T_max_upper:.9g}")
+        if bounds.T_max_upper is None:  # certified up to the span: reported as unbounded, as the bisection does
+            T_sup = None
+            how_T = (f"no T fails: {what} for every T in [{Tc:.6g}, {bounds.T_max_lower:.6g}], certified by "
+                     "admissible_T_bounds (mapping theorem on slabs of T)")
+        else:
+            T_sup = bounds.T_max_lower
+            how_T = (f"T sup certified by admissible_T_bounds: {what} for every T in [{Tc:.6g}, T] (mapping "
+                     f"theorem on slabs of T), and some member not just above {bounds.T_max_upper:.9g}")
     else:
         lo, intervals = None, ()
         T_sup = supremum(lambda t: family_stable(d, t), Tc, search.base_tau(d.k, Tc))
@@ -199,7 +221,9 @@ def finish(search: Search, k, Tc, eig, status, kb, req: Requirements, backoff) -
     else:
         what = f"every T > {lo:.9g} is admissible"
     message = f"gains verified exactly at T = {T_design:.6g}; {what}"
-    if bounds is not None and req.zeta is None:
+    if bounds is not None and req.zeta is None and bounds.T_max_upper is None:
+        message += f" (certified by admissible_T_bounds for every T in [{Tc:.6g}, {bounds.T_max_lower:.6g}])"
+    elif bounds is not None and req.zeta is None:
         message += (f" (certified for every T in [{Tc:.6g}, T]; the exact T set is not available for this "
                     f"family, its supremum is below {bounds.T_max_upper:.9g})")
     elif not intervals:
