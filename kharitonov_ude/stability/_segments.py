@@ -107,8 +107,9 @@ def bialas_float(P0: np.ndarray, P1: np.ndarray):
     shift = np.rint((e0 - em) / m)
     powers = np.ldexp(1.0, (shift[:, None] * np.arange(m + 1)[None, :]).astype(int))
     Q0, Q1 = P0 * powers, P1 * powers
-    Q0 /= np.max(np.abs(Q0), axis=1, keepdims=True)
-    Q1 /= np.max(np.abs(Q1), axis=1, keepdims=True)
+    with np.errstate(all="ignore"):  # a row that underflows to 0 gives NaNs: not finite, decided exactly
+        Q0 /= np.max(np.abs(Q0), axis=1, keepdims=True)
+        Q1 /= np.max(np.abs(Q1), axis=1, keepdims=True)
     H0 = hurwitz_matrices(Q0)
     H1 = hurwitz_matrices(Q1)
     try:
