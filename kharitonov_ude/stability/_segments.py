@@ -105,9 +105,11 @@ def bialas_float(P0: np.ndarray, P1: np.ndarray):
         e0 = np.frexp(P0[:, 0])[1].astype(float)
         em = np.frexp(P0[:, -1])[1].astype(float)
     shift = np.rint((e0 - em) / m)
-    powers = np.ldexp(1.0, (shift[:, None] * np.arange(m + 1)[None, :]).astype(int))
-    Q0, Q1 = P0 * powers, P1 * powers
-    with np.errstate(all="ignore"):  # a row that underflows to 0 gives NaNs: not finite, decided exactly
+    # Extreme scales (a row that overflows or underflows to 0) give infs and NaNs: not finite, so the
+    # rows are left to the exact test below.
+    with np.errstate(all="ignore"):
+        powers = np.ldexp(1.0, (shift[:, None] * np.arange(m + 1)[None, :]).astype(int))
+        Q0, Q1 = P0 * powers, P1 * powers
         Q0 /= np.max(np.abs(Q0), axis=1, keepdims=True)
         Q1 /= np.max(np.abs(Q1), axis=1, keepdims=True)
     H0 = hurwitz_matrices(Q0)
