@@ -141,6 +141,25 @@ def _gain(filter_den, J: int, w: int, n: int) -> np.ndarray:
     return gain
 
 
+class _Ends:
+    """The distinct end polynomials of a test set, each member's computed once, in order of first use."""
+
+    def __init__(self, member):
+        self.member = member
+        self.rows: list[np.ndarray] = []
+        self.keys: dict[tuple, int] = {}
+
+    def index(self, q) -> int:
+        key = tuple(float(x) for x in q)
+        if key not in self.keys:
+            self.keys[key] = len(self.rows)
+            self.rows.append(self.member(q))
+        return self.keys[key]
+
+    def array(self) -> np.ndarray:
+        return np.array(self.rows)
+
+
 def test_set(design) -> TestSet:
     """The exact test set of ``design.family()`` as polynomials affine in ``k`` (see :class:`TestSet`).
 
@@ -180,15 +199,8 @@ def test_set(design) -> TestSet:
             out = out + r * fj * c
         return out
 
-    ends: list[np.ndarray] = []
-    keys: dict[tuple, int] = {}
-
-    def end(q) -> int:
-        key = tuple(float(x) for x in q)
-        if key not in keys:
-            keys[key] = len(ends)
-            ends.append(member(q))
-        return keys[key]
+    ends = _Ends(member)
+    end = ends.index
 
     groups = []
     for t in fam.tests:
@@ -197,7 +209,7 @@ def test_set(design) -> TestSet:
     corners = np.array([member(q) for q in poly.members])
     gain = _gain(design.filter_den, J, w, n)
     constraints = tuple(dict.fromkeys((e, group) for group in groups for e in group))
-    return TestSet(tuple(t.name for t in fam.tests), np.array(ends), tuple(groups), corners, tuple(poly.members),
+    return TestSet(tuple(t.name for t in fam.tests), ends.array(), tuple(groups), corners, tuple(poly.members),
                    poly.edges, gain, fam.method, constraints)
 
 
@@ -238,15 +250,8 @@ def _parametric_test_set(design: ParametricUDEDesign) -> TestSet:
                         out[j, i + l] += float(g * x * y)
         return out
 
-    ends: list[np.ndarray] = []
-    keys: dict[tuple, int] = {}
-
-    def end(q) -> int:
-        key = tuple(float(x) for x in q)
-        if key not in keys:
-            keys[key] = len(ends)
-            ends.append(member(q))
-        return keys[key]
+    ends = _Ends(member)
+    end = ends.index
 
     vertices = tuple(tuple(q) for q in box_corners(list(zip(fam.lower, fam.upper))))
     hull = isinstance(fam, ParametricFamily)
@@ -261,5 +266,5 @@ def _parametric_test_set(design: ParametricUDEDesign) -> TestSet:
     edges = [(a, a | (1 << (d - 1 - i))) for a in range(2**d) for i in range(d) if not a & (1 << (d - 1 - i))]
     corners = np.array([member(q) for q in vertices])
     constraints = tuple(dict.fromkeys((e, group) for group in groups for e in group))
-    return TestSet(names, np.array(ends), groups, corners, vertices, np.array(edges, dtype=int).reshape(-1, 2),
+    return TestSet(names, ends.array(), groups, corners, vertices, np.array(edges, dtype=int).reshape(-1, 2),
                    _gain(design.filter_den, J, m + 1, design.n), fam.method, constraints, hull)
