@@ -113,7 +113,6 @@ def __dir__():
     return sorted(set(globals()) | set(__all__))
 
 
-
 __all__ = [
     "KharitonovError",
     "KharitonovWarning",

@@ -129,6 +129,11 @@ def test_the_package_loads_its_modules_on_first_use():
 
     assert set(ku._LAZY) | {"KharitonovError", "KharitonovWarning", "SpecError", "SpecTypeError", "OutputError"} \
         == set(ku.__all__)
+    import kharitonov_ude.plotting as plotting
+
+    # the pictures are listed twice (the package cannot import plotting to learn them): the lists agree
+    assert set(plotting.__all__) - {"RECTANGLE_ORDER", "check_figure", "check_plot_path", "save_figure"} \
+        == set(ku._PLOTTING)
     with pytest.raises(AttributeError, match="no attribute 'not_a_name'"):
         ku.not_a_name  # noqa: B018
 

@@ -20,11 +20,11 @@ from pathlib import Path
 import numpy as np
 
 from .._errors import KharitonovError, KharitonovWarning, SpecError
+from ._format import STABLE_BECAUSE, segment_lines
 from ._format import format_number as _fmt
 from ._format import format_poly as _poly
 from ._format import format_real_part as _fmt_re
 from ._format import format_vector as _vec
-from ._format import STABLE_BECAUSE, segment_lines
 
 EXIT_STABLE, EXIT_UNSTABLE, EXIT_BAD_INPUT, EXIT_UNDECIDED = 0, 1, 2, 3
 PROG = "kharitonov-check"
@@ -179,8 +179,6 @@ def run_monte_carlo(target, args):
     finally:
         if bar is not None:
             bar.close()
-
-
 
 
 def _member_text(verdict) -> str:

@@ -181,8 +181,6 @@ def _where(limit: dict) -> str:
     return f"the {limit['kind']} member {text}"
 
 
-
-
 def run(spec, args, prog: str) -> int:
     """Run ``--t-range`` and/or ``--margins``; 0 when computed."""
     if spec.kind == "ude":

@@ -110,7 +110,7 @@ def interpolate_grid(values: list[list[int]]) -> list[list[int]]:
     >>> interpolate_grid([[1, 1, 1], [1, 2, 3]])
     [[1], [0, 1]]
     """
-    nk, nl = len(values), len(values[0])
+    nl = len(values[0])
     # in l for every k, then in k for every power of l (each an integer polynomial)
     rows = [interpolate_range(list(v)) for v in values]
     return trim([interpolate_range([r[i] for r in rows]) for i in range(nl)])

@@ -37,6 +37,31 @@ from ._valuesets import (
     value_set_data,
 )
 
-from .. import _PLOTTING  # the names the package exports (listed once, there)
-
-__all__ = [*_PLOTTING, "RECTANGLE_ORDER", "check_figure", "check_plot_path", "save_figure"]
+__all__ = [
+    "StabilityRegion",
+    "stability_region_data",
+    "plot_stability_region",
+    "TmaxMap",
+    "tmax_map_data",
+    "plot_tmax_map",
+    "ValueSets",
+    "value_set_data",
+    "frequency_sweep",
+    "plot_value_sets",
+    "RECTANGLE_ORDER",
+    "RootCloud",
+    "root_cloud_data",
+    "plot_root_cloud",
+    "BodeEnvelope",
+    "bode_envelope_data",
+    "plot_bode_envelope",
+    "NyquistBand",
+    "nyquist_band_data",
+    "plot_nyquist_band",
+    "DisturbanceBand",
+    "disturbance_envelope_data",
+    "plot_disturbance_envelope",
+    "check_figure",
+    "check_plot_path",
+    "save_figure",
+]

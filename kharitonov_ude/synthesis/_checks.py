@@ -116,15 +116,11 @@ def gain_ratio_range(design) -> tuple[float, ...]:
     n = design.n
     if design.den.degree != n:
         return None
-    lower, upper = design.lower, design.upper
-    free = [j for j, (lo, hi) in enumerate(zip(lower, upper)) if lo != hi]
+    from ..families._parametric_family import box_corners
+
     b0 = Fraction(design.b_nominal)
     values = set()
-    for c in range(2 ** len(free)):
-        q = [Fraction(x) for x in lower]
-        for bit, j in enumerate(free):
-            if c >> bit & 1:
-                q[j] = Fraction(upper[j])
+    for q in box_corners([(Fraction(lo), Fraction(hi)) for lo, hi in zip(design.lower, design.upper)]):
         values.add(b0 * design.den.evaluate(q)[n] / design.num.evaluate(q)[0])
     lo, hi = min(values), max(values)
     return (float(lo),) if lo == hi else (float(lo), float(hi))

@@ -15,7 +15,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._errors import SpecError
-from ..analysis._montecarlo import damping_of_rows
 from ..families._model import UDEDesign
 from ..families._parametric_family import ParametricFamily
 

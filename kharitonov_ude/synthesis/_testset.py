@@ -33,7 +33,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._errors import SpecError
-from ..families._model import UDEDesign
 from ..families._parametric_family import ParametricFamily, box_corners
 from ..families._parametric_models import ParametricUDEDesign
 

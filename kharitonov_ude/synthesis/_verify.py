@@ -156,7 +156,6 @@ def finish(search: Search, k, Tc, eig, status, kb, req: Requirements, backoff) -
     """The verified result for the gains ``k``, verified at ``Tc``."""
     from ..analysis._margins import decay_rate
     from ..analysis._robust import check, check_design
-    from ..families._parametric_family import ParametricFamily
     from ._performance import damping_ratio
 
     d = search.gains(k)
