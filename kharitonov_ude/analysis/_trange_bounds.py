@@ -42,6 +42,7 @@ from itertools import product
 from .._errors import SpecError
 from .._validate import describe, real_number
 from ..exact._realroots import compare
+from ..families._parametric_models import free_T_name, member_rows_in_T
 from ..stability._oneparam import polynomial_family, stable_pieces, to_range
 from ._mapping import MAPPING_BUDGET, check_multilinear
 
@@ -174,13 +175,6 @@ def _float_below(x: Fraction) -> float:
     return math.nextafter(f, -math.inf) if Fraction(f) > x else f
 
 
-def _tname(names) -> str:
-    name = "T"
-    while name in names:
-        name += "_"
-    return name
-
-
 class _Outer:
     """The exact T set of the tested members, kept up to date as members are added."""
 
@@ -190,20 +184,9 @@ class _Outer:
         self.families = []
         self.keys: set = set()
 
-    def rows(self, q: dict) -> list[list[Fraction]]:
+    def rows(self, q: dict) -> tuple:
         """``Pc(s; q, T)`` as ``C[i][k]`` (coefficient of ``s^i T^k``), exactly."""
-        values = [q[n] for n in self.names]
-        C = [[Fraction(0)] for _ in range(self.pc.degree + 1)]
-        for (i, exps), c in self.pc.terms().items():
-            v = c
-            for x, e in zip(values, exps[:-1]):
-                if e:
-                    v *= x**e
-            k = exps[-1]
-            if len(C[i]) <= k:
-                C[i].extend([Fraction(0)] * (k + 1 - len(C[i])))
-            C[i][k] += v
-        return C
+        return member_rows_in_T(self.pc, [q[n] for n in self.names])
 
     def add(self, q: dict) -> bool:
         key = tuple(q[n] for n in self.names)
@@ -314,7 +297,7 @@ def admissible_T_bounds(model, *, budget: int = MAPPING_BUDGET, tolerance: float
 def _bounds(model, budget: int, tolerance: float, t0, T_cap, dask, alpha: float = 0.0,
             from_T=None) -> AdmissibleTBounds:
     names = model.names
-    tname = _tname(names)
+    tname = free_T_name(names)
     pc = model.characteristic_in_T(tname)
     if alpha:
         from ._parametric_check import shifted

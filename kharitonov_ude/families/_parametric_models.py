@@ -51,7 +51,7 @@ from ._parametric_family import (
 )
 
 __all__ = ["UncertainPolynomial", "ParametricPlantLoop", "ParametricUDEDesign", "polynomial_argument",
-           "is_parametric_model"]
+           "is_parametric_model", "member_rows_in_T", "free_T_name"]
 
 #: The paper's names of the four vertices of the UDE loop, by Kharitonov polynomial (in the paper's order).
 UDE_VERTEX_LABELS = {"K1": "P11", "K3": "P12", "K4": "P21", "K2": "P22"}
@@ -139,6 +139,45 @@ def _sign_invariant(field: str, poly: ParametricPolynomial, lower, upper, what: 
         raise SpecError(field, f"{what} {poly.to_text()} ranges over [{float(lo):.6g}, {float(hi):.6g}], which "
                         "holds 0: a parameter range holds its zero (the degree must be the same for every member)")
     return 1 if lo > 0 else -1
+
+
+def free_T_name(names) -> str:
+    """A name for the filter time constant that no parameter has: ``T``, or ``T_``, ``T__``...
+
+    Examples
+    --------
+    >>> free_T_name(("J", "bs")), free_T_name(("T", "tau"))
+    ('T', 'T_')
+    """
+    name = "T"
+    while name in names:
+        name += "_"
+    return name
+
+
+def member_rows_in_T(pc: ParametricPolynomial, q) -> tuple[tuple[Fraction, ...], ...]:
+    """One member of ``Pc(s, q, T)`` (:meth:`ParametricUDEDesign.characteristic_in_T`, ``T`` its last
+    name) as ``rows[i][k]``, the coefficient of ``s^i T^k``, exactly (floats in ``q`` taken as the
+    rationals they are); every row as long as the highest power of ``T``.
+
+    Examples
+    --------
+    >>> import kharitonov_ude as ku
+    >>> d = ku.ParametricUDEDesign("s + f", {"f": (0.5, 2)}, ku.ReferenceModel([1]), a=[0], b_nominal=1)
+    >>> member_rows_in_T(d.characteristic_in_T(), [2])      # T s^2 + (1 + 3 T) s + 1
+    ((Fraction(1, 1), Fraction(0, 1)), (Fraction(1, 1), Fraction(3, 1)), (Fraction(0, 1), Fraction(1, 1)))
+    """
+    values = [Fraction(x) for x in q]
+    terms = pc.terms()
+    width = 1 + max((exps[-1] for _, exps in terms), default=0)
+    out = [[Fraction(0)] * width for _ in range(pc.degree + 1)]
+    for (i, exps), c in terms.items():
+        v = c
+        for x, e in zip(values, exps[:-1]):
+            if e:
+                v *= x**e
+        out[i][exps[-1]] += v
+    return tuple(tuple(r) for r in out)
 
 
 def is_parametric_model(target) -> bool:
@@ -673,33 +712,9 @@ class ParametricUDEDesign:
             raise SpecError("plant.den", f"the coefficients of Pc are {fam.dependence} in the parameters "
                             f"({', '.join(free)}): the exact set of admissible T needs a family affine in them (a "
                             "finite test set); check given values of T instead")
-        A, B, C = self.controller.pc_parts_in_T()
-        F0 = [[x - y for x, y in zip(ra, rb)] for ra, rb in zip(A, B)]
-        G = C[0]
-        b0 = Fraction(self.b_nominal)
-        constant = self.num_is_constant
-        c = self.num.evaluate([Fraction(x) for x in self.lower])[0] if constant else None
-
-        def rows(q) -> tuple:
-            q = [Fraction(x) for x in q]
-            d = self.den.evaluate(q)
-            w = max(len(r) for r in list(F0) + list(G))
-            size = max(len(F0), len(G) + len(d) - 1)
-            out = [[Fraction(0)] * w for _ in range(size)]
-            scale = Fraction(1) if constant else self.num.evaluate(q)[0]
-            for i, r in enumerate(F0):
-                for k, x in enumerate(r):
-                    out[i][k] += scale * x
-            g0 = b0 / c if constant else b0
-            for i, r in enumerate(G):
-                for j, y in enumerate(d):
-                    if y:
-                        for k, x in enumerate(r):
-                            out[i + j][k] += g0 * x * y
-            return tuple(tuple(r) for r in out)
-
-        return [(t.name, rows(t.start_member), None if t.end_member is None else rows(t.end_member))
-                for t in fam.tests]
+        pc = self.characteristic_in_T(free_T_name(self.names))
+        return [(t.name, member_rows_in_T(pc, t.start_member),
+                 None if t.end_member is None else member_rows_in_T(pc, t.end_member)) for t in fam.tests]
 
     # -- the canonical form -------------------------------------------------------
     def coefficient_box(self) -> UDEDesign:

@@ -34,7 +34,7 @@ import numpy as np
 
 from .._errors import SpecError
 from ..families._parametric_family import ParametricFamily, box_corners
-from ..families._parametric_models import ParametricUDEDesign
+from ..families._parametric_models import ParametricUDEDesign, free_T_name, member_rows_in_T
 
 __all__ = ["TestSet", "test_set"]
 
@@ -223,31 +223,16 @@ def _parametric_test_set(design: ParametricUDEDesign) -> TestSet:
         raise SpecError("plant.den", f"the coefficients of Pc are {fam.dependence} in the parameters "
                         f"({', '.join(free)}): the gain synthesis needs them affine or multilinear (a power of a "
                         "parameter leaves the convex hull of the box's vertex polynomials)")
-    A, B, C = zero.controller.pc_parts_in_T()  # rows i (powers of s), columns j (powers of T)
-    F0 = [[a - b for a, b in zip(ra, rb)] for ra, rb in zip(A, B)]
-    G = C[0]
-    b0 = Fraction(design.b_nominal)
-
-    def degree(rows) -> int:  # pc_parts_in_T pads every part to the rows of Df (Pm + Pk)
-        return max(i for i, row in enumerate(rows) if any(row))
-
-    m = max(degree(F0), degree(G) + design.den.degree)
-    J = max(len(r) for r in list(F0) + list(G))
+    pc = zero.characteristic_in_T(free_T_name(design.names))
+    constant = design.num_is_constant
+    m = pc.degree
+    J = 1 + max(exps[-1] for _, exps in pc.terms())  # the powers of T
 
     def member(q) -> np.ndarray:
-        q = [Fraction(x) for x in q]
-        g = b0 / design.num.evaluate(q)[0]
-        d = design.den.evaluate(q)
-        out = np.zeros((J, m + 1))
-        for i, row in enumerate(F0):
-            for j, x in enumerate(row):
-                out[j, i] += float(x)
-        for i, row in enumerate(G):
-            for l, y in enumerate(d):
-                for j, x in enumerate(row):
-                    if x and y:
-                        out[j, i + l] += float(g * x * y)
-        return out
+        """Pc at ``q`` over num(q) (one strict sign: the roots stay), ``out[j, i]`` multiplying ``T^j s^i``."""
+        rows = member_rows_in_T(pc, q)
+        scale = Fraction(1) if constant else design.num.evaluate([Fraction(x) for x in q])[0]
+        return np.array([[float(c / scale) for c in row] for row in rows]).T
 
     ends = _Ends(member)
     end = ends.index
