@@ -119,9 +119,10 @@ def test_the_package_loads_its_modules_on_first_use():
     # the pictures or the simulation (issue 7's start-up target); every public name still resolves
     code = (
         "import sys, kharitonov_ude as ku; from kharitonov_ude.cli._cli import main; rc = main(['--example', 'servo']); "
-        "loaded = sorted(m for m in ('kharitonov_ude.synthesis._synthesis', 'kharitonov_ude.analysis._worstcase', "
-        "'kharitonov_ude.plotting', 'kharitonov_ude.simulation._simulate', 'kharitonov_ude.stability._regions') "
-        "if m in sys.modules); print(rc, loaded, all(hasattr(ku, n) for n in ku.__all__))"
+        "heavy = ('kharitonov_ude.synthesis._synthesis', 'kharitonov_ude.analysis._worstcase', 'kharitonov_ude.plotting', "
+        "'kharitonov_ude.simulation._simulate', 'kharitonov_ude.simulation._controllers', 'kharitonov_ude.stability._region'); "
+        "loaded = sorted(m for m in sys.modules if m.startswith(heavy)); "  # the split modules' siblings too
+        "print(rc, loaded, all(hasattr(ku, n) for n in ku.__all__))"
     )
     out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, check=True).stdout
     assert out.strip().splitlines()[-1] == "0 [] True"

@@ -22,6 +22,9 @@ from scipy.optimize import minimize_scalar
 
 from kharitonov_ude import SpecError
 from kharitonov_ude.analysis import _worstcase as wc
+from kharitonov_ude.analysis import _worstcase_gain as wc_gain
+from kharitonov_ude.analysis import _worstcase_loop as wc_loop
+from kharitonov_ude.analysis import _worstcase_numeric as wc_numeric
 from kharitonov_ude.analysis._worstcase import (
     complementary_peak,
     disturbance_envelope,
@@ -291,7 +294,7 @@ def test_segment_interior_worst_case_beats_every_vertex_and_sample():
     rng = np.random.default_rng(7)
     brute = loop_brute(NC_012, DC, NP_LO, NP_HI, DP_LO, DP_HI, "S", rng)
     assert brute <= res.peak and brute >= 0.99 * res.peak
-    NK, DK = wc._kharitonov(np.array(NP_LO, float), np.array(NP_HI, float)), wc._kharitonov(
+    NK, DK = wc_numeric.kharitonov_corners(np.array(NP_LO, float), np.array(NP_HI, float)), wc_numeric.kharitonov_corners(
         np.array(DP_LO, float), np.array(DP_HI, float)
     )
     w = np.linspace(0.5, 1.2, 20001)
@@ -313,7 +316,7 @@ def test_note_5_1_polygon_distance_is_the_hull_of_the_16_vertex_values():
     rng = np.random.default_rng(3)
     for w, dist in zip(env.w, env.min_closed_loop):
         s = 1j * w
-        NK, DK = wc._kharitonov(np.array(NP_LO, float), np.array(NP_HI, float)), wc._kharitonov(
+        NK, DK = wc_numeric.kharitonov_corners(np.array(NP_LO, float), np.array(NP_HI, float)), wc_numeric.kharitonov_corners(
             np.array(DP_LO, float), np.array(DP_HI, float)
         )
         pts = np.array([pv(NC, s) * pv(n, s) + pv(DC, s) * pv(d, s) for n in NK for d in DK])
@@ -336,7 +339,7 @@ def test_note_5_3_gain_set_and_margins():
     (a, b), (c, d) = gm.gain_set  # the exact set over the 32 segments, not the vertices' wider one
     assert a == 0 and b == pytest.approx(0.18315, abs=5e-6) and c == pytest.approx(1.01975, abs=5e-6) and d is None
     assert (gm.lower, gm.upper) == (1.0, 1.0)  # not robustly stable at k = 1
-    vertices = wc._stable_gain_set(wc._loop_family(NC, DC, NP_LO, NP_HI, DP_LO, DP_HI))
+    vertices = wc_gain._stable_gain_set(wc_loop.loop_family(NC, DC, NP_LO, NP_HI, DP_LO, DP_HI))
     (a, b), (c, d) = vertices.intervals  # the 16 vertices alone are wrong on both gaps
     assert b == pytest.approx(0.20018, abs=5e-6) and c == pytest.approx(0.99073, abs=5e-6)
     # The same loop with C scaled by 0.12 (note 5.4) is robustly stable; its upper margin is
@@ -353,7 +356,7 @@ def test_gain_margins_vertex_set_checked_when_segments_agree():
     fam = ([0.5, 1], [0, 1], [1], [1.2], [5.4, 9.9, 5.4, 1], [6.6, 12.1, 6.6, 1])
     gm = gain_margins(*fam)
     assert gm.checked and gm.lower is None and gm.upper is not None
-    assert gm.upper == pytest.approx(wc._segment_gain_set(wc._loop_family(*fam)).intervals[0][1], rel=1e-12)
+    assert gm.upper == pytest.approx(wc_gain._segment_gain_set(wc_loop.loop_family(*fam)).intervals[0][1], rel=1e-12)
     k = gm.upper
     # brute force: the sampled members at k (1 - 1e-4) are stable, some member at k (1 + 1e-3) is not
     rng = np.random.default_rng(0)
@@ -371,7 +374,7 @@ def test_gain_margins_agree_with_the_exact_segment_engine(seed):
     # The interim margins (vertex set, exact segment checks, bisection when a check fails) against
     # the exact one-parameter range over the 32 GKT segments.
     _, fam, res = random_loop(seed)
-    exact = wc._segment_gain_set(wc._loop_family(*fam))
+    exact = wc_gain._segment_gain_set(wc_loop.loop_family(*fam))
     piece = [(a, b) for a, b in exact.intervals if (a is None or a < 1) and (b is None or b > 1)]
     assert len(piece) == 1
     lo, hi = piece[0]
@@ -523,7 +526,7 @@ def test_speed_degree_six():
     t = time.perf_counter()
     res = loop_worst_case(*fam)
     elapsed = time.perf_counter() - t
-    assert res.robustly_stable and wc._loop_family(*fam).degree == 6
+    assert res.robustly_stable and wc_loop.loop_family(*fam).degree == 6
     assert elapsed < 3.0  # the benchmark measures the real figure; this only guards against regressions
 
 
