@@ -14,15 +14,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from kharitonov_ude import is_hurwitz_batch, root_counts_exact
-from kharitonov_ude.stability import _routh
-from kharitonov_ude.stability._routh import (
-    FLOAT_CONFIDENCE,
-    chunk_rows,
-    float_verdicts_columns,
-    hurwitz_exact,
-    hurwitz_float_verdicts,
-    is_hurwitz_columns,
-)
+from kharitonov_ude.stability import _routh_float
+from kharitonov_ude.stability._routh import hurwitz_exact, hurwitz_float_verdicts, is_hurwitz_columns
+from kharitonov_ude.stability._routh_float import FLOAT_CONFIDENCE, chunk_rows, float_verdicts_columns
 
 P = np.polynomial.polynomial
 
@@ -254,7 +248,7 @@ def test_degrees_above_the_tame_limit_check_their_scaling(monkeypatch):
     rng = np.random.default_rng(5)
     c = P.polyfromroots(-rng.uniform(0.5, 2.0, 9)) * np.exp(rng.uniform(-0.3, 0.3, (500, 10)))
     ref = hurwitz_float_verdicts(c)
-    monkeypatch.setattr(_routh, "_TAME_DEGREE", 2)
+    monkeypatch.setattr(_routh_float, "_TAME_DEGREE", 2)
     assert same(hurwitz_float_verdicts(c), ref)
 
 
@@ -359,7 +353,7 @@ def test_the_error_bounds_alone_keep_confident_verdicts_exact(monkeypatch, tol):
     assert np.array_equal(verdict[confident], exact[confident]) and confident.any()
     assert same((verdict, confident), reference(rows, tol))
     if tol == 0.0:
-        monkeypatch.setattr(_routh, "_U", 0.0)
-        monkeypatch.setattr(_routh, "_TINY", 0.0)
+        monkeypatch.setattr(_routh_float, "_U", 0.0)
+        monkeypatch.setattr(_routh_float, "_TINY", 0.0)
         verdict, confident = hurwitz_float_verdicts(rows, tol)
         assert np.any(verdict[confident] != exact[confident])
