@@ -99,6 +99,7 @@ CASES = [
     ("is_hurwitz_batch ragged rows", lambda: ku.is_hurwitz_batch([[1, 2], [1, 2, 3]]), "coefficients",
      "rows of equal length"),
     ("is_hurwitz_batch strings", lambda: ku.is_hurwitz_batch([["1", "2"]]), "coefficients", "strings"),
+    ("is_hurwitz_batch nan", lambda: ku.is_hurwitz_batch([[1, 2, 1], [1, NAN, 1]]), "coefficients[1, 1]", "row 1"),
     ("root_counts_exact nan", lambda: ku.root_counts_exact([1, NAN]), "coefficients[1]", "finite"),
     ("max_real_part a string", lambda: ku.max_real_part("12"), "coefficients", "the string"),
     ("hurwitz_matrix a string", lambda: ku.hurwitz_matrix("12"), "coefficients", "the string"),
@@ -166,7 +167,6 @@ def test_valid_calls_still_work():
     assert len(d.pc((1.0, 2.0))) == 4
     assert d.pc_batch([[1.0, 2.0], [3.0, 4.0]]).shape == (2, 4)
     assert ku.is_hurwitz_batch([2, 3, 1]).tolist() == [True]  # one polynomial as a flat list
-    assert ku.is_hurwitz_batch([[np.nan, 1, 1]]).tolist() == [False]  # the batch reports, not refuses
     from fractions import Fraction
 
     assert ku.routh_array([Fraction(1, 3), 10**400, 1]).hurwitz  # exact input of any size

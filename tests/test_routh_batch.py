@@ -7,11 +7,12 @@ Speed itself is measured by ``benchmarks/bench_performance.py``, not here.
 from fractions import Fraction
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from kharitonov_ude import is_hurwitz_batch, root_counts_exact
-from kharitonov_ude.stability._routh import is_hurwitz_columns, max_real_part, max_real_parts
+from kharitonov_ude import SpecError, is_hurwitz, is_hurwitz_batch, root_counts_exact
+from kharitonov_ude.stability._routh import is_hurwitz_columns, is_hurwitz_rows, max_real_part, max_real_parts
 
 
 # ----------------------------------------------------------------------------
@@ -65,3 +66,27 @@ def test_max_real_parts_equals_numpy_roots_row_by_row():
         c = rng.normal(size=(12, m + 1))
         c[2, 0] = 0.0  # a root at 0: the np.roots path
         assert np.array_equal(max_real_parts(c), [max_real_part(r) for r in c])
+
+
+# ----------------------------------------------------------------------------
+# bad input: refused as is_hurwitz refuses it (issue 18, "Why" item 5)
+# ----------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
+def test_a_non_finite_row_is_refused_as_is_hurwitz_refuses_it(bad):
+    # [1, 2, 1] = (s + 1)^2 is Hurwitz; a row with nan or inf has no verdict: before the fix the batch
+    # answered [True, False] while is_hurwitz([1, nan, 1]) raised
+    with pytest.raises(SpecError, match="finite") as single:
+        is_hurwitz([1, bad, 1])
+    with pytest.raises(SpecError, match=r"\(row 1\)") as batch:
+        is_hurwitz_batch([[1, 2, 1], [1, bad, 1]])
+    assert single.value.field == "coefficients[1]" and batch.value.field == "coefficients[1, 1]"
+    assert str(batch.value).count("\n") == 0  # one line
+    with pytest.raises(SpecError, match=r"coefficients\[0, 2\]"):
+        is_hurwitz_batch(np.array([1, 2, bad]))  # one polynomial as a 1-D array
+
+
+def test_the_package_s_own_arrays_still_report_an_overflowed_row_as_not_hurwitz():
+    # the internal entry point keeps "one overflowed member does not stop a batch"
+    assert is_hurwitz_rows(np.array([[1.0, 2.0, 1.0], [1.0, np.nan, 1.0]])).tolist() == [True, False]

@@ -13,7 +13,7 @@ import numpy as np
 from .._errors import SpecError
 from .._validate import real_number
 from ..families._model import UDEDesign
-from ..stability._routh import is_hurwitz_batch
+from ..stability._routh import is_hurwitz_rows  # the package's own arrays: an overflowed row is not Hurwitz
 from ._common import (
     NOMINAL_COLOUR,
     ROBUST_COLOUR,
@@ -221,7 +221,7 @@ def _region_points(design: UDEDesign, K: np.ndarray, Tgrid: np.ndarray, F: np.nd
     n = design.n
     N = K.shape[0]
     polys = pc_grid(design, K, Tgrid, F)  # (N, 5, n + 2)
-    verdicts = is_hurwitz_batch(polys.reshape(-1, n + 2)).reshape(N, 5)
+    verdicts = is_hurwitz_rows(polys.reshape(-1, n + 2)).reshape(N, 5)
     abscissa = spectral_abscissa(polys.reshape(-1, n + 2)).reshape(N, 5)
     return verdicts, abscissa
 

@@ -19,7 +19,7 @@ from ..families._family import PolynomialFamily
 from ..families._interval import IntervalPolynomial
 from ..families._model import UDEDesign
 from ..stability._regions import bilinear_matrix
-from ..stability._routh import is_hurwitz_batch
+from ..stability._routh import is_hurwitz_rows  # the package's own arrays: an overflowed row is not Hurwitz
 from ._common import (
     FAIL_COLOUR,
     ROBUST_COLOUR,
@@ -115,7 +115,7 @@ def stable_members(family, polys: np.ndarray) -> np.ndarray:
     if family.domain == "discrete":
         M = np.asarray(bilinear_matrix(polys.shape[1] - 1), dtype=float)
         polys = polys @ M.T
-    return is_hurwitz_batch(polys)
+    return is_hurwitz_rows(polys)
 
 
 def _floats(p) -> tuple[float, ...]:

@@ -316,9 +316,8 @@ def is_hurwitz_batch(coeffs, exact_fallback: bool = True) -> np.ndarray:
     Raises
     ------
     SpecError
-        Not a 1-D or 2-D array of numbers.  (A row holding nan or inf is
-        reported as not Hurwitz, so that one overflowed member does not stop
-        a batch; :func:`is_hurwitz` refuses it.)
+        Not a 1-D or 2-D array of numbers, or a row holding nan or inf (refused
+        as :func:`is_hurwitz` refuses it: the field names the row and the entry).
 
     Examples
     --------
@@ -327,6 +326,10 @@ def is_hurwitz_batch(coeffs, exact_fallback: bool = True) -> np.ndarray:
     array([ True, False, False])
     >>> ku.is_hurwitz_batch([[1, 1, 1, 1]], exact_fallback=False)   # on the boundary: s^3 + s^2 + s + 1
     array([False])
+    >>> ku.is_hurwitz_batch([[1, 2, 1], [1, float("nan"), 1]])
+    Traceback (most recent call last):
+    ...
+    kharitonov_ude._errors.SpecError: coefficients[1, 1]: expected a finite number, got nan (row 1)
     """
     if isinstance(coeffs, (list, tuple)) and coeffs and not isinstance(coeffs[0], (list, tuple, np.ndarray)):
         coeffs = [coeffs]  # one polynomial
@@ -335,6 +338,9 @@ def is_hurwitz_batch(coeffs, exact_fallback: bool = True) -> np.ndarray:
     c = real_matrix("coefficients", coeffs, finite=False)
     if c.shape[1] == 0:
         raise SpecError("coefficients", f"expected an (N, m+1) array of coefficients, got shape {c.shape}")
+    if not np.isfinite(c).all():  # a nan is no verdict: refused, as by is_hurwitz (one test of the whole array)
+        i, j = (int(x) for x in np.argwhere(~np.isfinite(c))[0])
+        raise SpecError(f"coefficients[{i}, {j}]", f"expected a finite number, got {float(c[i, j])!r} (row {i})")
     return is_hurwitz_rows(c, exact_fallback)
 
 
@@ -377,7 +383,7 @@ def is_hurwitz(coeffs) -> bool:
     values = _checked_coefficients("coefficients", coeffs, exact=True)
     if any(isinstance(v, Fraction) for v in values) or not all(_fits_float(v) for v in values):
         return hurwitz_exact(values)
-    return bool(is_hurwitz_batch(np.asarray(values, dtype=float)[None, :])[0])
+    return bool(is_hurwitz_rows(np.asarray(values, dtype=float)[None, :])[0])
 
 
 def _fits_float(v) -> bool:

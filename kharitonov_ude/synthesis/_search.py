@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..stability._routh import is_hurwitz_batch
+from ..stability._routh import is_hurwitz_rows  # the package's own arrays: an overflowed row is not Hurwitz
 from ._checks import damping_ok, decay_ok_exact, family_stable, filter_loop_ok, hurwitz_shifted, shift_exact
 from ._sos import SOSProgram, normalised_map, shift_matrix
 from ._testset import test_set
@@ -140,7 +140,7 @@ class Search:
         if self.S is not None:
             P = P @ self.S.T
         E = P.shape[1]
-        ok = is_hurwitz_batch(P.reshape(-1, P.shape[2])).reshape(len(Ts), E)
+        ok = is_hurwitz_rows(P.reshape(-1, P.shape[2])).reshape(len(Ts), E)
         out = ok.all(axis=1)
         pairs = ts.edges if self.S is not None else np.array([g for g in ts.groups if len(g) == 2]).reshape(-1, 2)
         idx = np.flatnonzero(out)
