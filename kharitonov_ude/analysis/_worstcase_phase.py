@@ -22,7 +22,7 @@ from ._worstcase_search import LoopBand, golden_max, loop_member
 
 def phase_margin_branches(band: LoopBand, x: np.ndarray):
     """Per segment plant and root of ``|L| = 1`` in ``l``: the angle to -1 (radians; inf: no crossing)."""
-    *_, u0, u1, v0, v1 = band._segments(x)
+    *_, u0, u1, v0, v1 = band.segment_values(x)
     k = common_scale(u0, u1, v0, v1)  # |L| = 1 and arg L do not change
     u0, u1, v0, v1 = u0 / k, u1 / k, v0 / k, v1 / k
     al = np.abs(u1) ** 2 - np.abs(v1) ** 2

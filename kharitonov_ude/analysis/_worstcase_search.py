@@ -115,7 +115,9 @@ class LoopBand:
 
     frequency = UDEBand.frequency
 
-    def _segments(self, x):
+    def segment_values(self, x):
+        """At ``x``: ``Nc``, ``Dc``, the Kharitonov corners of ``Np`` and ``Dp``, and the 32 segment plants'
+        start and step of ``Nc Np`` and of ``Dc Dp`` (shared with the phase margin)."""
         Ncv = at_j(self.Nc, x)[:, :1]
         Dcv = at_j(self.Dc, x)[:, :1]
         Nv = at_j(self.NpK, x)
@@ -127,7 +129,7 @@ class LoopBand:
 
     def evaluate(self, x):
         x = np.asarray(x, dtype=float)
-        *_, u0, u1, v0, v1 = self._segments(x)
+        *_, u0, u1, v0, v1 = self.segment_values(x)
         a, b = u0 + v0, u1 + v1  # delta along each segment plant
         c, e = (v0, v1) if self.kind == "S" else (u0, u1)
         f, lam = ratio_max(c, e, a, b)

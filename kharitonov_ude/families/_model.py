@@ -350,12 +350,26 @@ class UDEDesign:
     def with_k(self, k) -> "UDEDesign":
         return replace(self, k=k)
 
-    def _require_T(self, T):
+    def require_T(self, T=None):
+        """The filter time constant to use: ``T`` when given (checked), else the design's own.
+
+        Raises ``SpecError("controller.T", ...)`` when neither is set.  The other modules that take an
+        optional ``T`` (simulation, export, pictures) ask the design through this method.
+
+        Examples
+        --------
+        >>> import kharitonov_ude as ku
+        >>> d = ku.example("servo")
+        >>> d.require_T(None) == d.T, d.require_T(0.5)
+        (True, 0.5)
+        """
         if T is not None:
             return _filter_constant(T)
         if self.T is None:
             raise SpecError("controller.T", "a filter time constant is required for this computation")
         return self.T
+
+    _require_T = require_T  # the old private name, kept for callers outside the package
 
     @property
     def pm_plus_pk(self) -> tuple[float, ...]:

@@ -643,7 +643,7 @@ class ParametricUDEDesign:
         return self._family(T)
 
     def _family(self, T=None, T_varies: bool = False):
-        T = self.controller._require_T(T)
+        T = self.controller.require_T(T)
         F0, G = self._parts(T)
         groups, c = self._groups(F0, G, T_varies)
         if c is not None:

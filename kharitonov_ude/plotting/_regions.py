@@ -171,7 +171,7 @@ def stability_region_data(
     if "T" in (x, y):
         T_fixed = None
     else:
-        T_fixed = design._require_T(None if T is None else real_number("T", T))
+        T_fixed = design.require_T(None if T is None else real_number("T", T))
         if T_fixed <= 0:
             raise SpecError("T", f"the filter time constant must be > 0, got {T_fixed!r}")
     f_nom = nominal_f(design, nominal)

@@ -354,7 +354,7 @@ class UDEController:
         """The SISO law (15) for a :class:`UDEDesign` (its ``a``, ``b``, ``am``, ``bm``, ``k``, ``T``)."""
         design = ude_design("design", design)
         if filter is None:
-            T = design._require_T(T)
+            T = design.require_T(T)
             if design.default_filter:
                 filter = LowPassFilter.first_order(T)
             else:  # the design's own filter Nf(T s) / Df(T s)

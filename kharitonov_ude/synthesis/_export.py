@@ -273,7 +273,7 @@ def controller_systems(design, T: float | None = None) -> ControllerSystems:
     if not design.default_filter:
         raise SpecError("controller.filter_den", "controller_systems builds the law for the filter 1/(T s + 1); "
                         "design.controller() gives the transfer functions of eq. (16) for any filter")
-    T = design._require_T(T)
+    T = design.require_T(T)
     control = _control()
     n = design.n
     cc, cy = design.controller(T)
