@@ -20,7 +20,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.optimize import minimize_scalar
 
-from kharitonov_ude import SpecError
+from kharitonov_ude import SpecError, SpecTypeError
 from kharitonov_ude.analysis import _worstcase as wc
 from kharitonov_ude.analysis import _worstcase_gain as wc_gain
 from kharitonov_ude.analysis import _worstcase_loop as wc_loop
@@ -533,3 +533,42 @@ def test_speed_degree_six():
 def test_doctests():
     result = doctest.testmod(wc, optionflags=doctest.ELLIPSIS)
     assert result.failed == 0 and result.attempted > 0
+
+
+# ----------------------------------------------------------------------------
+# the loop functions take a model as worst_case does (issue 18, "What to build" 3)
+# ----------------------------------------------------------------------------
+
+
+def test_the_loop_functions_take_an_interval_plant_loop_or_the_six_arrays():
+    import kharitonov_ude as ku
+
+    # C = 1 around G = 1/(s + a), a in [1, 2]: S = (s + a)/(s + a + 1) tends to 1 as w -> inf and
+    # T = 1/(s + a + 1) is largest (1/2) at w = 0 for a = 1 (by hand)
+    arrays = ([1], [1], [1], [1], [1, 1], [2, 1])
+    loop = ku.IntervalPlantLoop(*arrays)
+    s = ku.sensitivity_peak(loop)
+    assert s.peak == pytest.approx(1.0, rel=1e-9) and s.frequency == math.inf
+    assert ku.complementary_peak(loop).peak == pytest.approx(0.5, rel=1e-12)
+    assert ku.sensitivity_peak(loop, rtol=1e-6) == sensitivity_peak(*arrays, rtol=1e-6)
+    assert ku.complementary_peak(loop) == complementary_peak(*arrays)
+    assert ku.gain_margins(loop) == gain_margins(*arrays)
+    assert ku.phase_margin(loop) == phase_margin(*arrays)
+    assert ku.worst_case(loop) == loop_worst_case(loop) == loop_worst_case(*arrays)
+    names = dict(zip(("Nc", "Dc", "np_lower", "np_upper", "dp_lower", "dp_upper"), arrays))
+    assert ku.sensitivity_peak(**names) == s  # the documented keyword form
+
+
+@pytest.mark.parametrize("function", [sensitivity_peak, complementary_peak, gain_margins, phase_margin,
+                                      loop_worst_case])
+def test_the_loop_functions_say_what_is_wrong_with_their_input(function):
+    import kharitonov_ude as ku
+
+    with pytest.raises(SpecTypeError, match="IntervalPlantLoop") as exc:
+        function(ku.example("servo"))  # a UDE design: worst_case gives its disturbance peak
+    assert exc.value.field == "model" and "UDEDesign" in str(exc.value)
+    with pytest.raises(SpecError, match="six arrays") as exc:
+        function([1], [1], [1], [1], [1, 1])  # dp_upper left out
+    assert exc.value.field == "dp_upper"
+    with pytest.raises(SpecTypeError, match="alone"):
+        function(ku.IntervalPlantLoop([1], [1], [1], [1], [1, 1], [2, 1]), [1])

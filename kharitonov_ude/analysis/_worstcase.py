@@ -102,7 +102,7 @@ from __future__ import annotations
 
 from .._errors import SpecError, SpecTypeError
 from ._worstcase_gain import LoopEnvelope, gain_margins, loop_envelope, loop_worst_case
-from ._worstcase_loop import complementary_peak, sensitivity_peak
+from ._worstcase_loop import complementary_peak, loop_arrays, sensitivity_peak
 from ._worstcase_numeric import DEFAULT_RTOL
 from ._worstcase_phase import phase_margin
 from ._worstcase_results import DisturbancePeak, GainMargins, LoopPeak, LoopWorstCase, PhaseMargin
@@ -134,12 +134,6 @@ __all__ = [
 # ----------------------------------------------------------------------------
 # the models
 # ----------------------------------------------------------------------------
-
-
-def loop_arrays(loop) -> tuple:
-    """``(Nc, Dc, np_lower, np_upper, dp_lower, dp_upper)`` as the worst-case engine takes them."""
-    return (list(loop.controller_num), list(loop.controller_den), list(loop.num_lower), list(loop.num_upper),
-            list(loop.den_lower), list(loop.den_upper))
 
 
 def ude_arrays(design) -> tuple:
@@ -203,7 +197,7 @@ def worst_case(model, *, rtol: float = DEFAULT_RTOL):
             raise SpecError("controller.T", "missing required key (the worst case needs the filter time constant)")
         return disturbance_peak(*ude_arrays(model), rtol=rtol)
     if isinstance(model, IntervalPlantLoop):
-        return loop_worst_case(*loop_arrays(model), rtol=rtol)
+        return loop_worst_case(model, rtol=rtol)
     raise SpecTypeError("model", f"the worst case in frequency is computed for a UDE design (disturbance peak) or "
                         f"a fixed controller around an interval plant (sensitivity, margins); got "
                         f"{type(model).__name__}")

@@ -12,7 +12,15 @@ from .._errors import SpecError
 from .._validate import real_vector
 from ..stability._oneparam import ParameterRange, common_parameter_range
 from ..stability._routh import max_real_part
-from ._worstcase_loop import LOOP_PARAMETERS_DOC, LoopFamily, loop_family, loop_peak, unstable_member
+from ._worstcase_loop import (
+    LOOP_ARRAYS_DOC,
+    LOOP_PARAMETERS_DOC,
+    LoopFamily,
+    loop_family,
+    loop_inputs,
+    loop_peak,
+    unstable_member,
+)
 from ._worstcase_numeric import DEFAULT_RTOL, K_NAMES, LOOP_SEGMENTS, at_j, checked_rtol, pad_to, to_fraction
 from ._worstcase_phase import family_phase_margin, phase_margin_branches, rect_min
 from ._worstcase_results import GainMargins, LoopWorstCase
@@ -129,7 +137,7 @@ def _gain_margins(fam: LoopFamily, unstable) -> GainMargins:
     return GainMargins(margins["lower"], margins["upper"], gain_set, method, checked, limiting)
 
 
-def gain_margins(Nc, Dc, np_lower, np_upper, dp_lower, dp_upper) -> GainMargins:
+def gain_margins(Nc, Dc=None, np_lower=None, np_upper=None, dp_lower=None, dp_upper=None) -> GainMargins:
     """Factors ``k < 1`` and ``k > 1`` by which the controller gain can move before some member of
     ``Dc Dp + k Nc Np`` loses stability.
 
@@ -158,15 +166,19 @@ def gain_margins(Nc, Dc, np_lower, np_upper, dp_lower, dp_upper) -> GainMargins:
     >>> gm = gain_margins([1], [1], [1], [1], [1, 0.5, 1], [1, 1, 1])
     >>> gm.lower, gm.upper
     (None, None)
+    >>> import kharitonov_ude as ku
+    >>> gain_margins(ku.IntervalPlantLoop([1], [1], [1], [1], [1, 0.5, 1], [1, 1, 1])) == gm   # one model
+    True
     """
-    fam = loop_family(Nc, Dc, np_lower, np_upper, dp_lower, dp_upper)
+    fam = loop_family(*loop_inputs("the gain margins", Nc, (Dc, np_lower, np_upper, dp_lower, dp_upper)))
     return _gain_margins(fam, fam.unstable_segment())
 
 
 gain_margins.__doc__ = gain_margins.__doc__.replace("{params}", LOOP_PARAMETERS_DOC)
 
 
-def loop_worst_case(Nc, Dc, np_lower, np_upper, dp_lower, dp_upper, *, rtol: float = DEFAULT_RTOL) -> LoopWorstCase:
+def loop_worst_case(Nc, Dc=None, np_lower=None, np_upper=None, dp_lower=None, dp_upper=None, *,
+                    rtol: float = DEFAULT_RTOL) -> LoopWorstCase:
     """Sensitivity and complementary peaks, gain margins and phase margin of a fixed controller
     around an interval plant, with robust stability decided once.
 
@@ -186,9 +198,13 @@ def loop_worst_case(Nc, Dc, np_lower, np_upper, dp_lower, dp_upper, *, rtol: flo
     >>> d = res.to_dict()
     >>> round(d["sensitivity_peak"], 9), round(d["complementary_peak"], 9), d["gain_margin_upper"]
     (1.0, 0.5, None)
+    >>> import kharitonov_ude as ku
+    >>> loop_worst_case(ku.IntervalPlantLoop([1], [1], [1], [1], [1, 1], [2, 1])) == res   # one model
+    True
     """
+    arrays = loop_inputs("the loop worst case", Nc, (Dc, np_lower, np_upper, dp_lower, dp_upper))
     rtol = checked_rtol(rtol)
-    fam = loop_family(Nc, Dc, np_lower, np_upper, dp_lower, dp_upper)
+    fam = loop_family(*arrays)
     unstable = fam.unstable_segment()
     return LoopWorstCase(
         loop_peak(fam, "S", rtol, unstable),
@@ -272,4 +288,4 @@ def loop_envelope(Nc, Dc, np_lower, np_upper, dp_lower, dp_upper, w) -> LoopEnve
     return LoopEnvelope(*(tuple(np.asarray(v, dtype=float).tolist()) for v in (w, s_val, t_val, dmin, lower, upper, pm)))
 
 
-loop_envelope.__doc__ = loop_envelope.__doc__.replace("{params}", LOOP_PARAMETERS_DOC)
+loop_envelope.__doc__ = loop_envelope.__doc__.replace("{params}", LOOP_ARRAYS_DOC)

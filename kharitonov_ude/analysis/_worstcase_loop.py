@@ -11,7 +11,9 @@ from fractions import Fraction
 
 import numpy as np
 
-from .._errors import SpecError
+from .._errors import SpecError, SpecTypeError
+from .._validate import design_or_family
+from ..families._loop import IntervalPlantLoop
 from ..stability._routh import hurwitz_exact, hurwitz_float_verdicts
 from ..stability._segments import bialas_float, segment_is_stable_exact
 from ._worstcase_numeric import (
@@ -176,7 +178,7 @@ def loop_peak(fam: LoopFamily, kind: str, rtol: float, unstable) -> LoopPeak:
     return LoopPeak(name, value, frequency, upper, member, True, evaluations)
 
 
-LOOP_PARAMETERS_DOC = """
+LOOP_ARRAYS_DOC = """
     Parameters
     ----------
     Nc, Dc : sequence of float
@@ -186,8 +188,56 @@ LOOP_PARAMETERS_DOC = """
         their leading intervals must not contain 0.
 """
 
+#: The parameters of the functions that take the loop as a model or as its six arrays.
+LOOP_PARAMETERS_DOC = """
+    Parameters
+    ----------
+    Nc : IntervalPlantLoop or sequence of float
+        The loop as one model, a fixed controller around an interval plant (then nothing else is
+        passed), or the controller numerator: ``C = Nc/Dc``, lowest power first.
+    Dc : sequence of float
+        The controller denominator (array form only).
+    np_lower, np_upper, dp_lower, dp_upper : sequence of float
+        Array form only: coefficient bounds of the plant numerator ``Np`` and denominator ``Dp``,
+        lowest power first; their leading intervals must not contain 0.
+"""
 
-def sensitivity_peak(Nc, Dc, np_lower, np_upper, dp_lower, dp_upper, *, rtol: float = DEFAULT_RTOL) -> LoopPeak:
+
+def loop_arrays(loop) -> tuple:
+    """``(Nc, Dc, np_lower, np_upper, dp_lower, dp_upper)`` of an :class:`IntervalPlantLoop`, as the
+    worst-case engine takes them."""
+    return (list(loop.controller_num), list(loop.controller_den), list(loop.num_lower), list(loop.num_upper),
+            list(loop.den_lower), list(loop.den_upper))
+
+
+def loop_inputs(what: str, Nc, rest: tuple) -> tuple:
+    """The six arrays of a loop given as one model (``Nc`` a model, ``rest`` all ``None``) or as the arrays.
+
+    The first argument decides: a list, tuple or array is the array form and needs all six; anything
+    else is a model, which must be a fixed controller around an interval plant."""
+    if not isinstance(Nc, (list, tuple, np.ndarray)):
+        if any(r is not None for r in rest):
+            raise SpecTypeError("Nc", f"{what}: pass a model alone or the six coefficient arrays, got "
+                                f"{type(Nc).__name__} followed by arrays")
+        model = design_or_family("model", Nc)
+        if not isinstance(model, IntervalPlantLoop):
+            raise SpecTypeError("model", f"{what} is computed for a fixed controller around an interval plant "
+                                f"(IntervalPlantLoop); got {type(model).__name__} (worst_case gives a UDE design's "
+                                f"disturbance peak)")
+        return loop_arrays(model)
+    missing = [name for name, r in zip(LOOP_ARRAY_NAMES[1:], rest) if r is None]
+    if missing:
+        raise SpecError(missing[0], f"missing: {what} takes one IntervalPlantLoop or the six arrays "
+                        f"({', '.join(LOOP_ARRAY_NAMES)})")
+    return (Nc, *rest)
+
+
+#: The array form's parameter names, in order.
+LOOP_ARRAY_NAMES = ("Nc", "Dc", "np_lower", "np_upper", "dp_lower", "dp_upper")
+
+
+def sensitivity_peak(Nc, Dc=None, np_lower=None, np_upper=None, dp_lower=None, dp_upper=None, *,
+                        rtol: float = DEFAULT_RTOL) -> LoopPeak:
     """The largest ``|S(jw)| = |1/(1 + C G)|`` over the interval plant and all ``w >= 0``.
 
     Exact at every frequency (the 32 segment plants, closed form along each) and certified over
@@ -214,13 +264,21 @@ def sensitivity_peak(Nc, Dc, np_lower, np_upper, dp_lower, dp_upper, *, rtol: fl
     >>> res = sensitivity_peak([1], [1], [1], [1], [1, 1], [2, 1])
     >>> round(res.peak, 9), res.frequency
     (1.0, inf)
+
+    The same loop as one model:
+
+    >>> import kharitonov_ude as ku
+    >>> sensitivity_peak(ku.IntervalPlantLoop([1], [1], [1], [1], [1, 1], [2, 1])) == res
+    True
     """
+    arrays = loop_inputs("the sensitivity peak", Nc, (Dc, np_lower, np_upper, dp_lower, dp_upper))
     rtol = checked_rtol(rtol)
-    fam = loop_family(Nc, Dc, np_lower, np_upper, dp_lower, dp_upper)
+    fam = loop_family(*arrays)
     return loop_peak(fam, "S", rtol, fam.unstable_segment())
 
 
-def complementary_peak(Nc, Dc, np_lower, np_upper, dp_lower, dp_upper, *, rtol: float = DEFAULT_RTOL) -> LoopPeak:
+def complementary_peak(Nc, Dc=None, np_lower=None, np_upper=None, dp_lower=None, dp_upper=None, *,
+                          rtol: float = DEFAULT_RTOL) -> LoopPeak:
     """The largest ``|T(jw)| = |C G/(1 + C G)|`` over the interval plant and all ``w >= 0``.
 
     As :func:`sensitivity_peak` (the same 32 segment plants bound the value set of ``1/G``).
@@ -240,9 +298,13 @@ def complementary_peak(Nc, Dc, np_lower, np_upper, dp_lower, dp_upper, *, rtol: 
     >>> res = complementary_peak([1], [1], [1], [1], [1, 1], [2, 1])
     >>> round(res.peak, 12), res.frequency, res.member["dp"]
     (0.5, 0.0, [1.0, 1.0])
+    >>> import kharitonov_ude as ku
+    >>> complementary_peak(ku.IntervalPlantLoop([1], [1], [1], [1], [1, 1], [2, 1])) == res   # one model
+    True
     """
+    arrays = loop_inputs("the complementary peak", Nc, (Dc, np_lower, np_upper, dp_lower, dp_upper))
     rtol = checked_rtol(rtol)
-    fam = loop_family(Nc, Dc, np_lower, np_upper, dp_lower, dp_upper)
+    fam = loop_family(*arrays)
     return loop_peak(fam, "T", rtol, fam.unstable_segment())
 
 

@@ -9,7 +9,7 @@ import math
 
 import numpy as np
 
-from ._worstcase_loop import LOOP_PARAMETERS_DOC, LoopFamily, loop_family, unstable_member
+from ._worstcase_loop import LOOP_PARAMETERS_DOC, LoopFamily, loop_family, loop_inputs, unstable_member
 from ._worstcase_numeric import K_NAMES, at_j, common_scale, pad_to
 from ._worstcase_results import PhaseMargin
 from ._worstcase_search import LoopBand, golden_max, loop_member
@@ -172,7 +172,7 @@ def family_phase_margin(fam: LoopFamily, unstable) -> PhaseMargin:
     )
 
 
-def phase_margin(Nc, Dc, np_lower, np_upper, dp_lower, dp_upper) -> PhaseMargin:
+def phase_margin(Nc, Dc=None, np_lower=None, np_upper=None, dp_lower=None, dp_upper=None) -> PhaseMargin:
     """The smallest phase margin over the interval plant (degrees; an estimate, see below).
 
     The margin of one member is ``min |arg L(jw_c) - 180 deg|`` over its crossovers
@@ -198,8 +198,11 @@ def phase_margin(Nc, Dc, np_lower, np_upper, dp_lower, dp_upper) -> PhaseMargin:
     >>> res = phase_margin([2], [1], [1], [1], [0.5, 1], [1, 1])
     >>> round(res.phase_margin, 6), round(180 - math.degrees(math.atan(math.sqrt(3.75) / 0.5)), 6)
     (104.477512, 104.477512)
+    >>> import kharitonov_ude as ku
+    >>> phase_margin(ku.IntervalPlantLoop([2], [1], [1], [1], [0.5, 1], [1, 1])) == res   # one model
+    True
     """
-    fam = loop_family(Nc, Dc, np_lower, np_upper, dp_lower, dp_upper)
+    fam = loop_family(*loop_inputs("the phase margin", Nc, (Dc, np_lower, np_upper, dp_lower, dp_upper)))
     return family_phase_margin(fam, fam.unstable_segment())
 
 

@@ -75,7 +75,7 @@ class LoopPeak:
     --------
     >>> import kharitonov_ude as ku
     >>> loop = ku.IntervalPlantLoop([2, 1], [0, 1], [1], [2], [1, 2, 1], [1.5, 3, 1])   # PI, interval plant
-    >>> s = ku.sensitivity_peak(*ku.analysis._worstcase.loop_arrays(loop))
+    >>> s = ku.sensitivity_peak(loop)
     >>> round(s.peak, 2), s.peak <= s.upper_bound
     (4.34, True)
     """
@@ -122,7 +122,7 @@ class PhaseMargin:
     --------
     >>> import kharitonov_ude as ku
     >>> loop = ku.IntervalPlantLoop([2, 1], [0, 1], [1], [2], [1, 2, 1], [1.5, 3, 1])   # PI, interval plant
-    >>> round(ku.phase_margin(*ku.analysis._worstcase.loop_arrays(loop)).phase_margin, 1)
+    >>> round(ku.phase_margin(loop).phase_margin, 1)
     13.9
     """
 
@@ -165,7 +165,7 @@ class GainMargins:
     --------
     >>> import kharitonov_ude as ku
     >>> loop = ku.IntervalPlantLoop([2, 1], [0, 1], [1], [2], [1, 2, 1], [1.5, 3, 1])   # PI, interval plant
-    >>> g = ku.gain_margins(*ku.analysis._worstcase.loop_arrays(loop))
+    >>> g = ku.gain_margins(loop)
     >>> g.lower, g.upper          # no gain factor k > 0 destabilises this PI loop
     (None, None)
     """
