@@ -12,6 +12,11 @@ the CLI's figure in ``kharitonov_ude.plotting._plotting`` (``check_figure``,
 and ``UDEDesign.controller`` return (``kharitonov_ude.families._model.TransferFunction``;
 call its ``to_control()`` for a python-control object).  The numeric core imports numpy
 only; sympy, cvxpy and matplotlib are imported by the functions that need them.
+
+Layers, low to high (a module imports only its own layer or lower ones at module level; the list and its
+documented exceptions are checked by tests/test_architecture.py): ``_errors``; ``_validate``, ``_io``,
+``_parallel``, ``exact``; ``stability``; ``families``; ``spec``; ``analysis``, ``symbolic``, ``simulation``;
+``synthesis``; ``plotting``; ``cli``.
 """
 
 import importlib
