@@ -209,7 +209,7 @@ def mapping_margins(family: ParametricFamily, budget: int | None = None):
     >>> round(m.decay_rate, 5), round(m.box_scaling, 5)      # the slowest root is -a = -1; a reaches 0 at rho = 3
     (1.0, 3.0)
     """
-    from ._margins import Margins
+    from ._margins import Margins  # here, not at the top: _margins hands parametric models to this module
 
     budget = MAPPING_BUDGET if budget is None else budget
     poly = family.characteristic
