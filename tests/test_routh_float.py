@@ -13,9 +13,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from kharitonov_ude import is_hurwitz_batch, root_counts_exact
+from kharitonov_ude import SpecError, is_hurwitz_batch, root_counts_exact
 from kharitonov_ude.stability import _routh_float
-from kharitonov_ude.stability._routh import hurwitz_exact, hurwitz_float_verdicts, is_hurwitz_columns
+from kharitonov_ude.stability._routh import hurwitz_exact, hurwitz_float_verdicts, is_hurwitz_columns, is_hurwitz_rows
 from kharitonov_ude.stability._routh_float import FLOAT_CONFIDENCE, chunk_rows, float_verdicts_columns
 
 P = np.polynomial.polynomial
@@ -230,7 +230,9 @@ def test_extreme_scales_nan_inf_and_signs():
     assert same(hurwitz_float_verdicts(c), reference(c))
     want = [True, True, False, False, False, True, False, False, True, False, True]
     assert not hurwitz_float_verdicts(rows[-1])[1][0]  # decided exactly
-    assert list(is_hurwitz_batch(np.array(rows, dtype=float))) == want
+    assert list(is_hurwitz_rows(np.array(rows, dtype=float))) == want  # the package's arrays: nan, inf not Hurwitz
+    with pytest.raises(SpecError, match=r"coefficients\[2, 0\]"):
+        is_hurwitz_batch(np.array(rows, dtype=float))  # the public batch refuses them, as is_hurwitz does
     assert list(is_hurwitz_columns(np.array(rows, dtype=float).T)) == want
 
 
