@@ -101,7 +101,7 @@ margin) and ``_worstcase_gain`` (gain margins, :func:`loop_worst_case`, the loop
 from __future__ import annotations
 
 from .._errors import SpecError, SpecTypeError
-from ._worstcase_gain import LoopEnvelope, gain_margins, loop_envelope, loop_worst_case
+from ._worstcase_gain import LoopEnvelope, checked_gain_mode, gain_margins, loop_envelope, loop_worst_case
 from ._worstcase_loop import complementary_peak, loop_arrays, sensitivity_peak
 from ._worstcase_numeric import DEFAULT_RTOL
 from ._worstcase_phase import phase_margin
@@ -155,7 +155,7 @@ def ude_arrays(design) -> tuple:
     return F0, F2, p_lower, p_upper, r[0], r[1]
 
 
-def worst_case(model, *, rtol: float = DEFAULT_RTOL):
+def worst_case(model, *, rtol: float = DEFAULT_RTOL, gain_margins: str = "limiting"):
     """The worst case in frequency over a whole family, exact per frequency, certified over frequency.
 
     Parameters
@@ -168,6 +168,12 @@ def worst_case(model, *, rtol: float = DEFAULT_RTOL):
         and the smallest phase margin (an estimate, see :func:`phase_margin`).
     rtol : float
         Relative gap at which the certified peak searches stop.
+    gain_margins : {"limiting", "exact"}
+        Loops only.  ``"limiting"`` (default): exact one-parameter ranges only for
+        the vertices and segments that may limit the margins, every other segment
+        proven Hurwitz beyond them (:func:`loop_worst_case`); ``"exact"``: the
+        exact range over all 32 segments, whose ``gain_set`` also lists the
+        intervals of stable ``k`` away from ``k = 1``.  The margins are the same.
 
     Returns
     -------
@@ -192,12 +198,13 @@ def worst_case(model, *, rtol: float = DEFAULT_RTOL):
     from .._validate import design_or_family
 
     model = design_or_family("model", model)
+    checked_gain_mode(gain_margins)
     if isinstance(model, UDEDesign):
         if model.T is None:
             raise SpecError("controller.T", "missing required key (the worst case needs the filter time constant)")
         return disturbance_peak(*ude_arrays(model), rtol=rtol)
     if isinstance(model, IntervalPlantLoop):
-        return loop_worst_case(model, rtol=rtol)
+        return loop_worst_case(model, rtol=rtol, gain_margins=gain_margins)
     raise SpecTypeError("model", f"the worst case in frequency is computed for a UDE design (disturbance peak) or "
                         f"a fixed controller around an interval plant (sensitivity, margins); got "
                         f"{type(model).__name__}")

@@ -21,6 +21,7 @@ from ._worstcase_loop import (
     loop_peak,
     unstable_member,
 )
+from ._worstcase_certify import hurwitz_on_box, screen_margins, segment_polynomials
 from ._worstcase_numeric import DEFAULT_RTOL, K_NAMES, LOOP_SEGMENTS, at_j, checked_rtol, pad_to, to_fraction
 from ._worstcase_phase import family_phase_margin, phase_margin_branches, rect_min
 from ._worstcase_results import GainMargins, LoopWorstCase
@@ -34,6 +35,12 @@ from ._worstcase_results import GainMargins, LoopWorstCase
 _GAIN_CHECK_OFFSET = 1e-6
 #: Relative accuracy of the segment bisection when the check fails.
 _GAIN_BISECTION_RTOL = 1e-9
+#: Segments whose screened margin is within this (relative) of the smallest get an exact range.
+SCREEN_SAFETY = 1e-2
+#: The same for vertices (their exact ranges are cheap).
+VERTEX_SAFETY = 5e-2
+#: ``gain_margins=`` of :func:`loop_worst_case` and ``mode=`` of :func:`gain_margins`.
+GAIN_MARGIN_MODES = ("limiting", "exact")
 
 
 def _stable_gain_set(fam: LoopFamily) -> ParameterRange:
@@ -57,13 +64,9 @@ def _stable_gain_set(fam: LoopFamily) -> ParameterRange:
     return common_parameter_range(families, positive=True)
 
 
-def _segment_gain_set(fam: LoopFamily) -> ParameterRange:
-    """The exact set of ``k > 0`` for which every member of ``Dc Dp + k Nc Np`` is Hurwitz: the
-    one-parameter range over the 32 GKT segments ``A(s, k) + l B(s, k)``, bilinear in ``(k, l)``
-    (:func:`~kharitonov_ude.stability._segment_range.segment_parameter_range`).  A drop-in
-    replacement for :func:`_stable_gain_set` (same result type); about 0.3 s at closed-loop degree 6."""
-    from ..stability._segment_range import segment_parameter_range
-
+def _gkt_segments(fam: LoopFamily) -> list:
+    """The 32 GKT segments of ``Dc Dp + k Nc Np`` as ``(start, step)``: ``start[i]``, ``step[i]`` the
+    coefficients of ``s^i`` as polynomials in ``k`` (exact), ``A(s, k) + l B(s, k)``."""
     e = fam.exact_parts()
     A, B = e["A"], e["B"]
 
@@ -75,7 +78,132 @@ def _segment_gain_set(fam: LoopFamily) -> ParameterRange:
         start = [[at(B[da], i), at(A[na], i)] for i in range(fam.degree + 1)]
         step = [[at(B[db], i) - at(B[da], i), at(A[nb], i) - at(A[na], i)] for i in range(fam.degree + 1)]
         segments.append((start, step))
-    return segment_parameter_range(segments, positive=True)
+    return segments
+
+
+def _segment_gain_set(fam: LoopFamily) -> ParameterRange:
+    """The exact set of ``k > 0`` for which every member of ``Dc Dp + k Nc Np`` is Hurwitz: the
+    one-parameter range over the 32 GKT segments ``A(s, k) + l B(s, k)``, bilinear in ``(k, l)``
+    (:func:`~kharitonov_ude.stability._segment_range.segment_parameter_range`).  A drop-in
+    replacement for :func:`_stable_gain_set` (same result type); about 0.3 s at closed-loop degree 6."""
+    from ..stability._segment_range import segment_parameter_range
+
+    return segment_parameter_range(_gkt_segments(fam), positive=True)
+
+
+def _piece_around_one(kset: ParameterRange):
+    """``(lo, hi)`` of the interval of ``kset`` that contains ``k = 1`` (``None``: unbounded)."""
+    for a, b in kset.intervals:
+        if (a is None or a < 1) and (b is None or b > 1):
+            return a, b
+    return None
+
+
+def _at_l(P: list, l: int) -> list:
+    """The bivariate ``P[i][j]`` (of ``l^i k^j``) at ``l = 0`` or ``1``, as a bivariate without ``l``."""
+    if l == 0:
+        return [list(P[0])]
+    width = max(len(r) for r in P)
+    return [[sum(r[j] for r in P if j < len(r)) for j in range(width)]]
+
+
+def _limiting_gain_piece(fam: LoopFamily):
+    """The exact piece ``(lo, hi)`` around ``k = 1`` of the stable gain set over the 32 GKT segments
+    (``None`` ends unbounded), with exact ranges only for the vertices and segments that may limit it.
+
+    Requires robust stability at ``k = 1``.  The elements are the distinct vertex polynomials
+    ``Dc Dp_j + k Nc Np_i`` (one-parameter families: exact ranges are cheap) and the distinct
+    segments.  (1) Float screening (:func:`~._worstcase_certify.screen_margins`) estimates where each
+    fails below and above 1; the vertices within ``VERTEX_SAFETY`` and the segments within
+    ``SCREEN_SAFETY`` of the nearest estimate (a segment only where it is estimated to fail before
+    both its ends) get exact one-parameter ranges; their intersection's piece is ``(lo, hi)``.  (2)
+    Every other element must be proven Hurwitz on ``[1, r_hi]`` and ``[r_lo, 1]`` (times ``l`` in
+    ``[0, 1]``) with rationals ``r_hi > hi``, ``r_lo < lo`` (the float ends are within 1e-9 relative of
+    the exact ones, the rationals 2e-9 to 1e-8 beyond; :func:`~._worstcase_certify.hurwitz_on_box`).  A
+    segment may use that its two ends are Hurwitz up to the margin, which the vertices' exact ranges
+    and certificates have shown by then.  (3) An element that fails its certificate joins the exact
+    ones and the piece is recomputed.  So the piece returned is the whole family's: every element is
+    decided exactly or proven Hurwitz beyond the piece.  The screening cannot skip the true limiter:
+    an element it leaves out fails its certificate (its own piece ends before ``r``) and is added; at
+    worst every element is exact.  Returns the piece and the numbers of vertices and of segments
+    decided by exact ranges."""
+    from ..exact._realroots import simplest_between
+    from ..stability._segment_range import segment_parameter_range
+
+    segments, seen = [], set()
+    for start, step in _gkt_segments(fam):
+        ends = (tuple(map(tuple, start)), tuple(tuple(a + b for a, b in zip(r, d)) for r, d in zip(start, step)))
+        key = frozenset(ends)
+        if key not in seen and any(x for r in step for x in r):
+            seen.add(key)  # a segment and its reverse are the same set; a degenerate one is a vertex
+            segments.append((start, step, ends))
+    polys = [segment_polynomials(a, b) for a, b, _ in segments]
+    vertex_index: dict = {}
+    vertices, vertex_polys, seg_ends = [], [], []
+    for (start, _, ends), P in zip(segments, polys):
+        idx = []
+        for side, v in enumerate(ends):
+            if v not in vertex_index:
+                vertex_index[v] = len(vertices)
+                vertices.append(([list(r) for r in v], [[Fraction(0)] * len(r) for r in v]))
+                vertex_polys.append([_at_l(q, side) for q in P])
+            idx.append(vertex_index[v])
+        seg_ends.append(idx)
+    nv = len(vertices)
+    elements = vertices + [(a, b) for a, b, _ in segments]
+    element_polys = vertex_polys + polys
+    est = screen_margins(element_polys)
+    chosen: set = set()
+    for side in (0, 1):
+        v = est[:, side]
+        best = v.max() if side == 0 else v.min()
+        if (side == 0 and best <= 0) or (side == 1 and math.isinf(best)):
+            continue  # nothing seen to fail on this side
+        for e in range(len(elements)):
+            if e < nv:
+                near = v[e] >= best * (1 - VERTEX_SAFETY) if side == 0 else v[e] <= best * (1 + VERTEX_SAFETY)
+            else:
+                a, b = seg_ends[e - nv]
+                inner = (v[e] > max(v[a], v[b]) * (1 + 1e-6)) if side == 0 else (v[e] < min(v[a], v[b]) * (1 - 1e-6))
+                near = inner and (v[e] >= best * (1 - SCREEN_SAFETY) if side == 0 else v[e] <= best * (1 + SCREEN_SAFETY))
+            if near:
+                chosen.add(e)
+    certified: dict = {}
+    while True:
+        piece = (None, None)  # nothing chosen: try to certify every element on (0, inf)
+        if chosen:
+            piece = _piece_around_one(segment_parameter_range([elements[e] for e in sorted(chosen)], positive=True))
+        if piece is None:  # pragma: no cover - the family is robustly stable at k = 1
+            raise ArithmeticError("the gain set of the limiting elements does not contain k = 1")
+        lo, hi = piece
+        lo = None if lo is None or lo <= 0 else lo
+        hi = None if hi is None or math.isinf(hi) else hi
+        r_lo = Fraction(0) if lo is None else simplest_between(Fraction(lo * (1 - 1e-8)), Fraction(lo * (1 - 2e-9)))
+        r_hi = None if hi is None else simplest_between(Fraction(hi * (1 + 2e-9)), Fraction(hi * (1 + 1e-8)))
+
+        def proven(e):
+            key = (e, r_lo, r_hi)
+            if key not in certified:
+                ends = e >= nv  # a segment's ends (vertices) are proven before it is looked at
+                certified[key] = (hurwitz_on_box(element_polys[e], Fraction(1), r_hi, ends_hurwitz=ends)
+                                  and hurwitz_on_box(element_polys[e], r_lo, Fraction(1), ends_hurwitz=ends))
+            return certified[key]
+
+        failed = {e for e in range(nv) if e not in chosen and not proven(e)}
+        if not failed:
+            failed = {e for e in range(nv, len(elements)) if e not in chosen and not proven(e)}
+            if failed:  # the nearest estimated failures first (ties within the safety factor)
+                f = sorted(failed)
+                lows, highs = est[f, 0], est[f, 1]
+                pick = set()
+                if lows.max() > 0:
+                    pick |= {f[i] for i in np.flatnonzero(lows >= lows.max() * (1 - SCREEN_SAFETY))}
+                if math.isfinite(highs.min()):
+                    pick |= {f[i] for i in np.flatnonzero(highs <= highs.min() * (1 + SCREEN_SAFETY))}
+                failed = pick or failed
+        if not failed:
+            return (lo, hi), (sum(1 for e in chosen if e < nv), sum(1 for e in chosen if e >= nv))
+        chosen |= failed
 
 
 def _limiting_vertex(fam: LoopFamily, k: float) -> dict:
@@ -93,7 +221,14 @@ def _limiting_vertex(fam: LoopFamily, k: float) -> dict:
     return {"np": [float(v) for v in NK[i]], "dp": [float(v) for v in DK[j]], "segment": f"Np = {K_NAMES[i]}, Dp = {K_NAMES[j]} (vertex)"}
 
 
-def _gain_margins(fam: LoopFamily, unstable) -> GainMargins:
+def _gain_margins(fam: LoopFamily, unstable, mode: str = "limiting") -> GainMargins:
+    if mode == "limiting" and unstable is None:
+        (lower, upper), (n_vertices, n_segments) = _limiting_gain_piece(fam)
+        limiting = {side: _limiting_vertex(fam, m) for side, m in (("lower", lower), ("upper", upper)) if m is not None}
+        method = (f"exact piece around k = 1 of the one-parameter range in k over the 32 GKT extremal segments: "
+                  f"exact ranges for the {n_vertices} limiting vertex polynomial(s) and {n_segments} segment(s), every "
+                  f"other one proven Hurwitz beyond both margins (Bernstein bounds on c_0, c_m and Delta_(m-1))")
+        return GainMargins(lower, upper, ((0.0 if lower is None else lower, upper),), method, True, limiting)
     kset = _segment_gain_set(fam)  # exact: the one-parameter range over the 32 GKT segments
     gain_set = tuple((0.0 if lo is None else lo, hi) for lo, hi in kset.intervals)
     method = "exact one-parameter range in k over the 32 GKT extremal segments (checked just inside each margin)"
@@ -137,22 +272,38 @@ def _gain_margins(fam: LoopFamily, unstable) -> GainMargins:
     return GainMargins(margins["lower"], margins["upper"], gain_set, method, checked, limiting)
 
 
-def gain_margins(Nc, Dc=None, np_lower=None, np_upper=None, dp_lower=None, dp_upper=None) -> GainMargins:
+def checked_gain_mode(mode) -> str:
+    """``mode`` if it is one of ``GAIN_MARGIN_MODES``, else a SpecError naming ``gain_margins``."""
+    if mode not in GAIN_MARGIN_MODES:
+        raise SpecError("gain_margins", f"expected 'limiting' (exact ranges for the limiting segments only) or "
+                        f"'exact' (the whole exact gain set), got {mode!r}")
+    return mode
+
+
+def gain_margins(Nc, Dc=None, np_lower=None, np_upper=None, dp_lower=None, dp_upper=None, *,
+                 mode: str = "limiting") -> GainMargins:
     """Factors ``k < 1`` and ``k > 1`` by which the controller gain can move before some member of
     ``Dc Dp + k Nc Np`` loses stability.
 
-    Two steps.  (1) The stable set of ``k > 0``: the exact one-parameter range over the 32 GKT
-    extremal segments ``Dc Dp + k Nc Np`` (bilinear in ``k`` and the segment parameter; the
-    segment engine of ``stability/_segment_range.py``); the piece that contains ``k = 1`` gives
-    the margins.  The 16 vertex polynomials alone can be wrong on both sides (note 5.3).  (2)
-    Exact checks with the segment test on the 32 GKT segments at ``k = 1`` (robust stability)
-    and just inside each finite margin (relative ``1e-6``); a failure there (which the exact set
-    rules out) would fall back to a bisection in ``k`` with exact segment tests, and
-    ``checked`` would say so.
+    The margins are the ends of the piece around ``k = 1`` of the exact set of ``k > 0`` for which
+    all 32 GKT extremal segments ``Dc Dp + k Nc Np`` are Hurwitz (the 16 vertex polynomials alone can
+    be wrong on both sides, note 5.3).  ``mode="limiting"`` (default) computes that piece with exact
+    one-parameter ranges only for the vertices and segments that may limit it (picked by a float
+    screening) and proves every other segment Hurwitz a little beyond both ends, exactly and without
+    resultants (Bernstein bounds on ``c_0``, ``c_m`` and ``Delta_(m-1)`` over ``k`` times the segment
+    parameter; ``_worstcase_certify``); an element the screening left out that fails its proof is
+    decided exactly too, so the margins are the exact ones.  ``mode="exact"`` computes the exact set
+    over all 32 segments (the segment engine of ``stability/_segment_range.py``, several times
+    slower) and then checks the segments exactly just inside each margin (relative ``1e-6``).  The
+    margins agree; only ``gain_set`` differs: the piece around 1 in ``"limiting"`` mode, every
+    interval in ``"exact"`` mode.  A family that is not robustly stable at ``k = 1`` always gets the
+    whole exact set.
 
     ``lower``/``upper`` are ``None`` when no factor on that side destabilises, and both ``1.0``
     when the family is not robustly stable at ``k = 1``.
     {params}
+    mode : {"limiting", "exact"}
+        How the stable gain set is computed (above).
 
     Returns
     -------
@@ -169,16 +320,25 @@ def gain_margins(Nc, Dc=None, np_lower=None, np_upper=None, dp_lower=None, dp_up
     >>> import kharitonov_ude as ku
     >>> gain_margins(ku.IntervalPlantLoop([1], [1], [1], [1], [1, 0.5, 1], [1, 1, 1])) == gm   # one model
     True
+
+    A PI controller around ``1/((s + 1)(s + 2)(s + 3))`` +- 10 %: the fast and the full exact
+    computation give the same margin.
+
+    >>> pi = ([0.5, 1], [0, 1], [1], [1.2], [5.4, 9.9, 5.4, 1], [6.6, 12.1, 6.6, 1])
+    >>> fast, full = gain_margins(*pi), gain_margins(*pi, mode="exact")
+    >>> fast.upper == full.upper, round(fast.upper, 6), fast.gain_set == full.gain_set
+    (True, 28.845661, True)
     """
+    mode = checked_gain_mode(mode)
     fam = loop_family(*loop_inputs("the gain margins", Nc, (Dc, np_lower, np_upper, dp_lower, dp_upper)))
-    return _gain_margins(fam, fam.unstable_segment())
+    return _gain_margins(fam, fam.unstable_segment(), mode)
 
 
 gain_margins.__doc__ = gain_margins.__doc__.replace("{params}", LOOP_PARAMETERS_DOC)
 
 
 def loop_worst_case(Nc, Dc=None, np_lower=None, np_upper=None, dp_lower=None, dp_upper=None, *,
-                    rtol: float = DEFAULT_RTOL) -> LoopWorstCase:
+                    rtol: float = DEFAULT_RTOL, gain_margins: str = "limiting") -> LoopWorstCase:
     """Sensitivity and complementary peaks, gain margins and phase margin of a fixed controller
     around an interval plant, with robust stability decided once.
 
@@ -187,6 +347,9 @@ def loop_worst_case(Nc, Dc=None, np_lower=None, np_upper=None, dp_lower=None, dp
     {params}
     rtol : float
         Relative gap at which the certified peak searches stop.
+    gain_margins : {"limiting", "exact"}
+        ``mode`` of :func:`gain_margins` (same margins; ``"exact"`` also gives every interval of
+        ``gain_set``, several times slower).
 
     Returns
     -------
@@ -204,12 +367,13 @@ def loop_worst_case(Nc, Dc=None, np_lower=None, np_upper=None, dp_lower=None, dp
     """
     arrays = loop_inputs("the loop worst case", Nc, (Dc, np_lower, np_upper, dp_lower, dp_upper))
     rtol = checked_rtol(rtol)
+    mode = checked_gain_mode(gain_margins)
     fam = loop_family(*arrays)
     unstable = fam.unstable_segment()
     return LoopWorstCase(
         loop_peak(fam, "S", rtol, unstable),
         loop_peak(fam, "T", rtol, unstable),
-        _gain_margins(fam, unstable),
+        _gain_margins(fam, unstable, mode),
         family_phase_margin(fam, unstable),
         unstable is None,
     )

@@ -152,8 +152,10 @@ class GainMargins:
         ``Dc Dp + k Nc Np`` is Hurwitz, and at each some member is not.  ``None``: no factor on
         that side destabilises.  Both ``1.0`` when the family is not robustly stable at ``k = 1``.
     gain_set : tuple of (float, float or None)
-        The set of ``k > 0`` used (for now the exact set of the 16 vertex polynomials; see
-        ``method``), open intervals, ``None`` for infinity.
+        The exact set of ``k > 0`` for which every member is Hurwitz, open intervals, ``None`` for
+        infinity: with the default ``mode="limiting"`` of a robustly stable family only its piece
+        around ``k = 1`` (``(lower or 0, upper)``), with ``mode="exact"`` (or a family not robustly
+        stable at ``k = 1``) every interval.
     method : str
         How the margins were obtained and checked.
     checked : bool
