@@ -102,12 +102,18 @@ def _delta(A, B, m: int, K: int) -> list[list[int]]:
     # Delta_(m-1) has degree <= (m - 1) K in k and <= m - 1 in l: a grid of integer (k, l) determines it
     # (the same interpolation as the segment engine's, kept here for the screening and the certificate).
     n = m - 1
+    # The determinant is linear in each row of the Hurwitz matrix, whose entries are linear in l and of
+    # degree <= K in k: its degree in l is at most the number of rows with an entry that depends on l
+    # (a Kharitonov edge moves only the even or only the odd coefficients: about half the rows).
+    rows = [[m - 1 + i - 2 * j for j in range(n) if 0 <= m - 1 + i - 2 * j <= m] for i in range(n)]
+    in_l = sum(1 for r in rows if any(any(B[x]) for x in r))
+    in_k = sum(1 for r in rows if any(any(A[x][1:]) or any(B[x][1:]) for x in r))
     values = []
-    for k in range(n * K + 1):
+    for k in range(in_k * K + 1):
         a = [sum(c * k**j for j, c in enumerate(r)) for r in A]
         b = [sum(c * k**j for j, c in enumerate(r)) for r in B]
         row = []
-        for l in range(m):
+        for l in range(in_l + 1):
             c = [x + l * y for x, y in zip(a, b)]
             H = [[(c[m - 2 * (j + 1) + (i + 1)] if 0 <= m - 2 * (j + 1) + (i + 1) <= m else 0) for j in range(n)]
                  for i in range(n)]

@@ -99,14 +99,6 @@ def _piece_around_one(kset: ParameterRange):
     return None
 
 
-def _at_l(P: list, l: int) -> list:
-    """The bivariate ``P[i][j]`` (of ``l^i k^j``) at ``l = 0`` or ``1``, as a bivariate without ``l``."""
-    if l == 0:
-        return [list(P[0])]
-    width = max(len(r) for r in P)
-    return [[sum(r[j] for r in P if j < len(r)) for j in range(width)]]
-
-
 def _limiting_gain_piece(fam: LoopFamily):
     """The exact piece ``(lo, hi)`` around ``k = 1`` of the stable gain set over the 32 GKT segments
     (``None`` ends unbounded), with exact ranges only for the vertices and segments that may limit it.
@@ -130,27 +122,26 @@ def _limiting_gain_piece(fam: LoopFamily):
     from ..exact._realroots import simplest_between
     from ..stability._segment_range import segment_parameter_range
 
-    segments, seen = [], set()
-    for start, step in _gkt_segments(fam):
+    segments, seen, vertex_index, vertices, seg_ends = [], set(), {}, [], []
+    for (start, step), special in zip(_gkt_segments(fam), fam.special_segments()):
         ends = (tuple(map(tuple, start)), tuple(tuple(a + b for a, b in zip(r, d)) for r, d in zip(start, step)))
-        key = frozenset(ends)
-        if key not in seen and any(x for r in step for x in r):
-            seen.add(key)  # a segment and its reverse are the same set; a degenerate one is a vertex
-            segments.append((start, step, ends))
-    polys = [segment_polynomials(a, b) for a, b, _ in segments]
-    vertex_index: dict = {}
-    vertices, vertex_polys, seg_ends = [], [], []
-    for (start, _, ends), P in zip(segments, polys):
         idx = []
-        for side, v in enumerate(ends):
+        for v in ends:  # every vertex is an element, also those of segments left to them
             if v not in vertex_index:
                 vertex_index[v] = len(vertices)
                 vertices.append(([list(r) for r in v], [[Fraction(0)] * len(r) for r in v]))
-                vertex_polys.append([_at_l(q, side) for q in P])
             idx.append(vertex_index[v])
-        seg_ends.append(idx)
+        key = frozenset(ends)
+        # a segment and its reverse are the same set, a degenerate one is a vertex, and one whose ends
+        # decide it (vertex lemma, LoopFamily.special_segments) needs nothing beyond its ends
+        if key not in seen and not special and any(x for r in step for x in r):
+            seen.add(key)
+            segments.append((start, step))
+            seg_ends.append(idx)
+    vertex_polys = [segment_polynomials(a, b) for a, b in vertices]
+    polys = [segment_polynomials(a, b) for a, b in segments]
     nv = len(vertices)
-    elements = vertices + [(a, b) for a, b, _ in segments]
+    elements = vertices + segments
     element_polys = vertex_polys + polys
     est = screen_margins(element_polys)
     chosen: set = set()

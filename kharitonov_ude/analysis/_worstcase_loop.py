@@ -13,6 +13,7 @@ import numpy as np
 
 from .._errors import SpecError, SpecTypeError
 from .._validate import design_or_family
+from ..families._family import is_special_multiplier
 from ..families._loop import IntervalPlantLoop
 from ..stability._routh import hurwitz_exact, hurwitz_float_verdicts
 from ..stability._segments import bialas_float, segment_is_stable_exact
@@ -55,7 +56,7 @@ class LoopFamily:
     _exact: dict = field(default_factory=dict)
 
     def exact_parts(self):
-        if not self._exact:
+        if "A" not in self._exact:
             self._exact["Nc"] = [to_fraction(v) for v in self.Nc]
             self._exact["Dc"] = [to_fraction(v) for v in self.Dc]
             NK = [[to_fraction(v) for v in row] for row in kharitonov_corners(self.np_lo, self.np_hi)]
@@ -75,15 +76,45 @@ class LoopFamily:
             out.append((idx, p0, p1))
         return out
 
+    def special_segments(self) -> tuple:
+        """For each of the 32 GKT segments, whether its ends decide it (the vertex lemma).
+
+        Along a segment only ``Dp`` (then ``p1 - p0 = Dc (Dp_b - Dp_a)``) or only ``Np`` (``k Nc (Np_b -
+        Np_a)``) moves, and a Kharitonov edge moves only the even or only the odd coefficients, so
+        ``p1 - p0`` is the controller polynomial times an even or odd polynomial.  When that controller
+        polynomial has the form ``s^t (a s + b) U(s) R(s)`` (:func:`is_special_multiplier`), so has
+        ``p1 - p0``, and then a segment whose ends are Hurwitz of one degree with same-sign leading
+        coefficients is Hurwitz (Bhattacharyya, Chapellat & Keel 1995, the vertex lemma)."""
+        if "special" not in self._exact:
+            dc_special, nc_special = is_special_multiplier(self.Dc), is_special_multiplier(self.Nc)
+            self._exact["special"] = tuple(dc_special if na == nb else nc_special for na, nb, _, _ in LOOP_SEGMENTS)
+        return self._exact["special"]
+
     def unstable_segment(self, k: Fraction = Fraction(1)):
-        """The index of a GKT segment of ``Dc Dp + k Nc Np`` that is not Hurwitz, or None."""
+        """The index of a GKT segment of ``Dc Dp + k Nc Np`` that is not Hurwitz, or None.
+
+        Exact; a segment whose ends decide it (:meth:`special_segments`) is decided by its ends."""
         seen = set()
+        special = self.special_segments()
+        ends: dict = {}
+
+        def hurwitz(p):
+            key = tuple(p)
+            if key not in ends:
+                ends[key] = hurwitz_exact(p)
+            return ends[key]
+
         for idx, p0, p1 in self.exact_segments(k):
             key = (tuple(p0), tuple(p1))
             if key in seen or (tuple(p1), tuple(p0)) in seen:
                 continue
             seen.add(key)
-            if not segment_is_stable_exact(p0, p1):
+            m = max(i for i, (a, b) in enumerate(zip(p0, p1)) if a != 0 or b != 0)
+            if special[idx] and len(p0) == len(p1) and p0[m] != 0 and p1[m] != 0 and (p0[m] > 0) == (p1[m] > 0):
+                stable = hurwitz(p0) and hurwitz(p1)
+            else:
+                stable = segment_is_stable_exact(p0, p1)
+            if not stable:
                 return idx
         return None
 
