@@ -3,6 +3,7 @@ set over all 32 GKT segments (``mode="exact"``), and the certificates they rest 
 
 from __future__ import annotations
 
+import functools
 import math
 from fractions import Fraction
 from pathlib import Path
@@ -31,8 +32,9 @@ def piece_around_one(gain_set):
     return [(a, b) for a, b in gain_set if a < 1 and (b is None or b > 1)]
 
 
-def assert_same_margins(fam):
-    fast, full = gain_margins(*fam), gain_margins(*fam, mode="exact")
+def assert_same_margins(fam, fast=None, full=None):
+    fast = gain_margins(*fam) if fast is None else fast
+    full = gain_margins(*fam, mode="exact") if full is None else full
     assert (fast.lower, fast.upper) == (full.lower, full.upper)
     if (full.lower, full.upper) == (1.0, 1.0):  # not robustly stable: both give the whole exact set
         assert fast.gain_set == full.gain_set
@@ -40,6 +42,11 @@ def assert_same_margins(fam):
         assert list(fast.gain_set) == piece_around_one(full.gain_set)
         assert fast.checked and "limiting" in fast.method
     return fast, full
+
+
+@functools.lru_cache(maxsize=None)
+def exact_margins(fam):
+    return gain_margins(*(list(v) for v in fam), mode="exact")
 
 
 def draw_loop(seed: int, max_degree: int):
@@ -101,8 +108,9 @@ def test_the_example_loops_are_found():
 @pytest.mark.parametrize("path", LOOP_SPECS)
 def test_example_loops(path):
     spec = load_spec(ROOT / path)
-    fast, full = assert_same_margins(wc_loop.loop_arrays(spec.loop))
-    a, b = worst_case(spec.loop).to_dict(), worst_case(spec.loop, gain_margins="exact").to_dict()
+    fast, full = worst_case(spec.loop), worst_case(spec.loop, gain_margins="exact")
+    assert_same_margins(wc_loop.loop_arrays(spec.loop), fast.gain, full.gain)
+    a, b = fast.to_dict(), full.to_dict()
     for key in ("sensitivity_peak", "complementary_peak", "phase_margin", "gain_margin_lower", "gain_margin_upper"):
         assert a[key] == b[key]
 
@@ -137,7 +145,7 @@ def test_a_misleading_screening_cannot_change_the_margins(monkeypatch, lie):
     # The screening only picks what gets exact ranges: with estimates that point nowhere (or to the wrong
     # elements) the certificates fail for the true limiters, which are then added, and the margins stay.
     fams = (NOTE_012, wc_loop.loop_arrays(load_spec(ROOT / "benchmarks" / "pid-degree6.toml").loop))
-    expected = [(fam, gain_margins(*fam, mode="exact")) for fam in fams]
+    expected = [(fam, exact_margins(tuple(tuple(v) for v in fam))) for fam in fams]
 
     def lying(polys_list):
         n = len(polys_list)
