@@ -88,14 +88,18 @@ golden-section search.  The last step is not certified (note 5.4: no exact finit
 verified), so ``phase_margin`` is an estimate from above of the true worst case, exact in the
 plant parameters at every frequency it looks at.
 
-**Gain margins.**  See :func:`gain_margins`.
+**Gain margins.**  See :func:`gain_margins`: the exact piece around ``k = 1`` of the stable gain set
+over the 32 GKT segments, with exact one-parameter ranges only for the vertices and segments that
+may limit it and exact proofs (no resultants) that every other segment stays Hurwitz beyond it
+(``_worstcase_certify``); ``gain_margins="exact"`` computes the whole exact set.
 
 **Modules.**  This module is the front (the models, :func:`worst_case`, and every public name); the
 work is in its siblings, one job each: ``_worstcase_numeric`` (input checking, exact and float
 polynomial helpers), ``_worstcase_search`` (the two bands and the certified search on one),
 ``_worstcase_results`` (the frozen result types), ``_worstcase_ude`` (the disturbance peak and
 envelope), ``_worstcase_loop`` (the loop family, the S and T peaks), ``_worstcase_phase`` (the phase
-margin) and ``_worstcase_gain`` (gain margins, :func:`loop_worst_case`, the loop envelope).
+margin), ``_worstcase_certify`` (the float screening and the exact certificates of the gain margins)
+and ``_worstcase_gain`` (gain margins, :func:`loop_worst_case`, the loop envelope).
 """
 
 from __future__ import annotations

@@ -3,10 +3,11 @@ certificates over whole gain ranges.
 
 The gain margins are the ends of the piece around ``k = 1`` of the set of ``k > 0`` where every GKT
 segment ``p(s; k, l) = B(s) + k A(s) + l (dB(s) + k dA(s))``, ``0 <= l <= 1``, of ``Dc Dp + k Nc Np`` is
-Hurwitz.  That piece is the intersection of the segments' own pieces around 1, so its upper end is the
-smallest of the segments' upper ends (and the lower end the largest of their lower ends): only the
-segment that sets it needs its exact one-parameter range; every other segment only needs a proof that
-it stays Hurwitz a little beyond.
+Hurwitz.  That piece is the intersection of the elements' own pieces around 1 (the elements: the
+vertex polynomials and the segments), so its upper end is the smallest of their upper ends and its
+lower end the largest of their lower ends: only the elements that set them need exact one-parameter
+ranges; every other one only needs a proof that it stays Hurwitz a little beyond
+(``_worstcase_gain._limiting_gain_piece`` runs the loop).
 
 **Certificate (exact, no resultant).**  Let ``X`` be a connected set of ``(k, l)`` on which ``p`` is
 Hurwitz at one point.  If the leading coefficient ``c_m``, the constant coefficient ``c_0`` and the
@@ -20,18 +21,23 @@ range of ``k`` is mapped to ``t`` in ``[0, 1]`` (``k = a + (b - a) t``; ``k = b 
 removed when ``t = 0`` is not part of the range (it has no zero for ``t > 0``), and on the unit square a
 polynomial is a convex combination of its Bernstein coefficients: all of one strict sign means no zero.
 Where they are not, the square is halved (de Casteljau as Taylor shifts, in integers) up to a budget;
-a corner value of the wrong sign or a spent budget means "not proven", never "unstable".  Everything is
-exact integer arithmetic.
+a corner value of the wrong sign or a spent budget means "not proven", never "unstable".  When an end
+of the segment (a vertex) sets the margin, ``Delta_(m-1)`` vanishes there and cannot be zero-free on a
+box reaching beyond it; but the ends are Hurwitz up to the margin (shown for the vertices first), so
+``P_0 = P(k, 0)`` and ``P_1 = P(k, 1)`` keep their sign there, and ``P`` is proven non-zero by one of
+``P = (1 - l) P_0 + l P_1 + l (1 - l) E``, ``P = P_0 + l G_0``, ``P = P_1 + (1 - l) G_1`` with the
+remainder ``E``, ``G_0`` or ``G_1`` of that sign or zero (on the box, or near the margin on each half in
+``l``).  Everything is exact integer arithmetic.
 
 **Screening (floats, only a guide).**  For a member ``l`` that is Hurwitz at ``k = 1``, the first ``k``
 above 1 (or below) where it stops being Hurwitz is the nearest real root of ``Delta_(m-1)(., l)``,
-``c_0(., l)`` or ``c_m(., l)`` (a Hurwitz polynomial has ``Delta_(m-1) != 0``).  Those roots are computed in
-floats on a grid of ``l`` for every segment (batched companion eigenvalues), giving an estimate of each
-segment's margin.  The estimate only chooses which segments get the exact range: the segments within a
-safety factor of the smallest estimate.  It cannot make the answer wrong, because every other segment
-must pass the exact certificate on ``[1, r]`` with a rational ``r`` above the exact margin so found (and
-likewise below 1); a segment that fails it joins the exact ones and the margin is recomputed.  So the
-result is the exact margin of the whole family, and at worst the full computation.
+``c_0(., l)`` or ``c_m(., l)`` (a Hurwitz polynomial has ``Delta_(m-1) != 0``).  :func:`screen_margins`
+computes those roots in floats on a grid of ``l`` (batched companion eigenvalues), an estimate of
+each element's margins.  The estimate only chooses which elements get exact ranges.  It cannot make
+the answer wrong: every other element must pass the exact certificate on ``[1, r]`` with a rational
+``r`` beyond the exact margin so found (and likewise below 1); an element that fails it joins the
+exact ones and the margin is recomputed, so the result is the exact margin of the whole family, at
+worst after the full computation.
 """
 
 from __future__ import annotations

@@ -105,7 +105,8 @@ def _limiting_gain_piece(fam: LoopFamily):
 
     Requires robust stability at ``k = 1``.  The elements are the distinct vertex polynomials
     ``Dc Dp_j + k Nc Np_i`` (one-parameter families: exact ranges are cheap) and the distinct
-    segments.  (1) Float screening (:func:`~._worstcase_certify.screen_margins`) estimates where each
+    segments that their ends do not decide (a segment whose controller multiplier is special is
+    Hurwitz wherever its ends are, for every ``k``: the vertex lemma, ``LoopFamily.special_segments``).  (1) Float screening (:func:`~._worstcase_certify.screen_margins`) estimates where each
     fails below and above 1; the vertices within ``VERTEX_SAFETY`` and the segments within
     ``SCREEN_SAFETY`` of the nearest estimate (a segment only where it is estimated to fail before
     both its ends) get exact one-parameter ranges; their intersection's piece is ``(lo, hi)``.  (2)
