@@ -99,6 +99,14 @@ def _piece_around_one(kset: ParameterRange):
     return None
 
 
+def _at_l(P: list, l: int) -> list:
+    """The bivariate ``P[i][j]`` (of ``l^i k^j``) at ``l = 0`` or ``1``: a bivariate without ``l``."""
+    if l == 0:
+        return [list(P[0])]
+    width = max(len(r) for r in P)
+    return [[sum(r[j] for r in P if j < len(r)) for j in range(width)]]
+
+
 def _limiting_gain_piece(fam: LoopFamily):
     """The exact piece ``(lo, hi)`` around ``k = 1`` of the stable gain set over the 32 GKT segments
     (``None`` ends unbounded), with exact ranges only for the vertices and segments that may limit it.
@@ -139,8 +147,15 @@ def _limiting_gain_piece(fam: LoopFamily):
             seen.add(key)
             segments.append((start, step))
             seg_ends.append(idx)
-    vertex_polys = [segment_polynomials(a, b) for a, b in vertices]
     polys = [segment_polynomials(a, b) for a, b in segments]
+    vertex_polys: list = [None] * len(vertices)
+    for (a, b), P in zip(seg_ends, polys):  # a segment's polynomials at l = 0 and 1 are its ends'
+        for v, l in ((a, 0), (b, 1)):
+            if vertex_polys[v] is None:
+                vertex_polys[v] = [_at_l(q, l) for q in P]
+    for v, (a, b) in enumerate(vertices):
+        if vertex_polys[v] is None:
+            vertex_polys[v] = segment_polynomials(a, b)
     nv = len(vertices)
     elements = vertices + segments
     element_polys = vertex_polys + polys
