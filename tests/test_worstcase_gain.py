@@ -41,6 +41,7 @@ def assert_same_margins(fam, fast=None, full=None):
     else:
         assert list(fast.gain_set) == piece_around_one(full.gain_set)
         assert fast.checked and "limiting" in fast.method
+    assert (fast.checked, fast.limiting) == (full.checked, full.limiting)
     return fast, full
 
 
@@ -169,6 +170,33 @@ def test_bad_mode():
         with pytest.raises(SpecError) as err:
             call()
         assert err.value.field == "gain_margins" and "'limiting'" in str(err.value)
+
+
+def test_robust_stability_by_the_vertex_lemma_agrees_with_every_segment_tested():
+    # unstable_segment decides a segment whose controller multiplier is special (PI, PID: Dc = s) by its
+    # ends; the plain exact segment test on every segment must give the same first failing segment
+    from kharitonov_ude.analysis._worstcase_numeric import to_fraction
+    from kharitonov_ude.stability._segments import segment_is_stable_exact
+
+    def reference(f, k):
+        seen = set()
+        for idx, p0, p1 in f.exact_segments(k):
+            key = (tuple(p0), tuple(p1))
+            if key in seen or (tuple(p1), tuple(p0)) in seen:
+                continue
+            seen.add(key)
+            if not segment_is_stable_exact(p0, p1):
+                return idx
+        return None
+
+    checked = 0
+    for seed in range(12):
+        f = wc_loop.loop_family(*draw_loop(seed, 5))
+        for k in (0.3, 1.0, 4.0, 25.0):
+            kk = to_fraction(k)
+            assert f.unstable_segment(kk) == reference(f, kk)
+            checked += any(f.special_segments())
+    assert checked  # some loops had special segments
 
 
 # ----------------------------------------------------------------------------
