@@ -186,7 +186,9 @@ def _limiting_gain_piece(fam: LoopFamily):
         lo = None if lo is None or lo <= 0 else lo
         hi = None if hi is None or math.isinf(hi) else hi
         r_lo = Fraction(0) if lo is None else simplest_between(Fraction(lo * (1 - 1e-8)), Fraction(lo * (1 - 2e-9)))
-        r_hi = None if hi is None else simplest_between(Fraction(hi * (1 + 2e-9)), Fraction(hi * (1 + 1e-8)))
+        # (near the top of the float range, prove the others Hurwitz on [1, inf) instead: more than needed)
+        r_hi = None if hi is None or not math.isfinite(hi * (1 + 1e-8)) else simplest_between(
+            Fraction(hi * (1 + 2e-9)), Fraction(hi * (1 + 1e-8)))
 
         def proven(e):
             key = (e, r_lo, r_hi)
