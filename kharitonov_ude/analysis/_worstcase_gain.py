@@ -114,7 +114,8 @@ def _limiting_gain_piece(fam: LoopFamily):
     Requires robust stability at ``k = 1``.  The elements are the distinct vertex polynomials
     ``Dc Dp_j + k Nc Np_i`` (one-parameter families: exact ranges are cheap) and the distinct
     segments that their ends do not decide (a segment whose controller multiplier is special is
-    Hurwitz wherever its ends are, for every ``k``: the vertex lemma, ``LoopFamily.special_segments``).  (1) Float screening (:func:`~._worstcase_certify.screen_margins`) estimates where each
+    Hurwitz wherever its ends are, for every ``k``: the vertex lemma, ``LoopFamily.special_segments``).
+    (1) Float screening (:func:`~._worstcase_certify.screen_margins`) estimates where each element
     fails below and above 1; the vertices within ``VERTEX_SAFETY`` and the segments within
     ``SCREEN_SAFETY`` of the nearest estimate (a segment only where it is estimated to fail before
     both its ends) get exact one-parameter ranges; their intersection's piece is ``(lo, hi)``.  (2)
@@ -135,7 +136,7 @@ def _limiting_gain_piece(fam: LoopFamily):
     for (start, step), special in zip(_gkt_segments(fam), fam.special_segments()):
         ends = (tuple(map(tuple, start)), tuple(tuple(a + b for a, b in zip(r, d)) for r, d in zip(start, step)))
         idx = []
-        for v in ends:  # every vertex is an element, also those of segments left to them
+        for v in ends:  # every vertex is an element, also the ends of the segments they decide
             if v not in vertex_index:
                 vertex_index[v] = len(vertices)
                 vertices.append(([list(r) for r in v], [[Fraction(0)] * len(r) for r in v]))
