@@ -196,44 +196,50 @@ def _kind(value) -> str:
 
 
 def _hint(value, wanted: str) -> str:
-    """What was probably meant when ``value`` was passed where a ``wanted`` is expected."""
-    from .families._interval import IntervalPolynomial
-    from .families._model import UDEDesign
+    """What was probably meant when ``value`` was passed where a ``wanted`` is expected (the registry of kinds
+    names what a spec or a model holds and which function decides it)."""
+    from .families._kinds import kind_of
     from .spec._spec import Spec, example_names
 
-    checker = {"design": "check_design", "family": "check_interval_polynomial", "loop": "check", "polytope": "check"}
-    if isinstance(value, Spec) and value.kind == "parametric":  # the model in named parameters
-        if wanted in ("design", "design or family"):
-            return "; did you mean spec.parametric (a model in named parameters: check, synthesize)?"
-        return "; this spec holds a model in named parameters (spec.parametric): use check"
     if isinstance(value, Spec):
-        held = {"ude": "design", "interval": "family", "interval_plant": "loop", "affine_polynomial": "polytope"}[
-            value.kind]
+        kind = kind_of(value.target)
+        held = kind.spec_attribute
+        if held == "parametric" and wanted in ("design", "design or family"):
+            return f"; did you mean spec.parametric ({kind.display}: check, synthesize)?"
+        if held == "parametric":
+            return f"; this spec holds {kind.display} (spec.parametric): use check"
         if wanted in (held, "design or family"):
             return f"; did you mean spec.{held}?"
-        what = {"design": "a UDE design", "family": "an interval polynomial", "loop": "an interval-plant loop",
-                "polytope": "an affine polytope"}[held]
-        return f"; this spec holds {what} (spec.{held}): use {checker[held]}"
+        return f"; this spec holds {kind.display} (spec.{held}): use {kind.checker}"
     if isinstance(value, (str, os.PathLike)):
         name = os.fspath(value)
         attribute = "" if wanted == "design or family" else f".{wanted}"
         if isinstance(name, str) and name in example_names():
             return f"; did you mean example({name!r})?"
         return f"; did you mean load_spec({_shorten(repr(name))}){attribute}?"
-    if wanted == "design" and isinstance(value, IntervalPolynomial):
-        return "; an interval polynomial is checked with check_interval_polynomial"
     if wanted == "family" and isinstance(value, (list, tuple)):
         return "; build one with IntervalPolynomial(lower, upper)"
-    if wanted == "family" and isinstance(value, UDEDesign):
-        return "; a UDE design is checked with check_design (design.q_family() is its interval polynomial Q)"
+    kind = kind_of(value)
+    if kind is None or kind.key == "family":
+        return ""
+    if wanted == "design" and not kind.has_T:
+        return f"; {kind.display} is checked with {kind.checker}"
+    if wanted == "family" and kind.key != "interval":
+        detail = " (design.q_family() is its interval polynomial Q)" if kind.key == "ude" else ""
+        return f"; {kind.display} is checked with {kind.checker}{detail}"
     return ""
+
+
+def _is(value, key: str) -> bool:
+    from .families._kinds import kind_of
+
+    kind = kind_of(value)
+    return kind is not None and kind.key == key
 
 
 def ude_design(field: str, value):
     """``value`` if it is a :class:`UDEDesign`, else :class:`SpecTypeError` saying what was meant."""
-    from .families._model import UDEDesign
-
-    if isinstance(value, UDEDesign):
+    if _is(value, "ude"):
         return value
     raise SpecTypeError(field, f"expected a UDEDesign, got {_kind(value)}{_hint(value, 'design')}")
 
@@ -241,10 +247,9 @@ def ude_design(field: str, value):
 def ude_loop(field: str, value):
     """``value`` if it is a UDE loop: a :class:`UDEDesign` or a :class:`ParametricUDEDesign`
     (a plant in physical parameters), else :class:`SpecTypeError`."""
-    from .families._model import UDEDesign
-    from .families._parametric_models import ParametricUDEDesign
+    from .families._kinds import is_ude_loop
 
-    if isinstance(value, (UDEDesign, ParametricUDEDesign)):
+    if is_ude_loop(value):
         return value
     raise SpecTypeError(field, f"expected a UDEDesign or a ParametricUDEDesign (a UDE loop), got "
                         f"{_kind(value)}{_hint(value, 'design')}")
@@ -252,31 +257,17 @@ def ude_loop(field: str, value):
 
 def interval_polynomial(field: str, value):
     """``value`` if it is an :class:`IntervalPolynomial`, else :class:`SpecTypeError`."""
-    from .families._interval import IntervalPolynomial
-
-    if isinstance(value, IntervalPolynomial):
+    if _is(value, "interval"):
         return value
     raise SpecTypeError(field, f"expected an IntervalPolynomial, got {_kind(value)}{_hint(value, 'family')}")
 
 
 def design_or_family(field: str, value):
-    """``value`` if it is a model with a family (a :class:`UDEDesign`, an :class:`IntervalPolynomial`,
-    an :class:`IntervalPlantLoop`, an :class:`AffinePolynomial`, a model in named parameters) or a
-    :class:`PolynomialFamily` or :class:`ParametricFamily`."""
-    from .families._affine import AffinePolynomial
-    from .families._family import PolynomialFamily
-    from .families._interval import IntervalPolynomial
-    from .families._loop import IntervalPlantLoop
-    from .families._model import UDEDesign
+    """``value`` if it is a model of a registered kind (:mod:`kharitonov_ude.families._kinds`: a
+    :class:`UDEDesign`, an :class:`IntervalPolynomial`, an :class:`IntervalPlantLoop`, an
+    :class:`AffinePolynomial`, a model in named parameters) or a family model."""
+    from .families._kinds import EXPECTED, kind_of
 
-    from .families._parametric_family import ParametricFamily
-    from .families._parametric_models import is_parametric_model
-
-    if isinstance(value, (UDEDesign, IntervalPolynomial, IntervalPlantLoop, AffinePolynomial, PolynomialFamily,
-                          ParametricFamily)) or is_parametric_model(value):
+    if kind_of(value) is not None:
         return value
-    raise SpecTypeError(
-        field, f"expected a UDEDesign, an IntervalPolynomial, an IntervalPlantLoop, an AffinePolynomial or a model "
-        "in named parameters, got "
-        f"{_kind(value)}{_hint(value, 'design or family')}"
-    )
+    raise SpecTypeError(field, f"expected {EXPECTED}, got {_kind(value)}{_hint(value, 'design or family')}")

@@ -14,6 +14,7 @@ from fractions import Fraction
 from .._errors import SpecError
 from .._validate import MAX_ORDER, quote, real_number, real_vector
 from ._family import MAX_EDGE_PARAMETERS, PolynomialFamily, TestElement, check_degree_invariance
+from ._kinds import ModelKind, register_kind
 
 __all__ = ["AffinePolynomial", "MAX_POLYTOPE_PARAMETERS"]
 
@@ -151,3 +152,7 @@ class AffinePolynomial:
             "edge theorem (Bartlett, Hollot & Lin 1988): a polytope of polynomials of fixed degree is robustly "
             f"{region} iff its edges are; the {len(poly.edges)} edges of the parameter box are tested"),
             tests=tuple(tests))
+
+
+register_kind(AffinePolynomial, ModelKind("affine_polynomial", "affine_polynomial", "an affine polytope", "polytope",
+                                          ("affine_polynomial",)))

@@ -35,6 +35,7 @@ import numpy as np
 from .._errors import SpecError
 from ..exact import _exactpoly as xp
 from ..stability._routh import root_counts_exact
+from ._kinds import FAMILY_KIND, register_kind
 
 __all__ = [
     "KHARITONOV_SEGMENTS",
@@ -334,6 +335,9 @@ class PolynomialFamily:
     tests: tuple[TestElement, ...]
     domain: str = "continuous"
 
+    #: Decided by its finite test set (a :class:`ParametricFamily` by the mapping theorem).
+    is_mapping = False
+
     # -- members ---------------------------------------------------------------
     @property
     def dimension(self) -> int:
@@ -541,6 +545,9 @@ class PolynomialFamily:
             "reason": self.reason,
             "tests": [t.name for t in self.tests],
         }
+
+
+register_kind(PolynomialFamily, FAMILY_KIND)
 
 
 def check_degree_invariance(field_name: str, constant, directions, lower, upper, what: str) -> int:

@@ -10,6 +10,7 @@ import numpy as np
 
 from .._errors import SpecError
 from .._validate import MAX_ORDER, real_number, real_vector
+from ._kinds import ModelKind, register_kind
 
 __all__ = ["IntervalPolynomial", "KHARITONOV_PATTERN"]
 
@@ -182,3 +183,7 @@ class IntervalPolynomial:
                 "on, even all corners from degree 5), so by the edge theorem every edge of the coefficient box "
                 "is tested")
         return fam
+
+
+register_kind(IntervalPolynomial, ModelKind("interval", "interval", "an interval polynomial", "family",
+                                            ("interval_polynomial",), checker="check_interval_polynomial"))

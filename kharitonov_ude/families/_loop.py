@@ -32,6 +32,7 @@ from ._family import (
     poly_mul,
 )
 from ._interval import KHARITONOV_PATTERN
+from ._kinds import COMMON, ModelKind, register_kind
 
 __all__ = ["IntervalPlantLoop"]
 
@@ -207,3 +208,7 @@ class IntervalPlantLoop:
         C = control.TransferFunction(list(self.controller_num[::-1]), list(self.controller_den[::-1]))
         G = control.TransferFunction(list(num[::-1]), list(den[::-1]))
         return C * G
+
+
+register_kind(IntervalPlantLoop, ModelKind("interval_plant", "interval_plant", "a fixed-controller loop", "loop",
+                                           ("fixed_controller", "interval_plant"), analyses=COMMON | {"worst_case"}))

@@ -36,6 +36,7 @@ from ._family import (
     kharitonov_choice,
 )
 from ._interval import KHARITONOV_PATTERN, IntervalPolynomial
+from ._kinds import COMMON, ModelKind, register_kind
 
 __all__ = ["IntervalPlant", "ReferenceModel", "UDEDesign", "TransferFunction", "VERTEX_NAMES"]
 
@@ -604,3 +605,8 @@ class UDEDesign:
         for message in messages:
             warnings.warn(message, KharitonovWarning, stacklevel=3)
         return messages
+
+
+register_kind(UDEDesign, ModelKind(
+    "ude", "ude", "a UDE design", "design", ("plant", "reference", "controller"), has_T=True, has_gains=True,
+    analyses=COMMON | {"t_range", "synthesis", "worst_case"}, checker="check_design"))

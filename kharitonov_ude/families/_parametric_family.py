@@ -52,6 +52,7 @@ from ._family import (
     kharitonov_choice,
 )
 from ._interval import KHARITONOV_PATTERN
+from ._kinds import FAMILY_KIND, register_kind
 from ._parametric import ParametricPolynomial, check_names, from_terms
 
 __all__ = [
@@ -248,6 +249,8 @@ class ParametricFamily:
         return self.characteristic.degree
 
     gain_index = None
+    #: Decided by the mapping theorem, not by a finite test set.
+    is_mapping = True
 
     def polynomial(self, q) -> tuple[Fraction, ...]:
         """The member at ``q`` (floats taken exactly), lowest power first."""
@@ -289,6 +292,9 @@ class ParametricFamily:
             "reason": self.reason,
             "tests": [],
         }
+
+
+register_kind(ParametricFamily, FAMILY_KIND)
 
 
 # ----------------------------------------------------------------------------

@@ -38,20 +38,14 @@ from numbers import Real
 
 from .._errors import SpecError
 from .._validate import MAX_ORDER, describe, finite_coefficients, real_number, real_vector
+from ._kinds import COMMON, ModelKind, register_kind
 from ._model import IntervalPlant, ReferenceModel, UDEDesign
 from ._parametric import ParametricPolynomial, from_terms
-from ._parametric_family import (
-    GKTGroup,
-    ParametricFamily,
-    classify_family,
-    free_dependence,
-    over_names,
-    parameter_box,
-    substitute_fixed,
-)
+from ._parametric_family import (GKTGroup, ParametricFamily, classify_family, free_dependence, over_names,
+                                 parameter_box, substitute_fixed)
 
 __all__ = ["UncertainPolynomial", "ParametricPlantLoop", "ParametricUDEDesign", "polynomial_argument",
-           "is_parametric_model", "member_rows_in_T", "free_T_name"]
+           "member_rows_in_T", "free_T_name"]
 
 #: The paper's names of the four vertices of the UDE loop, by Kharitonov polynomial (in the paper's order).
 UDE_VERTEX_LABELS = {"K1": "P11", "K3": "P12", "K4": "P21", "K2": "P22"}
@@ -178,11 +172,6 @@ def member_rows_in_T(pc: ParametricPolynomial, q) -> tuple[tuple[Fraction, ...],
                 v *= x**e
         out[i][exps[-1]] += v
     return tuple(tuple(r) for r in out)
-
-
-def is_parametric_model(target) -> bool:
-    """Whether ``target`` is one of the models of this module."""
-    return isinstance(target, (UncertainPolynomial, ParametricPlantLoop, ParametricUDEDesign))
 
 
 # ----------------------------------------------------------------------------
@@ -796,3 +785,12 @@ def _to_float(x: Fraction) -> float:
         return float(x)
     except OverflowError:
         return float("inf") if x > 0 else float("-inf")
+
+
+register_kind(UncertainPolynomial, ModelKind("parametric_polynomial", "parametric", "a polynomial in named parameters",
+                                             "parametric", ("polynomial", "parameters")))
+register_kind(ParametricPlantLoop, ModelKind("parametric_loop", "parametric", "a fixed controller around a plant in "
+              "named parameters", "parametric", ("fixed_controller", "interval_plant", "parameters")))
+register_kind(ParametricUDEDesign, ModelKind("parametric_ude", "parametric", "a UDE design in physical parameters",
+              "parametric", ("plant", "reference", "controller", "parameters"), has_T=True, has_gains=True,
+              analyses=COMMON | {"t_range", "synthesis"}))

@@ -1,0 +1,315 @@
+"""The registry of family kinds: what each kind of model declares once, and every analysis asks.
+
+Each model class of :mod:`kharitonov_ude.families` registers one :class:`ModelKind` in its own module
+(:func:`register_kind`): its name in specs and reports, its display name for messages, the spec table
+it reads and writes, whether it has a filter time constant ``T`` and error-feedback gains ``k``, and the
+analyses it supports.  Every model also implements the small protocol below, so an analysis asks the
+model or its kind instead of testing its class:
+
+* ``family()`` (``family(T)`` for a kind with ``T``): the family model, a
+  :class:`~kharitonov_ude.families._family.PolynomialFamily` with its exact test set (``method``,
+  ``reason``) or a :class:`~kharitonov_ude.families._parametric_family.ParametricFamily` (decided by
+  the mapping theorem; ``family.is_mapping`` is True);
+* for a kind with ``T``: the attributes ``T``, ``k``, ``n`` and the methods ``with_T``, ``with_k``,
+  ``warn`` and ``design_warnings``.
+
+The family models themselves (``PolynomialFamily``, ``ParametricFamily``) are registered too, as the
+kind ``"family"``: an analysis takes a model or its family alike.  :func:`family_of` is the one way to
+the family, :func:`model_kind` the one check that a target is a model at all.
+"""
+
+from __future__ import annotations
+
+import importlib
+from dataclasses import dataclass
+
+from .._errors import SpecError, SpecTypeError
+
+__all__ = ["ANALYSES", "COMMON", "EXPECTED", "FAMILY_KIND", "ModelKind", "register_kind", "kind_of", "kind_named",
+           "registered_kinds", "model_kind", "family_of", "check_T", "filter_constant", "require_analysis", "counted",
+           "is_ude_loop"]
+
+#: The analyses a kind may support, and how a refusal names each (what it needs).
+ANALYSES = {
+    "check": "a model with a family",
+    "monte_carlo": "a model with a family",
+    "margins": "a model with a family",
+    "pictures": "a model with a family",
+    "t_range": "a UDE design ([plant], [reference], [controller]), which has a filter time constant T",
+    "synthesis": "a UDE design ([plant], [reference], [controller]), whose gains and T are designed",
+    "worst_case": "a UDE design ([plant], [reference], [controller]) or a fixed controller around an interval "
+                  "plant ([interval_plant], [fixed_controller])",
+}
+
+#: The analyses every kind supports.
+COMMON = frozenset(("check", "monte_carlo", "margins", "pictures"))
+
+
+@dataclass(frozen=True)
+class ModelKind:
+    """What one kind of model declares: read by the analyses, the messages, the spec files and the CLI.
+
+    Attributes
+    ----------
+    key : str
+        Unique among the kinds (``"ude"``, ``"parametric_ude"``, ``"interval"``...).
+    name : str
+        Its name in specs and reports (``Spec.kind``, ``RobustVerdict.kind``, the JSON ``kind``):
+        ``"ude"``, ``"interval"``, ``"interval_plant"``, ``"affine_polynomial"`` or ``"parametric"``.
+    display : str
+        How a message names one, with its article ("an interval polynomial").
+    spec_attribute : str
+        The :class:`~kharitonov_ude.Spec` attribute that holds it (``"design"``, ``"family"``...).
+    spec_tables : tuple of str
+        The spec tables it reads (and, where it is written, writes).
+    has_T : bool
+        Whether it has a filter time constant ``T`` (and a UDE controller).
+    has_gains : bool
+        Whether it has error-feedback gains ``k``.
+    analyses : frozenset of str
+        The analyses (keys of :data:`ANALYSES`) it supports.
+    checker : str
+        The documented function that decides it (``check`` decides every kind).
+
+    Examples
+    --------
+    >>> from kharitonov_ude import IntervalPolynomial
+    >>> kind = kind_of(IntervalPolynomial([1, 2, 1], [2, 3, 1]))
+    >>> kind.name, kind.display, kind.spec_tables, kind.has_T
+    ('interval', 'an interval polynomial', ('interval_polynomial',), False)
+    """
+
+    key: str
+    name: str
+    display: str
+    spec_attribute: str
+    spec_tables: tuple[str, ...]
+    has_T: bool = False
+    has_gains: bool = False
+    analyses: frozenset = COMMON
+    checker: str = "check"
+
+    def supports(self, analysis: str) -> bool:
+        """Whether this kind supports ``analysis`` (a key of :data:`ANALYSES`)."""
+        if analysis not in ANALYSES:
+            raise SpecError("analysis", f"expected one of {', '.join(ANALYSES)}, got {analysis!r}")
+        return analysis in self.analyses
+
+
+#: The kind of the family models themselves (``PolynomialFamily``, ``ParametricFamily``): an analysis
+#: takes a model or its family alike; a family's own ``kind`` names the model it came from.
+FAMILY_KIND = ModelKind("family", "family", "a family model", "", ())
+
+#: The modules that register a kind, imported on the first question to the registry.
+_MODULES = ("._model", "._interval", "._loop", "._affine", "._parametric_models", "._family",
+            "._parametric_family")
+#: The order in which listings and messages name the kinds (a kind registered later comes after them).
+_ORDER = ("ude", "parametric_ude", "interval", "interval_plant", "parametric_loop", "affine_polynomial",
+          "parametric_polynomial", "family")
+_BY_CLASS: dict[type, ModelKind] = {}
+_BY_KEY: dict[str, ModelKind] = {}
+_loaded = False
+
+
+def register_kind(cls: type, kind: ModelKind) -> type:
+    """Register ``kind`` as the kind of the model class ``cls`` (each kind's module does, once).
+
+    Examples
+    --------
+    >>> class Toy:
+    ...     pass
+    >>> _ = register_kind(Toy, ModelKind("toy", "toy", "a toy", "target", ("toy",)))
+    >>> kind_of(Toy()).display
+    'a toy'
+    >>> unregister = _BY_CLASS.pop(Toy), _BY_KEY.pop("toy")   # (the doctest leaves the registry as it was)
+    """
+    if not isinstance(kind, ModelKind):
+        raise SpecTypeError("kind", f"expected a ModelKind, got {type(kind).__name__}")
+    held = _BY_KEY.get(kind.key)
+    if held is not None and held != kind:
+        raise SpecError("kind", f"the key {kind.key!r} is registered already")
+    _BY_CLASS[cls] = kind
+    _BY_KEY[kind.key] = kind
+    return cls
+
+
+def _load() -> None:
+    global _loaded
+    if not _loaded:
+        for module in _MODULES:
+            importlib.import_module(module, __package__)
+        _loaded = True
+
+
+def kind_of(target) -> ModelKind | None:
+    """The registered kind of ``target``, or None when it is not a model.
+
+    Examples
+    --------
+    >>> from kharitonov_ude import example
+    >>> kind_of(example("servo")).name, kind_of(example("servo").family()).key, kind_of([1, 2])
+    ('ude', 'family', None)
+    """
+    _load()
+    for cls in type(target).__mro__:
+        kind = _BY_CLASS.get(cls)
+        if kind is not None:
+            return kind
+    return None
+
+
+def kind_named(key: str) -> ModelKind:
+    """The kind registered under ``key``.
+
+    Examples
+    --------
+    >>> kind_named("interval_plant").display
+    'a fixed-controller loop'
+    """
+    _load()
+    if key not in _BY_KEY:
+        raise SpecError("kind", f"expected one of {', '.join(sorted(_BY_KEY))}, got {key!r}")
+    return _BY_KEY[key]
+
+
+def registered_kinds() -> tuple[ModelKind, ...]:
+    """Every registered kind, in the order of registration.
+
+    Examples
+    --------
+    >>> [k.key for k in registered_kinds()][:3]
+    ['ude', 'parametric_ude', 'interval']
+    """
+    _load()
+    rank = {key: i for i, key in enumerate(_ORDER)}
+    return tuple(sorted(_BY_KEY.values(), key=lambda k: rank.get(k.key, len(rank))))
+
+
+#: What a target must be, as an API error names it (the model classes, then their family models).
+EXPECTED = ("a UDEDesign, an IntervalPolynomial, an IntervalPlantLoop, an AffinePolynomial or a model in named "
+            "parameters")
+
+
+def model_kind(field: str, target, hint: str = "") -> ModelKind:
+    """The kind of ``target``, or a :class:`SpecTypeError` naming what is expected.
+
+    Examples
+    --------
+    >>> model_kind("target", 3.0)
+    Traceback (most recent call last):
+    ...
+    kharitonov_ude._errors.SpecTypeError: target: expected a UDEDesign, ... or a model in named parameters, got float
+    """
+    kind = kind_of(target)
+    if kind is None:
+        raise SpecTypeError(field, f"expected {EXPECTED}, got {type(target).__name__}{hint}")
+    return kind
+
+
+def is_ude_loop(target) -> bool:
+    """Whether ``target`` is a UDE loop (a kind with a filter time constant ``T`` and gains ``k``).
+
+    Examples
+    --------
+    >>> from kharitonov_ude import example
+    >>> is_ude_loop(example("servo")), is_ude_loop(example("bck-6.1"))
+    (True, False)
+    """
+    kind = kind_of(target)
+    return kind is not None and kind.has_T
+
+
+def filter_constant(target, purpose: str):
+    """``target.T`` of a UDE loop, or the one-line SpecError that it is missing (None for other kinds).
+
+    Examples
+    --------
+    >>> from kharitonov_ude import example
+    >>> filter_constant(example("servo"), "a check")
+    0.005
+    >>> filter_constant(example("servo").with_T(None), "the margins")
+    Traceback (most recent call last):
+    ...
+    kharitonov_ude._errors.SpecError: controller.T: missing required key (the margins need the filter time constant)
+    """
+    if not is_ude_loop(target):
+        return None
+    if target.T is None:
+        verb = "needs" if purpose.startswith(("a ", "an ", "--")) else "need"
+        raise SpecError("controller.T", f"missing required key ({purpose} {verb} the filter time constant)")
+    return target.T
+
+
+def check_T(kind: ModelKind, T) -> None:
+    """Refuse a ``T`` for a kind that has no filter time constant (one line)."""
+    if T is not None and not kind.has_T:
+        raise SpecError("T", f"{kind.display} has no filter time constant T; leave out T")
+
+
+def family_of(target, T=None, purpose: str = "a robustness check"):
+    """The family model of any model (a family model is its own), with ``T`` overriding a UDE loop's.
+
+    Parameters
+    ----------
+    target
+        Any registered model, or a family model.
+    T : float, optional
+        The filter time constant, for a kind that has one (default: the model's own ``T``); refused
+        for the other kinds.
+    purpose : str
+        Names the analysis in the message when a UDE loop has no ``T``.
+
+    Examples
+    --------
+    >>> from kharitonov_ude import IntervalPolynomial, example
+    >>> family_of(example("first-order"), T=0.5).tests[0].start
+    (Fraction(1, 1), Fraction(1, 2), Fraction(1, 2))
+    >>> family_of(IntervalPolynomial([1, 2, 1], [2, 3, 1]), T=0.5)
+    Traceback (most recent call last):
+    ...
+    kharitonov_ude._errors.SpecError: T: an interval polynomial has no filter time constant T; leave out T
+    """
+    from .._validate import design_or_family
+
+    kind = kind_of(design_or_family("target", target))
+    check_T(kind, T)
+    if kind.key == "family":
+        return target
+    if kind.has_T:
+        if T is None:
+            filter_constant(target, purpose)
+        return target.family(T)
+    return target.family()
+
+
+def require_analysis(field: str, target, analysis: str, holder: str = "this spec holds"):
+    """``target`` if its kind supports ``analysis``, else one line: what the analysis needs, what the target
+    is, and what it supports instead.
+
+    Examples
+    --------
+    >>> from kharitonov_ude import example
+    >>> require_analysis("--t-range", example("bck-6.1"), "t_range")
+    Traceback (most recent call last):
+    ...
+    kharitonov_ude._errors.SpecError: --t-range: needs a UDE design ([plant], [reference], [controller]), which has a filter time constant T; this spec holds an interval polynomial (it supports --check, --monte-carlo, --margins and --plot)
+    """
+    kind = model_kind(field, target)
+    if kind.supports(analysis):
+        return target
+    options = {"check": "--check", "margins": "--margins", "monte_carlo": "--monte-carlo", "pictures": "--plot",
+               "t_range": "--t-range", "synthesis": "--synthesize", "worst_case": "--worst-case"}
+    supported = [options[a] for a in ANALYSES if a in kind.analyses]
+    instead = ", ".join(supported[:-1]) + " and " + supported[-1] if len(supported) > 1 else supported[0]
+    raise SpecError(field, f"needs {ANALYSES[analysis]}; {holder} {kind.display} (it supports {instead})")
+
+
+def counted(n: int, noun: str, plural: str | None = None) -> str:
+    """``"1 edge"``, ``"4 edges"``: a count with its noun in the right number.
+
+    Examples
+    --------
+    >>> counted(1, "edge"), counted(4, "edge"), counted(1, "vertex", "vertices"), counted(0, "parameter")
+    ('1 edge', '4 edges', '1 vertex', '0 parameters')
+    """
+    return f"{n} {noun if n == 1 else (plural or noun + 's')}"
