@@ -18,7 +18,6 @@ from ..stability._oneparam import affine_family, stable_pieces
 from ..stability._routh import hurwitz_exact, hurwitz_float_verdicts, max_real_parts_agreeing
 from ..stability._segments import bialas_float, segment_is_stable_exact
 from .._validate import interval_polynomial, ude_design
-from ._montecarlo import family_of
 
 __all__ = [
     "VertexVerdict",
@@ -28,6 +27,9 @@ __all__ = [
     "check_family",
     "check_design",
     "check_interval_polynomial",
+    "decide_test_set",
+    "mapping_family_verdict",
+    "family_dependence",
     "unstable_point_on_segment",
     "point_verdicts",
     "segment_verdicts",
@@ -321,23 +323,22 @@ def unstable_point_on_segment(p0, p1) -> Fraction:
     return Fraction(1, 2)  # pragma: no cover - a failing segment always has a failing point
 
 
-def check_family(family: PolynomialFamily, dask=None) -> RobustVerdict:
-    """Robust stability of any family (the exact test set of its :class:`PolynomialFamily`).
+def decide_test_set(family: PolynomialFamily, dask=None) -> RobustVerdict:
+    """The verdict of a family's exact finite test set (the engine behind :func:`check`).
 
     Points are decided by the float Routh test where it leaves no doubt and
     exactly otherwise; segments by a float Bialas test where it leaves no
     doubt and by the exact segment test otherwise.  With ``dask``
     (``"local"``, an address or a Client) the segments are decided in chunks
-    on dask workers: the same exact verdicts.
+    on dask workers: the same exact verdicts.  A discrete family: the edge
+    theorem on the unit disc.
 
     Examples
     --------
     >>> from kharitonov_ude import IntervalPolynomial
-    >>> check_family(IntervalPolynomial([9.5, 14, 6, 1], [10.5, 18, 8, 1]).family()).robustly_stable
+    >>> decide_test_set(IntervalPolynomial([9.5, 14, 6, 1], [10.5, 18, 8, 1]).family()).robustly_stable
     True
     """
-    if not isinstance(family, PolynomialFamily):
-        raise SpecError("family", f"expected a PolynomialFamily, got {describe(family)}")
     if family.domain == "discrete":
         return _check_schur(family)
     tests = family.tests
@@ -425,6 +426,125 @@ def _check_schur(family: PolynomialFamily) -> RobustVerdict:
                          segments, coeffs, member)
 
 
+def family_dependence(family) -> str:
+    """``"box"`` (generalized Kharitonov test set), ``"affine"`` (edges), ``"multilinear"`` or ``"polynomial"``.
+
+    Examples
+    --------
+    >>> import kharitonov_ude as ku
+    >>> family_dependence(ku.UncertainPolynomial("s^2 + a s + b", {"a": (1, 2), "b": (1, 3)}).family())
+    'box'
+    """
+    if family.is_mapping:
+        return family.dependence
+    return "affine" if family.method == "edges" else "box"
+
+
+def mapping_family_verdict(family, budget: int | None = None, dask=None) -> RobustVerdict:
+    """The verdict of a family multilinear or polynomial in its parameters: the mapping theorem
+    (:func:`kharitonov_ude.check_multilinear`), None when ``budget`` runs out first.
+
+    Examples
+    --------
+    >>> import kharitonov_ude as ku
+    >>> fam = ku.UncertainPolynomial("(s + a)(s + b)(s + 1) + 1/2", {"a": (1, 2), "b": (1, 2)}).family()
+    >>> v = mapping_family_verdict(fam)
+    >>> v.robustly_stable, v.method, v.mapping["certified_fraction"]
+    (True, 'mapping', 1.0)
+    """
+    from ._mapping import MAPPING_BUDGET, check_multilinear
+
+    result = check_multilinear(family.characteristic, family.box(), MAPPING_BUDGET if budget is None else budget,
+                               dask=dask)
+    counterexample = coeffs = member = None
+    if result.counterexample is not None:
+        q = [result.counterexample[n] for n in family.names]
+        counterexample = tuple(float(x) for x in q)
+        coeffs = tuple(float(c) for c in result.counterexample_coefficients)
+        member = {"parameters": dict(zip(family.names, counterexample)),
+                  "parameters_exact": {n: str(x) for n, x in zip(family.names, q)}}
+    mapping = {"certified_fraction": result.certified_fraction, "boxes": result.boxes, "budget": result.budget,
+               "open_boxes": result.open_boxes}
+    return RobustVerdict(result.robustly_stable, (), counterexample, family.kind, (), "mapping", family.reason,
+                         (), coeffs, member, family.dependence, mapping)
+
+
+def check(target, *, T: float | None = None, budget: int | None = None, dask=None) -> RobustVerdict:
+    """Robust stability of any model: the one front door for verdicts.
+
+    A UDE design (canonical or in physical parameters), an interval
+    polynomial, a fixed-controller loop, an affine polytope, a polynomial or
+    a loop in named parameters, or a family model (``model.family()``): the
+    same verdict, with the same fields, whichever is passed.  The family's
+    exact finite test set decides it, or, for a family multilinear or
+    polynomial in its parameters, the mapping theorem.
+
+    Parameters
+    ----------
+    target
+        Any model of a registered kind (:mod:`kharitonov_ude.families._kinds`) or its family model.
+    T : float, optional
+        The filter time constant, overriding the design's own (UDE designs only; refused for the
+        kinds without one).
+    budget : int, optional
+        Most sub-boxes the mapping test examines (families multilinear or
+        polynomial in their parameters; default
+        :data:`kharitonov_ude.analysis._mapping.MAPPING_BUDGET`).  When it runs
+        out the verdict's ``robustly_stable`` is None.  A finite test set needs no budget.
+    dask : None, str or distributed.Client
+        Run the mapping test's sub-boxes, or a long list of segments (edges),
+        on dask (``"local"`` or a scheduler address); same answer.
+
+    Returns
+    -------
+    RobustVerdict
+        ``robustly_stable`` True, False or None (budget); ``method``; an
+        unstable member as ``counterexample`` (its parameters),
+        ``counterexample_coefficients`` (its polynomial) and
+        ``counterexample_member`` (as the JSON shows it); the design warnings
+        of a UDE design; ``dependence`` for a family in named parameters.
+
+    Examples
+    --------
+    >>> from kharitonov_ude import IntervalPolynomial, example
+    >>> check(example("servo")).method
+    'vertices'
+    >>> check(example("first-order"), T=2.0).robustly_stable        # the design's own T = 0.5; T < 1 is needed
+    False
+    >>> p = IntervalPolynomial([1, -1, 1], [2, 2, 1])
+    >>> check(p).counterexample_coefficients == check(p.family()).counterexample_coefficients == (1.0, -1.0, 1.0)
+    True
+    """
+    from ..families._kinds import family_of, kind_of
+
+    family = family_of(target, T, "a robustness check")  # a model of a registered kind, T only where it has one
+    if family.is_mapping:
+        verdict = mapping_family_verdict(family, budget, dask)
+    else:
+        verdict = decide_test_set(family, dask)
+        if family.kind == "parametric":
+            verdict = replace(verdict, dependence=family_dependence(family))
+    if kind_of(target).has_T:
+        verdict = replace(verdict, warnings=target.warn())
+    return verdict
+
+
+def check_family(family: PolynomialFamily, dask=None) -> RobustVerdict:
+    """Robust stability of a family model: :func:`check` (kept as the documented name).
+
+    Examples
+    --------
+    >>> from kharitonov_ude import IntervalPolynomial
+    >>> check_family(IntervalPolynomial([9.5, 14, 6, 1], [10.5, 18, 8, 1]).family()).robustly_stable
+    True
+    """
+    from ..families._kinds import FAMILY_KIND, kind_of
+
+    if kind_of(family) is not FAMILY_KIND:
+        raise SpecError("family", f"expected a PolynomialFamily, got {describe(family)}")
+    return check(family, dask=dask)
+
+
 def check_design(design: UDEDesign, T: float | None = None) -> RobustVerdict:
     """Robust stability of a UDE design over its whole plant box (the paper's theorem, generalised).
 
@@ -456,9 +576,7 @@ def check_design(design: UDEDesign, T: float | None = None) -> RobustVerdict:
     >>> check_design(example("servo")).robustly_stable
     True
     """
-    design = ude_design("design", design)
-    verdict = check_family(design.family(T))
-    return replace(verdict, warnings=design.warn())
+    return check(ude_design("design", design), T=T)
 
 
 def check_interval_polynomial(family: IntervalPolynomial) -> RobustVerdict:
@@ -475,47 +593,4 @@ def check_interval_polynomial(family: IntervalPolynomial) -> RobustVerdict:
     >>> check_interval_polynomial(fam).robustly_stable
     True
     """
-    family = interval_polynomial("family", family)
-    verdict = check_family(family.family())
-    return replace(verdict, counterexample_coefficients=None, counterexample_member=None)
-
-
-def check(target, *, budget: int | None = None, dask=None) -> RobustVerdict:
-    """Robust stability of any model: a UDE design, an interval polynomial, an
-    interval-plant loop, an affine polytope, a model in named parameters
-    (anything with ``.family()``) or a family model.
-
-    Parameters
-    ----------
-    target
-    budget : int, optional
-        Most sub-boxes the mapping test examines (families multilinear or
-        polynomial in their parameters; default
-        :data:`kharitonov_ude.analysis._mapping.MAPPING_BUDGET`).  When it runs
-        out the verdict's ``robustly_stable`` is None.
-    dask : None, str or distributed.Client
-        Run the mapping test's sub-boxes, or a long list of segments (edges),
-        on dask (``"local"`` or a scheduler address); same answer.
-
-    Examples
-    --------
-    >>> from kharitonov_ude import example
-    >>> check(example("servo")).method
-    'vertices'
-    """
-    from ..families._parametric_family import ParametricFamily
-    from ..families._parametric_models import is_parametric_model
-
-    if isinstance(target, ParametricFamily) or is_parametric_model(target):
-        from ._parametric_check import check_parametric
-
-        return check_parametric(target, budget=budget, dask=dask)
-    if isinstance(target, UDEDesign):
-        return check_design(target)
-    if isinstance(target, IntervalPolynomial):
-        return check_interval_polynomial(target)
-    if isinstance(target, PolynomialFamily):
-        return check_family(target, dask=dask)
-    if hasattr(target, "family") and callable(target.family) and not hasattr(target, "design"):
-        return check_family(target.family(), dask=dask)
-    return check_family(family_of(target), dask=dask)
+    return check(interval_polynomial("family", family))
