@@ -318,8 +318,8 @@ def test_model_constructors_refuse_bad_arguments():
         design.vertex_polynomials(T="0.1")
     with pytest.raises(SpecError, match="^controller.k"):
         design.with_k(5.0)
-    with pytest.raises(SpecError, match="^controller.T: a filter time constant is required"):
-        check_design(UDEDesign(plant, ref))
+    with pytest.raises(SpecError, match=r"^controller.T: missing required key \(a robustness check needs the filter"):
+        check_design(UDEDesign(plant, ref))  # the message the command line gives too (docs/errors.md)
     with pytest.raises(SpecError, match="^plant.b: the input gain b must be non-zero"):
         IntervalPlant([0.0], [0.0], [1.0], b=-0.0)
     with pytest.raises(SpecError, match="^lower: expected a list of numbers"):

@@ -44,7 +44,7 @@ import numpy as np
 
 from .._errors import SpecError
 from .._validate import describe
-from ..families._parametric import ParametricPolynomial, multiply_terms
+from ..families._parametric import ParametricPolynomial, multiply_terms, parametric_polynomial
 from ..stability._oneparam import exact_number
 from ..stability._routh import hurwitz_exact, hurwitz_float_verdicts
 from ..stability._segments import bialas_float, segment_is_stable_exact
@@ -478,8 +478,7 @@ def check_multilinear(polynomial: ParametricPolynomial, box, budget: int = MAPPI
     >>> r.robustly_stable, r.to_dict()["counterexample"]["parameters"]
     (False, {'q1': 0.0, 'q2': 0.0})
     """
-    if not isinstance(polynomial, ParametricPolynomial):
-        raise SpecError("polynomial", f"expected a ParametricPolynomial, got {describe(polynomial)}")
+    polynomial = parametric_polynomial("polynomial", polynomial)
     if isinstance(budget, bool) or not isinstance(budget, int) or budget < 1:
         raise SpecError("budget", f"expected a positive whole number of boxes, got {describe(budget)}")
     if polynomial.is_zero:

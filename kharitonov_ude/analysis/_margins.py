@@ -38,10 +38,9 @@ import numpy as np
 
 from ..exact import _realroots as rr
 from .._errors import SpecError
-from .._validate import design_or_family, real_number
+from .._validate import real_number
 from ..families._family import PolynomialFamily
-from ..families._model import UDEDesign
-from ._montecarlo import family_of
+from ..families._kinds import family_of, filter_constant, is_ude_loop
 from ..stability._routh import hurwitz_float_verdicts
 from ..stability._routh import hurwitz_exact
 from ..stability._oneparam import affine_family, stable_pieces
@@ -223,14 +222,8 @@ def _decay(family: PolynomialFamily) -> DecayRate:
 
 def _margin_family(target, multilinear: bool = False) -> PolynomialFamily:
     """The family of ``target`` for the edge theorem; with ``multilinear`` a ParametricFamily passes too."""
-    from ..families._parametric_family import ParametricFamily
-    from ..families._parametric_models import ParametricUDEDesign
-
-    target = design_or_family("design", target)
-    if isinstance(target, (UDEDesign, ParametricUDEDesign)) and target.T is None:
-        raise SpecError("controller.T", "missing required key (the margins need the filter time constant)")
-    family = family_of(target)
-    if isinstance(family, ParametricFamily) and not multilinear:
+    family = family_of(target, purpose="the margins", field="design")
+    if family.is_mapping and not multilinear:
         free = [n for n, lo, hi in zip(family.names, family.lower, family.upper) if lo != hi]
         raise SpecError("parameters", f"the coefficients are {family.dependence} in the parameters "
                         f"({', '.join(free)}): the decay rate, damping and box scaling are computed by the edge "
@@ -254,11 +247,9 @@ def decays_faster_than(target, alpha) -> bool:
     >>> decays_faster_than(d, 0.49), decays_faster_than(d, 0.5)
     (True, False)
     """
-    from ..families._parametric_family import ParametricFamily
-
     alpha = Fraction(real_number("alpha", alpha)) if not isinstance(alpha, Fraction) else alpha
     family = _margin_family(target, multilinear=True)
-    if isinstance(family, ParametricFamily):  # one exact mapping verdict on p(s - alpha, q); its budget is a no
+    if family.is_mapping:  # one exact mapping verdict on p(s - alpha, q); its budget is a no
         from ._parametric_check import mapping_verdict, shifted
 
         verdict = mapping_verdict(shifted(family.characteristic, alpha), family.box())
@@ -285,10 +276,8 @@ def decay_rate(target) -> float:
     >>> round(decay_rate(example("first-order").with_T(0.5)), 6)
     0.5
     """
-    from ..families._parametric_family import ParametricFamily
-
     family = _margin_family(target, multilinear=True)
-    if isinstance(family, ParametricFamily):
+    if family.is_mapping:
         from ._parametric_check import mapping_decay_rate
 
         return float(mapping_decay_rate(family)[0])
@@ -555,22 +544,14 @@ def margins(target, exact: bool = False) -> Margins:
         raise SpecError("exact", f"expected True or False, got {exact!r}")
     from dataclasses import replace
 
-    from ..families._parametric_family import ParametricFamily
-    from ..families._parametric_models import ParametricUDEDesign
-
-    target = design_or_family("design", target)
-    ude = isinstance(target, (UDEDesign, ParametricUDEDesign))  # canonical or in named parameters
-    T = target.T if ude else None
-    k = tuple(target.k) if ude else ()
-    if ude and T is None:
-        raise SpecError("controller.T", "missing required key (the margins need the filter time constant)")
-    family = family_of(target)
-    if isinstance(family, ParametricFamily):  # multilinear: bisection on exact mapping verdicts
+    family = family_of(target, purpose="the margins", field="design")
+    T = filter_constant(target, "the margins")  # None for a kind without a filter time constant
+    k = tuple(target.k) if is_ude_loop(target) else ()
+    if family.is_mapping:  # multilinear: bisection on exact mapping verdicts
         from ._parametric_check import mapping_margins
 
         zeta, where = _mapping_damping(family)
         return replace(mapping_margins(family), T=T, k=k, damping_ratio=zeta, damping_limit=where)
-    family = _margin_family(target)
     bs = _box_scaling(family, exact)
     if family.domain == "discrete":
         radius, where = _extreme(family, "spectral_radius")
@@ -647,7 +628,7 @@ def damping_ratio(target) -> float:
     0.9418
     """
     family = _margin_family(target, multilinear=True)
-    if not isinstance(family, PolynomialFamily):
+    if family.is_mapping:
         if family.dependence != "multilinear":
             raise SpecError("parameters", "the coefficients are polynomial in the parameters: the damping ratio "
                             "needs a family affine or multilinear in them (the hull of the vertex images)")

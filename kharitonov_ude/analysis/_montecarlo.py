@@ -14,7 +14,8 @@ import numpy as np
 from .._errors import SpecError
 from ..families._family import PolynomialFamily
 from ..stability._routh import is_hurwitz_columns
-from .._validate import design_or_family, real_matrix, whole_number
+from .._validate import real_matrix, whole_number
+from ..families._kinds import family_of  # the one way to a model's family (kept here as a name)
 
 __all__ = ["MonteCarloResult", "monte_carlo", "sample_members", "sample_roots", "companion_roots", "damping_of_rows",
            "family_of"]
@@ -65,22 +66,6 @@ class MonteCarloResult:
             "corners": self.corners,
             "seed": self.seed,
         }
-
-
-def family_of(target) -> PolynomialFamily:
-    """The family model of any analysable target (a UDE design needs its ``T``).
-
-    Examples
-    --------
-    >>> from kharitonov_ude import example
-    >>> family_of(example("servo")).kind
-    'ude'
-    """
-    from ..families._parametric_family import ParametricFamily
-
-    target = design_or_family("target", target)
-    # a ParametricFamily (multilinear) samples like a PolynomialFamily
-    return target if isinstance(target, (PolynomialFamily, ParametricFamily)) else target.family()
 
 
 def _box(family: PolynomialFamily):

@@ -27,6 +27,7 @@ from fractions import Fraction
 
 from .._errors import SpecError
 from .._validate import ude_design
+from ..families._kinds import is_ude_loop
 from ..families._model import VERTEX_NAMES, UDEDesign
 from ..stability._oneparam import polynomial_family, stable_pieces, to_range
 
@@ -102,26 +103,9 @@ class AdmissibleT:
 
 
 def element_polynomials_in_T(design: UDEDesign) -> list[tuple[str, tuple, tuple | None]]:
-    """Each element of the design's test set as polynomials in ``s`` and ``T``, exactly.
-
-    ``(name, start, end)`` with ``start[i][k]`` the coefficient of ``s^i T^k``
-    (``end`` None for a point).  The test set's structure (which vertices or
-    segments) does not depend on ``T``; only the polynomials do.
-    """
-    A, B, C = design.pc_parts_in_T()
-    fam = design.family(1.0)
-    g = fam.gain_index
-
-    def at(member):
-        r = design.gain_ratio(member[g] if g is not None else None)
-        out = [[a + (r - 1) * b for a, b in zip(ra, rb)] for ra, rb in zip(A, B)]
-        for j, c in enumerate(C):
-            fj = Fraction(member[j])
-            if fj:
-                out = [[x + r * fj * y for x, y in zip(ro, rc)] for ro, rc in zip(out, c)]
-        return tuple(tuple(row) for row in out)
-
-    return [(t.name, at(t.start_member), None if t.end_member is None else at(t.end_member)) for t in fam.tests]
+    """Each element of the design's test set as polynomials in ``s`` and ``T``, exactly
+    (:meth:`UDEDesign.element_polynomials_in_T`, as every UDE loop kind has it)."""
+    return design.element_polynomials_in_T()
 
 
 def vertex_families(design: UDEDesign) -> dict[str, list[list[Fraction]]]:
@@ -173,11 +157,11 @@ def admissible_T(design: UDEDesign, exact: bool = False, *, budget=None, toleran
     >>> r.T_max, r.T_max_exact
     (1.0, 1)
     """
-    from ..families._parametric_models import ParametricUDEDesign
-
     if not isinstance(exact, bool):
         raise SpecError("exact", f"expected True or False, got {exact!r}")
-    if isinstance(design, ParametricUDEDesign) and not design.has_finite_T_test_set():
+    if not is_ude_loop(design):  # the kinds without a filter time constant: one line saying what was meant
+        ude_design("design", design)
+    if not design.has_finite_T_test_set():
         from ._mapping import MAPPING_BUDGET
         from ._trange_bounds import T_BOUNDS_TOLERANCE, admissible_T_bounds
 
@@ -190,11 +174,7 @@ def admissible_T(design: UDEDesign, exact: bool = False, *, budget=None, toleran
         if value is not None:  # a finite test set: the exact set, no mapping test to tune
             raise SpecError(name, "applies to the certified bounds of a loop in physical parameters with no finite "
                             "test set (multilinear); this design's admissible T set is exact")
-    if isinstance(design, ParametricUDEDesign):  # a plant in physical parameters: its own test set in (s, T)
-        elements = design.element_polynomials_in_T()
-    else:
-        design = ude_design("design", design)
-        elements = element_polynomials_in_T(design)
+    elements = design.element_polynomials_in_T()  # canonical or in physical parameters: the loop's own test set
     if any(end is not None for _, _, end in elements):
         return _admissible_T_segments(design, elements, exact)
     names = [name for name, _, _ in elements]

@@ -270,9 +270,9 @@ def admissible_T_bounds(model, *, budget: int = MAPPING_BUDGET, tolerance: float
     >>> round(r.T_max_upper, 6), round(12 / 11, 6), r.gap < 1e-3, r.limiting
     (1.090909, 1.090909, True, ({'f': Fraction(2, 1)},))
     """
-    from ..families._parametric_models import ParametricUDEDesign
+    from ..families._kinds import kind_named, kind_of
 
-    if not isinstance(model, ParametricUDEDesign):
+    if kind_of(model) is not kind_named("parametric_ude"):
         raise SpecError("model", "expected a ParametricUDEDesign (a UDE loop in named parameters), got "
                         f"{describe(model)}")
     if isinstance(budget, bool) or not isinstance(budget, int) or budget < 1:

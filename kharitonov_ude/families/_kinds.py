@@ -246,7 +246,7 @@ def check_T(kind: ModelKind, T) -> None:
         raise SpecError("T", f"{kind.display} has no filter time constant T; leave out T")
 
 
-def family_of(target, T=None, purpose: str = "a robustness check"):
+def family_of(target, T=None, purpose: str = "a robustness check", field: str = "target"):
     """The family model of any model (a family model is its own), with ``T`` overriding a UDE loop's.
 
     Parameters
@@ -258,6 +258,8 @@ def family_of(target, T=None, purpose: str = "a robustness check"):
         for the other kinds.
     purpose : str
         Names the analysis in the message when a UDE loop has no ``T``.
+    field : str
+        Names the argument in the message when ``target`` is not a model.
 
     Examples
     --------
@@ -271,7 +273,7 @@ def family_of(target, T=None, purpose: str = "a robustness check"):
     """
     from .._validate import design_or_family
 
-    kind = kind_of(design_or_family("target", target))
+    kind = kind_of(design_or_family(field, target))
     check_T(kind, T)
     if kind.key == "family":
         return target

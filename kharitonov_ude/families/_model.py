@@ -405,6 +405,39 @@ class UDEDesign:
         m = len(A)
         return _pad2(A, m), _pad2(B, m), tuple(_pad2(c, m) for c in C)
 
+    def has_finite_T_test_set(self) -> bool:
+        """True: the canonical box has one finite test set valid for every ``T > 0`` (the UDE loop protocol)."""
+        return True
+
+    def element_polynomials_in_T(self) -> list[tuple[str, tuple, tuple | None]]:
+        """Each element of the test set as polynomials in ``s`` and ``T``, exactly: ``(name, start, end)``
+        with ``start[i][k]`` the coefficient of ``s^i T^k`` (``end`` None for a point).
+
+        The test set's structure (which vertices or segments) does not depend on ``T``; only the
+        polynomials do.
+
+        Examples
+        --------
+        >>> from kharitonov_ude import example
+        >>> name, start, end = example("first-order").element_polynomials_in_T()[0]
+        >>> name, [[float(c) for c in row] for row in start], end       # 1 + (1 - T) s + T s^2: T < 1
+        ('P11', [[1.0, 0.0], [1.0, -1.0], [0.0, 1.0]], None)
+        """
+        A, B, C = self.pc_parts_in_T()
+        fam = self.family(1.0)
+        g = fam.gain_index
+
+        def at(member):
+            r = self.gain_ratio(member[g] if g is not None else None)
+            out = [[a + (r - 1) * b for a, b in zip(ra, rb)] for ra, rb in zip(A, B)]
+            for j, c in enumerate(C):
+                fj = Fraction(member[j])
+                if fj:
+                    out = [[x + r * fj * y for x, y in zip(ro, rc)] for ro, rc in zip(out, c)]
+            return tuple(tuple(row) for row in out)
+
+        return [(t.name, at(t.start_member), None if t.end_member is None else at(t.end_member)) for t in fam.tests]
+
     def multiplier_is_special(self) -> bool:
         """Whether ``Df - Nf`` has the generalized Kharitonov theorem's special form (vertices suffice)."""
         n = len(self.filter_den)

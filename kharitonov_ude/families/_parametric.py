@@ -23,7 +23,8 @@ import numpy as np
 from .._errors import SpecError
 from .._validate import describe
 
-__all__ = ["ParametricPolynomial", "format_polynomial", "format_number", "check_names", "from_terms", "multiply_terms"]
+__all__ = ["ParametricPolynomial", "format_polynomial", "format_number", "check_names", "from_terms", "multiply_terms",
+           "parametric_polynomial"]
 
 
 #: Significant digits of the numbers in :meth:`ParametricPolynomial.to_text` and :func:`format_polynomial`.
@@ -591,6 +592,21 @@ class ParametricPolynomial:
             "coefficients": [[[list(e), str(c)] for e, c in coeff] for coeff in self.coefficients],
             "text": self.to_text(),
         }
+
+
+def parametric_polynomial(field: str, value) -> "ParametricPolynomial":
+    """``value`` if it is a :class:`ParametricPolynomial`, else a one-line SpecError naming ``field``.
+
+    Examples
+    --------
+    >>> parametric_polynomial("polynomial", "s + a")
+    Traceback (most recent call last):
+    ...
+    kharitonov_ude._errors.SpecError: polynomial: expected a ParametricPolynomial, got the string 's + a'
+    """
+    if not isinstance(value, ParametricPolynomial):
+        raise SpecError(field, f"expected a ParametricPolynomial, got {describe(value)}")
+    return value
 
 
 def multiply_terms(a: Mapping, b: Mapping) -> dict:
