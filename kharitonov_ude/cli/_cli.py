@@ -20,7 +20,8 @@ from pathlib import Path
 import numpy as np
 
 from .._errors import KharitonovError, KharitonovWarning, SpecError
-from ._format import STABLE_BECAUSE, segment_lines
+from ..families._kinds import counted, family_of, kind_of
+from ._format import segment_lines, stable_because
 from ._format import format_number as _fmt
 from ._format import format_poly as _poly
 from ._format import format_real_part as _fmt_re
@@ -212,11 +213,12 @@ def _header(spec) -> list[str]:
                 f"{loop.family().degree}"]
     time = " (discrete time: Schur stability, roots in |z| < 1)" if spec.polytope.domain == "discrete" else ""
     return [f"{spec.name}: affine polytope of degree {spec.polytope.family().degree} in "
-            f"{len(spec.polytope.names)} parameters ({', '.join(spec.polytope.names)}){time}"]
+            f"{counted(len(spec.polytope.names), 'parameter')} ({', '.join(spec.polytope.names)}){time}"]
 
 
 def _table(spec, verdict, mc) -> str:
     lines = _header(spec)
+    domain = family_of(spec.target).domain
     if verdict.vertices:
         if spec.kind == "ude" and verdict.method == "vertices":
             lines.append("the theorem's four polynomials Pm + Pk + T s P_pq:")
@@ -230,10 +232,10 @@ def _table(spec, verdict, mc) -> str:
             lines.append(f"  {v.name:<{width}}{'yes' if v.hurwitz else 'NO':<9}{_fmt_re(v.max_real_part):>14}   "
                          f"{_poly(v.coefficients)}")
     if verdict.segments:
-        lines += segment_lines(verdict.segments, lambda sg: f"{_poly(sg.start)} -- {_poly(sg.end)}")
+        lines += segment_lines(verdict.segments, lambda sg: f"{_poly(sg.start)} -- {_poly(sg.end)}", domain)
     lines.append(f"method: {verdict.method}: {verdict.reason}")
     if verdict.robustly_stable:
-        what = STABLE_BECAUSE[verdict.method]
+        what = stable_because(verdict.method, domain)
         if spec.kind in ("ude", "interval") and verdict.method == "vertices":
             what = "all four vertex polynomials are Hurwitz"
         lines.append(f"verdict: ROBUSTLY STABLE ({what})")
@@ -352,9 +354,7 @@ def _write_spec(spec, result, args) -> None:
 
 def _synthesis_target(design) -> str:
     """The first line's description of what is synthesised for."""
-    from ..families._parametric_models import ParametricUDEDesign
-
-    if isinstance(design, ParametricUDEDesign):
+    if kind_of(design).name == "parametric":  # a UDE loop in physical parameters
         ranges = ", ".join(f"{n} in [{lo:g}, {hi:g}]" for n, (lo, hi) in design.parameters.items())
         return f"controller order n = {design.n}, den = {design.den.to_text(6)} with {ranges}"
     return f"plant order n = {design.n}"

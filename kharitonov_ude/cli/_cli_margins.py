@@ -8,7 +8,7 @@ from __future__ import annotations
 import json
 import sys
 
-from .._errors import SpecError
+from ..families._kinds import filter_constant, is_ude_loop, require_analysis
 from ._format import format_vector as _vec
 
 
@@ -77,9 +77,7 @@ def format_exact_intervals(intervals) -> str:
 
 
 def _require_design(spec, option: str):
-    if spec.kind != "ude":
-        raise SpecError(option, "needs a UDE design ([plant], [reference], [controller]); this spec holds an interval polynomial")
-    return spec.design
+    return require_analysis(option, spec.target, "t_range")  # the kind's own name when it has no T
 
 
 def t_range_report(spec, exact: bool):
@@ -123,10 +121,9 @@ def margins_report(spec, exact: bool):
     from ..analysis._margins import margins
 
     target = spec.target
-    if spec.kind == "ude":
+    if is_ude_loop(target):
         design = spec.design
-        if design.T is None:
-            raise SpecError("controller.T", "missing required key (--margins needs the filter time constant)")
+        filter_constant(design, "--margins")
         lines = [f"{spec.name}: robustness margins at T = {design.T:g}, k = {list(design.k)}"]
         what = "f = "
     else:

@@ -13,9 +13,10 @@ import sys
 import warnings
 
 from .._errors import KharitonovWarning, SpecError
+from ..families._kinds import filter_constant, is_ude_loop, kind_of, require_analysis
 from ._format import format_number as _fmt
 from ._format import format_poly as _poly
-from ._format import STABLE_BECAUSE, format_real_part, segment_lines
+from ._format import format_real_part, segment_lines, stable_because
 
 EXIT_STABLE, EXIT_UNSTABLE, EXIT_UNDECIDED = 0, 1, 3
 
@@ -31,38 +32,47 @@ def _box(model) -> str:
     return ", ".join(parts) or "none"
 
 
-def _model_kind(model) -> str:
-    from ..families._parametric_models import ParametricPlantLoop, ParametricUDEDesign
+#: The JSON ``model`` of each kind in named parameters (by its registry key).
+JSON_MODEL = {"parametric_ude": "ude", "parametric_loop": "interval_plant", "parametric_polynomial": "polynomial"}
 
-    if isinstance(model, ParametricUDEDesign):
-        return "ude"
-    return "interval_plant" if isinstance(model, ParametricPlantLoop) else "polynomial"
+
+def _model_kind(model) -> str:
+    return JSON_MODEL[kind_of(model).key]
+
+
+def _ude_header(spec, model) -> list[str]:
+    num = model.num.to_text(6)
+    plant = f"den(s) y = {'' if num == '1' else num + ' '}u + d with den = {model.den.to_text(6)}"
+    lines = [f"{spec.name}: UDE design around the plant {plant}; controller order n = {model.n}, "
+             f"T = {_fmt(model.T)}, k = {list(model.k)}"]
+    if not model.default_filter:
+        lines[0] += f", filter {list(model.filter_num)}/{list(model.filter_den)} in T s"
+    lines.append(f"  parameters: {_box(model)}")
+    pa = _poly(tuple(model.a) + (1.0,))
+    lines.append(f"  the controller's model: Pa = {pa}, b0 = {_fmt(model.b_nominal)}")
+    lines.append(f"  Pc = {model.characteristic().to_text(6)}")
+    return lines
+
+
+def _loop_header(spec, model) -> list[str]:
+    lines = [f"{spec.name}: fixed controller ({_poly(model.controller_num)})/({_poly(model.controller_den)}) "
+             f"around the plant ({model.plant_num.to_text(6)})/({model.plant_den.to_text(6)}), unity feedback"]
+    lines.append(f"  parameters: {_box(model)}")
+    lines.append(f"  Nc Np + Dc Dp = {model.characteristic().to_text(6)}")
+    return lines
+
+
+def _polynomial_header(spec, model) -> list[str]:
+    return [f"{spec.name}: polynomial {model.polynomial.to_text(6)}", f"  parameters: {_box(model)}"]
+
+
+#: The first lines of the report of each kind in named parameters (by its registry key).
+HEADERS = {"parametric_ude": _ude_header, "parametric_loop": _loop_header, "parametric_polynomial": _polynomial_header}
 
 
 def header(spec) -> list[str]:
     """The first lines of the report: what the spec holds, its parameters, the controller's model."""
-    from ..families._parametric_models import ParametricPlantLoop, ParametricUDEDesign
-
-    model = spec.parametric
-    if isinstance(model, ParametricUDEDesign):
-        num = model.num.to_text(6)
-        plant = f"den(s) y = {'' if num == '1' else num + ' '}u + d with den = {model.den.to_text(6)}"
-        lines = [f"{spec.name}: UDE design around the plant {plant}; controller order n = {model.n}, "
-                 f"T = {_fmt(model.T)}, k = {list(model.k)}"]
-        if not model.default_filter:
-            lines[0] += f", filter {list(model.filter_num)}/{list(model.filter_den)} in T s"
-        lines.append(f"  parameters: {_box(model)}")
-        pa = _poly(tuple(model.a) + (1.0,))
-        lines.append(f"  the controller's model: Pa = {pa}, b0 = {_fmt(model.b_nominal)}")
-        lines.append(f"  Pc = {model.characteristic().to_text(6)}")
-        return lines
-    if isinstance(model, ParametricPlantLoop):
-        lines = [f"{spec.name}: fixed controller ({_poly(model.controller_num)})/({_poly(model.controller_den)}) "
-                 f"around the plant ({model.plant_num.to_text(6)})/({model.plant_den.to_text(6)}), unity feedback"]
-        lines.append(f"  parameters: {_box(model)}")
-        lines.append(f"  Nc Np + Dc Dp = {model.characteristic().to_text(6)}")
-        return lines
-    return [f"{spec.name}: polynomial {model.polynomial.to_text(6)}", f"  parameters: {_box(model)}"]
+    return HEADERS[kind_of(spec.parametric).key](spec, spec.parametric)
 
 
 def _verdict_lines(verdict, family) -> list[str]:
@@ -83,7 +93,7 @@ def _verdict_lines(verdict, family) -> list[str]:
                                lambda sg: f"{_members(names, sg.start_member)} -- {_members(names, sg.end_member)}")
     lines.append(f"method: {verdict.method} (dependence: {verdict.dependence}): {verdict.reason}")
     if verdict.robustly_stable:
-        what = STABLE_BECAUSE.get(verdict.method)
+        what = stable_because(verdict.method, family.domain)
         if verdict.method == "mapping":
             boxes = verdict.mapping["boxes"]
             what = ("the mapping theorem certifies the whole box at once" if boxes == 1 else
@@ -145,9 +155,7 @@ def run_check(spec, args, prog: str) -> int:
                 line += ", e.g. " + _members(family.names, mc.unstable_sample)
             lines.append(line)
         if args.plot:
-            from ..families._family import PolynomialFamily
-
-            left = "value sets" if isinstance(family, PolynomialFamily) else "values of sampled members"  # exact or sampled
+            left = "values of sampled members" if family.is_mapping else "value sets"  # sampled or exact
             lines.append(f"figure written to {args.plot} ({left} and a root cloud of {plot_samples} sampled members)")
         print("\n".join(lines))
     if verdict.robustly_stable is None:
@@ -173,14 +181,8 @@ def _write_plot(model, verdict, args) -> int:
 
 
 def _require_ude(spec, option: str):
-    from ..families._parametric_models import ParametricUDEDesign
-
-    model = spec.parametric
-    if not isinstance(model, ParametricUDEDesign):
-        what = "a fixed controller around a plant" if _model_kind(model) == "interval_plant" else "a polynomial"
-        raise SpecError(option, f"needs a UDE design ([plant] den, [reference], [controller]); this spec holds {what}, "
-                        "which has no filter time constant T")
-    return model
+    analysis = "synthesis" if option == "--synthesize" else "t_range"
+    return require_analysis(option, spec.parametric, analysis, "a UDE design ([plant] den, [reference], [controller])")
 
 
 def t_range_report(spec, exact: bool, budget=None, dask=None):
@@ -250,17 +252,15 @@ def t_range_bounds_text(name: str, model, result) -> str:
 def margins_report(spec, exact: bool):
     """``(dict for JSON, text)`` of the margins of a family in named parameters (affine families)."""
     from ..analysis._margins import margins
-    from ..families._parametric_models import ParametricUDEDesign
 
     model = spec.parametric
-    if isinstance(model, ParametricUDEDesign) and model.T is None:
-        raise SpecError("controller.T", "missing required key (--margins needs the filter time constant)")
+    filter_constant(model, "--margins")
     result = margins(model, exact=exact)
     out = result.to_dict()
     if exact and result.box_scaling_exact is not None:
         out["box_scaling_exact"] = str(result.box_scaling_exact)
     names = model.names
-    where_t = f" at T = {model.T:g}, k = {list(model.k)}" if isinstance(model, ParametricUDEDesign) else ""
+    where_t = f" at T = {model.T:g}, k = {list(model.k)}" if is_ude_loop(model) else ""
     lines = [f"{spec.name}: robustness margins{where_t}"]
     if result.decay_limit_kind == "member":  # a multilinear family: bisection on exact mapping verdicts
         lines[0] += " (multilinear: certified values from exact mapping verdicts and vertex polytopes)"
@@ -303,9 +303,7 @@ def margins_report(spec, exact: bool):
 
 def run_margins(spec, args, prog: str) -> int:
     """``--t-range`` and/or ``--margins`` of a spec in named parameters; 0 when computed."""
-    from ..families._parametric_models import ParametricUDEDesign
-
-    if isinstance(spec.parametric, ParametricUDEDesign):
+    if is_ude_loop(spec.parametric):
         for message in spec.parametric.design_warnings():
             print(f"{prog}: warning: {message}", file=sys.stderr)
     outs, texts = {}, []

@@ -8,7 +8,7 @@ from __future__ import annotations
 import json
 import math
 
-from .._errors import SpecError
+from ..families._kinds import require_analysis
 
 
 def _num(x) -> str:
@@ -21,10 +21,7 @@ def report(spec):
     """``(dict for JSON, text)`` of the worst case of a spec's UDE design or interval-plant loop."""
     from ..analysis._worstcase import worst_case
 
-    if spec.kind not in ("ude", "interval_plant"):
-        raise SpecError("--worst-case", "needs a UDE design ([plant], [reference], [controller]) or a fixed "
-                        "controller around an interval plant ([interval_plant], [fixed_controller]); this spec "
-                        f"holds {'an interval polynomial' if spec.kind == 'interval' else 'a ' + spec.kind.replace('_', ' ')}")
+    require_analysis("--worst-case", spec.target, "worst_case")  # names what the spec holds instead
     result = worst_case(spec.target)
     out = result.to_dict()
     if spec.kind == "ude":

@@ -7,7 +7,8 @@ from __future__ import annotations
 
 import math
 
-__all__ = ["format_number", "format_real_part", "format_vector", "format_poly", "segment_lines", "STABLE_BECAUSE"]
+__all__ = ["format_number", "format_real_part", "format_vector", "format_poly", "segment_lines", "STABLE_BECAUSE",
+           "stable_because", "stability_word"]
 
 
 def format_number(x) -> str:
@@ -67,7 +68,30 @@ STABLE_BECAUSE = {"vertices": "all vertex polynomials are Hurwitz", "segments": 
                   "edges": "every edge is Hurwitz"}
 
 
-def segment_lines(segments, ends) -> list[str]:
+def stability_word(domain: str) -> str:
+    """``"Hurwitz"`` for a continuous family, ``"Schur stable"`` for a discrete one (roots in ``|z| < 1``).
+
+    Examples
+    --------
+    >>> stability_word("continuous"), stability_word("discrete")
+    ('Hurwitz', 'Schur stable')
+    """
+    return "Schur stable" if domain == "discrete" else "Hurwitz"
+
+
+def stable_because(method: str, domain: str = "continuous") -> str | None:
+    """Why a family is robustly stable, by the method of its test set, in the words of its domain.
+
+    Examples
+    --------
+    >>> stable_because("edges"), stable_because("edges", "discrete")
+    ('every edge is Hurwitz', 'every edge is Schur stable')
+    """
+    what = STABLE_BECAUSE.get(method)
+    return None if what is None else what.replace("Hurwitz", stability_word(domain))
+
+
+def segment_lines(segments, ends, domain: str = "continuous") -> list[str]:
     """The verdict table's lines on the segments tested: how many failed, and the first ten failing ones,
     each shown by ``ends(segment)`` (its end polynomials, or its end members).
 
@@ -77,9 +101,14 @@ def segment_lines(segments, ends) -> list[str]:
     >>> segs = [S(name="a", hurwitz=True), S(name="b", hurwitz=False, start=(1, 1), end=(2, 1))]
     >>> segment_lines(segs, lambda sg: f"{format_poly(sg.start)} -- {format_poly(sg.end)}")
     ['2 segments tested exactly, 1 not Hurwitz:', '  b: s + 1 -- s + 2']
+    >>> segment_lines(segs[1:], lambda sg: "", "discrete")[0]
+    '1 segment tested exactly, 1 not Schur stable:'
     """
+    from ..families._kinds import counted
+
     failing = [sg for sg in segments if not sg.hurwitz]
-    lines = [f"{len(segments)} segments tested exactly, {len(failing)} not Hurwitz" + (":" if failing else "")]
+    lines = [f"{counted(len(segments), 'segment')} tested exactly, {len(failing)} not {stability_word(domain)}"
+             + (":" if failing else "")]
     lines += [f"  {sg.name}: {ends(sg)}" for sg in failing[:10]]
     if len(failing) > 10:
         lines.append(f"  ... and {len(failing) - 10} more")

@@ -35,8 +35,8 @@ ANALYSES = {
     "monte_carlo": "a model with a family",
     "margins": "a model with a family",
     "pictures": "a model with a family",
-    "t_range": "a UDE design ([plant], [reference], [controller]), which has a filter time constant T",
-    "synthesis": "a UDE design ([plant], [reference], [controller]), whose gains and T are designed",
+    "t_range": "a UDE design ([plant], [reference], [controller])",
+    "synthesis": "a UDE design ([plant], [reference], [controller])",
     "worst_case": "a UDE design ([plant], [reference], [controller]) or a fixed controller around an interval "
                   "plant ([interval_plant], [fixed_controller])",
 }
@@ -284,9 +284,9 @@ def family_of(target, T=None, purpose: str = "a robustness check", field: str = 
     return target.family()
 
 
-def require_analysis(field: str, target, analysis: str, holder: str = "this spec holds"):
-    """``target`` if its kind supports ``analysis``, else one line: what the analysis needs, what the target
-    is, and what it supports instead.
+def require_analysis(field: str, target, analysis: str, needs: str | None = None):
+    """``target`` if its kind supports ``analysis``, else one line: what the analysis needs, what the spec
+    holds (the kind's display name) and the options it supports instead.
 
     Examples
     --------
@@ -294,7 +294,7 @@ def require_analysis(field: str, target, analysis: str, holder: str = "this spec
     >>> require_analysis("--t-range", example("bck-6.1"), "t_range")
     Traceback (most recent call last):
     ...
-    kharitonov_ude._errors.SpecError: --t-range: needs a UDE design ([plant], [reference], [controller]), which has a filter time constant T; this spec holds an interval polynomial (it supports --check, --monte-carlo, --margins and --plot)
+    kharitonov_ude._errors.SpecError: --t-range: needs a UDE design ([plant], [reference], [controller]); this spec holds an interval polynomial, which has no filter time constant T (it supports --check, --monte-carlo, --margins and --plot)
     """
     kind = model_kind(field, target)
     if kind.supports(analysis):
@@ -303,7 +303,9 @@ def require_analysis(field: str, target, analysis: str, holder: str = "this spec
                "t_range": "--t-range", "synthesis": "--synthesize", "worst_case": "--worst-case"}
     supported = [options[a] for a in ANALYSES if a in kind.analyses]
     instead = ", ".join(supported[:-1]) + " and " + supported[-1] if len(supported) > 1 else supported[0]
-    raise SpecError(field, f"needs {ANALYSES[analysis]}; {holder} {kind.display} (it supports {instead})")
+    why = ", which has no filter time constant T" if analysis in ("t_range", "synthesis") and not kind.has_T else ""
+    raise SpecError(field, f"needs {needs or ANALYSES[analysis]}; this spec holds {kind.display}{why} (it supports "
+                    f"{instead})")
 
 
 def counted(n: int, noun: str, plural: str | None = None) -> str:
