@@ -231,10 +231,9 @@ def _hint(value, wanted: str) -> str:
 
 
 def _is(value, key: str) -> bool:
-    from .families._kinds import kind_of
+    from .families._kinds import is_kind
 
-    kind = kind_of(value)
-    return kind is not None and kind.key == key
+    return is_kind(value, key)
 
 
 def ude_design(field: str, value):

@@ -11,7 +11,7 @@ a :class:`PolynomialFamily` with an exact finite test set, decided by
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from fractions import Fraction
 
 from .._errors import SpecError

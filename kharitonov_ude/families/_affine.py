@@ -14,7 +14,7 @@ from fractions import Fraction
 from .._errors import SpecError
 from .._validate import MAX_ORDER, quote, real_number, real_vector
 from ._family import MAX_EDGE_PARAMETERS, PolynomialFamily, TestElement, check_degree_invariance
-from ._kinds import ModelKind, register_kind
+from ._kinds import ModelKind, counted, register_kind
 
 __all__ = ["AffinePolynomial", "MAX_POLYTOPE_PARAMETERS"]
 
@@ -150,8 +150,12 @@ class AffinePolynomial:
         region = "Schur stable (roots in |z| < 1)" if self.domain == "discrete" else "Hurwitz"
         return replace(fam, method="edges", reason=(
             "edge theorem (Bartlett, Hollot & Lin 1988): a polytope of polynomials of fixed degree is robustly "
-            f"{region} iff its edges are; the {len(poly.edges)} edges of the parameter box are tested"),
+            f"{region} iff its edges are; {_edges_tested(len(poly.edges))}"),
             tests=tuple(tests))
+
+
+def _edges_tested(n: int) -> str:
+    return "its one edge is tested" if n == 1 else f"the {counted(n, 'edge')} of the parameter box are tested"
 
 
 register_kind(AffinePolynomial, ModelKind("affine_polynomial", "affine_polynomial", "an affine polytope", "polytope",

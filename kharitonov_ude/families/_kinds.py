@@ -27,7 +27,7 @@ from .._errors import SpecError, SpecTypeError
 
 __all__ = ["ANALYSES", "COMMON", "EXPECTED", "FAMILY_KIND", "ModelKind", "register_kind", "kind_of", "kind_named",
            "registered_kinds", "model_kind", "family_of", "check_T", "filter_constant", "require_analysis", "counted",
-           "is_ude_loop"]
+           "is_ude_loop", "is_kind"]
 
 #: The analyses a kind may support, and how a refusal names each (what it needs).
 ANALYSES = {
@@ -204,6 +204,19 @@ def model_kind(field: str, target, hint: str = "") -> ModelKind:
     if kind is None:
         raise SpecTypeError(field, f"expected {EXPECTED}, got {type(target).__name__}{hint}")
     return kind
+
+
+def is_kind(target, key: str) -> bool:
+    """Whether ``target`` is a model of the kind registered under ``key`` (``"ude"``, ``"interval"``...).
+
+    Examples
+    --------
+    >>> from kharitonov_ude import example
+    >>> is_kind(example("servo"), "ude"), is_kind(example("servo").family(), "ude"), is_kind(3, "ude")
+    (True, False, False)
+    """
+    kind = kind_of(target)
+    return kind is not None and kind.key == kind_named(key).key
 
 
 def is_ude_loop(target) -> bool:

@@ -543,7 +543,7 @@ def _edges(fam: PolynomialFamily) -> PolynomialFamily:
     return replace(fam, method="edges", tests=tuple(tests), reason=(
         "the coefficients are affine in the parameters, some of which enter several coefficients: a polytope of "
         "polynomials, so by the edge theorem (Bartlett, Hollot & Lin 1988) its "
-        f"{len(poly.edges)} box edges decide"))
+        + ("one box edge decides" if len(poly.edges) == 1 else f"{len(poly.edges)} box edges decide")))
 
 
 def _lead_sign(field: str, poly: ParametricPolynomial, lower, upper, what: str) -> None:

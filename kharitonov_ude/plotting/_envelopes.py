@@ -42,7 +42,7 @@ from ..analysis._montecarlo import companion_roots
 from ..families._family import kharitonov_choice
 from ..families._interval import KHARITONOV_PATTERN
 from ..families._loop import IntervalPlantLoop
-from ..families._model import UDEDesign
+from ..families._kinds import is_kind
 from ._common import FAIL_COLOUR, array_dict, axes_or_current, describe_kind, fmt, legend_below
 from ._geometry import polyval
 
@@ -63,7 +63,7 @@ _BAND_COLOUR = "#a9c4e8"
 
 def loop_target(target, picture: str) -> IntervalPlantLoop:
     """``target`` if it is a fixed controller around an interval plant, else one clear line."""
-    if isinstance(target, IntervalPlantLoop):
+    if is_kind(target, "interval_plant"):
         return target
     from .._validate import design_or_family
 
@@ -71,7 +71,7 @@ def loop_target(target, picture: str) -> IntervalPlantLoop:
         kind = describe_kind(design_or_family("target", target))
     except (SpecError, TypeError):
         kind = f"a {type(target).__name__}"
-    hint = " (draw its disturbance_envelope)" if isinstance(target, UDEDesign) else ""
+    hint = " (draw its disturbance_envelope)" if is_kind(target, "ude") else ""
     raise SpecTypeError("target", f"{picture} is drawn for a fixed controller around an interval plant "
                         f"(IntervalPlantLoop); got {kind}{hint}")
 
@@ -683,7 +683,7 @@ def disturbance_envelope_data(target, omegas=None, *, T=None, count: int = ENVEL
     >>> env.peak_member["r"], env.peak_member["p"]
     (1.25, [-100.0, -15.0, 1.0])
     """
-    if not isinstance(target, UDEDesign):
+    if not is_kind(target, "ude"):
         from .._validate import design_or_family
 
         try:

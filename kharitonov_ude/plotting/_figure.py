@@ -9,7 +9,6 @@ import warnings
 import numpy as np
 
 from .._errors import KharitonovWarning, SpecError
-from ..families._family import PolynomialFamily
 from ._common import FAIL_COLOUR, legend_below, picture_family
 from ._rootcloud import plot_root_cloud
 from ._valuesets import plot_value_sets
@@ -44,7 +43,7 @@ def check_figure(target, samples: int = 1000, seed: int = 0, omegas=None, verdic
     from ..analysis._robust import check
 
     model, family = picture_family(target)
-    if not isinstance(family, PolynomialFamily):
+    if family.is_mapping:
         return _family_figure(model, samples, seed, verdict)
     if verdict is None:
         with warnings.catch_warnings():  # the verdict only titles the figure; callers report warnings themselves

@@ -15,9 +15,7 @@ import numpy as np
 from .._errors import SpecError
 from .._validate import real_number
 from ..analysis._montecarlo import companion_roots, sample_members
-from ..families._family import PolynomialFamily
-from ..families._interval import IntervalPolynomial
-from ..families._model import UDEDesign
+from ..families._kinds import is_kind
 from ..stability._regions import bilinear_matrix
 from ..stability._routh import is_hurwitz_batch
 from ._common import (
@@ -124,11 +122,9 @@ def _floats(p) -> tuple[float, ...]:
 
 def _test_polynomials(model, family):
     """The points drawn with markers and the segments drawn as root loci."""
-    if isinstance(model, UDEDesign):
+    if is_kind(model, "ude"):
         points = model.vertex_polynomials()  # P11 .. P22 (at b0 when the gain is uncertain)
-    elif isinstance(model, IntervalPolynomial) and family.domain == "continuous":
-        points = model.kharitonov()
-    else:
+    else:  # the test set's points (Kharitonov's K1..K4 for a continuous interval polynomial)
         points = {t.name: _floats(t.start) for t in family.tests if not t.is_segment}
     segments = {t.name: (_floats(t.start), _floats(t.end)) for t in family.tests if t.is_segment}
     return points, segments
@@ -220,7 +216,7 @@ def root_cloud_data(target, samples: int = 2000, seed: int = 0, *, alpha=None, T
 
     # the edge theorem's exact margins need a family affine in its parameters; a multilinear one
     # (the mapping theorem's) shows what its samples show
-    exact = isinstance(family, PolynomialFamily)
+    exact = not family.is_mapping
     for name, value in (("alpha", alpha), ("zeta", zeta)):
         if isinstance(value, str) and value == "exact" and not exact:
             raise SpecError(name, f"the exact value needs a family affine in its parameters (edge theorem), not "

@@ -25,7 +25,7 @@ from .._validate import real_vector
 from ..analysis._montecarlo import companion_roots
 from ..families._family import PolynomialFamily
 from ..families._interval import IntervalPolynomial
-from ..families._model import UDEDesign
+from ..families._kinds import is_kind
 from ._common import (
     FAIL_COLOUR,
     VERTEX_MARKERS,
@@ -142,7 +142,7 @@ def _polyval_jw(coeffs, omega: np.ndarray) -> np.ndarray:
 
 def _paper_case(model) -> bool:
     """A UDE design with the paper's filter ``1/(Ts + 1)`` and ``b = b0`` known: ``Pc = D + jwT Q``."""
-    return (isinstance(model, UDEDesign) and model.default_filter and not model.plant.b_uncertain
+    return (is_kind(model, "ude") and model.default_filter and not model.plant.b_uncertain
             and model.gain_ratio() == 1)
 
 
@@ -184,7 +184,7 @@ def _test_images(family: PolynomialFamily, z: np.ndarray) -> tuple[dict, dict]:
 def _raw_value_sets(model, family: PolynomialFamily, omega: np.ndarray, polygons: bool = True) -> _Raw:
     """Unscaled value sets at ``omega``; ``polygons=False``: only ``inside`` (for the dense sweep)."""
     z = boundary_points(omega, family.domain)
-    if isinstance(model, UDEDesign):
+    if is_kind(model, "ude"):
         q_rect, q_vertices, q_centre = _q_rectangles(model.q_family(), omega, RECTANGLE_ORDER)
         centre = polyval(family.polynomial(family.centre()), z)
         if _paper_case(model):
@@ -213,7 +213,7 @@ def _raw_value_sets(model, family: PolynomialFamily, omega: np.ndarray, polygons
         # the Kharitonov segments (a filter whose multiplier is not special) are the rectangle's edges
         return _Raw(pc_rect, dict(pc_vertices), {}, centre, inside, q_rect, q_vertices, q_centre, pc_rect,
                     pc_vertices)
-    if isinstance(model, IntervalPolynomial) and family.domain == "continuous":
+    if is_kind(model, "interval") and family.domain == "continuous":
         q_rect, q_vertices, q_centre = _q_rectangles(model, omega, ("K1", "K4", "K2", "K3"))
         re_lo, re_hi = q_rect[:, 0].real, q_rect[:, 2].real
         im_lo, im_hi = q_rect[:, 0].imag, q_rect[:, 2].imag
@@ -284,7 +284,7 @@ def frequency_sweep(target, count: int = 12, T=None) -> np.ndarray:
     array([0.    , 1.5708, 3.1416])
     """
     model, family = picture_family(target, T)
-    if not isinstance(family, PolynomialFamily):
+    if family.is_mapping:
         raise SpecError("target", f"frequency sweeps of value sets are for families affine in their parameters; got "
                         f"{describe_kind(family)}")
     if isinstance(count, bool) or not isinstance(count, int) or count < 2:
@@ -354,7 +354,7 @@ def value_set_data(target, omegas=None, *, T=None, normalize: bool = True, count
     ((3, 8), False, 8)
     """
     model, family = picture_family(target, T)
-    if not isinstance(family, PolynomialFamily):
+    if family.is_mapping:
         raise SpecError("target", f"exact value sets are drawn for families affine in their parameters; {describe_kind(family)} "
                         "is decided by the mapping theorem (its check figure samples the values)")
     if not isinstance(normalize, (bool, np.bool_)):
@@ -385,7 +385,7 @@ def value_set_data(target, omegas=None, *, T=None, normalize: bool = True, count
         q_rect = raw.q_rect / q_scale[:, None]
         q_vertices = {k: v / q_scale for k, v in raw.q_vertices.items()}
     pc_scale = pc_rect = pc_vertices = d = None
-    if isinstance(model, UDEDesign):
+    if is_kind(model, "ude"):
         pc_scale = scale
         if raw.pc_rect is not None:
             pc_rect = raw.pc_rect / scale[:, None]
@@ -395,10 +395,10 @@ def value_set_data(target, omegas=None, *, T=None, normalize: bool = True, count
     polygon = raw.polygon / scale[:, None]
     points = {k: v / scale for k, v in raw.points.items()}
     segments = {k: v / scale[:, None] for k, v in raw.segments.items()}
-    n = model.n if isinstance(model, UDEDesign) else family.degree
-    gain = model.plant.b_interval if isinstance(model, UDEDesign) and model.plant.b_uncertain else None
+    n = model.n if is_kind(model, "ude") else family.degree
+    gain = model.plant.b_interval if is_kind(model, "ude") and model.plant.b_uncertain else None
     return ValueSets(omega, q_rect, q_vertices, pc_rect, pc_vertices, d, raw.inside, q_scale, pc_scale,
-                     model.T if isinstance(model, UDEDesign) else None, family.kind, n, _origin_band(model, family),
+                     model.T if is_kind(model, "ude") else None, family.kind, n, _origin_band(model, family),
                      polygon, points, segments, scale, family.domain, gain)
 
 

@@ -388,6 +388,11 @@ def _toml_list(values) -> str:
     return "[" + ", ".join(repr(float(v)) for v in values) + "]"  # repr: the shortest text that reads back exactly
 
 
+#: The kinds (registry keys) whose spec tables :func:`spec_text` writes.
+SPEC_WRITTEN = ("ude", "interval", "interval_plant", "affine_polynomial")
+SPEC_WRITTEN_TEXT = "a UDE design, an interval polynomial, a fixed-controller loop or an affine polytope"
+
+
 def spec_text(target, comment: str | None = None) -> str:
     """The TOML text of a spec holding ``target``, which :func:`parse_spec` reads back exactly.
 
@@ -419,23 +424,27 @@ def spec_text(target, comment: str | None = None) -> str:
     <BLANKLINE>
     """
     from .._validate import design_or_family
+    from ..families._kinds import kind_of
 
-    target = design_or_family("target", target)
+    kind = kind_of(design_or_family("target", target))  # the registry: which spec tables the kind writes
+    if kind.key not in SPEC_WRITTEN:
+        raise SpecTypeError("target", f"spec_text writes {SPEC_WRITTEN_TEXT}; {kind.display} is not written as a spec "
+                            "(write its tables by hand, as in docs/spec-format.md)")
     if comment is not None and not isinstance(comment, str):
         raise SpecTypeError("comment", f"expected a str or None, got {type(comment).__name__}")
     lines = [f"# {line}".rstrip() for line in comment.splitlines()] + [""] if comment else []
-    if isinstance(target, IntervalPolynomial):
+    if kind.key == "interval":
         lines += ["[interval_polynomial]", f"lower = {_toml_list(target.lower)}", f"upper = {_toml_list(target.upper)}"]
         if target.domain != "continuous":
             lines.append(f'domain = "{target.domain}"')
         return "\n".join(lines) + "\n"
-    if isinstance(target, IntervalPlantLoop):
+    if kind.key == "interval_plant":
         lines += ["[fixed_controller]", f"num = {_toml_list(target.controller_num)}",
                   f"den = {_toml_list(target.controller_den)}", "", "[interval_plant]",
                   f"num_lower = {_toml_list(target.num_lower)}", f"num_upper = {_toml_list(target.num_upper)}",
                   f"den_lower = {_toml_list(target.den_lower)}", f"den_upper = {_toml_list(target.den_upper)}"]
         return "\n".join(lines) + "\n"
-    if isinstance(target, AffinePolynomial):
+    if kind.key == "affine_polynomial":
         lines += ["[affine_polynomial]", f"constant = {_toml_list(target.constant)}"]
         if target.domain != "continuous":
             lines.append(f'domain = "{target.domain}"')
@@ -444,9 +453,7 @@ def spec_text(target, comment: str | None = None) -> str:
             lines += ["", f"[affine_polynomial.parameters.{key}]", f"range = {_toml_list((lo, hi))}",
                       f"coefficients = {_toml_list(coeffs)}"]
         return "\n".join(lines) + "\n"
-    if not isinstance(target, UDEDesign):
-        raise SpecTypeError("target", f"expected a model, got {type(target).__name__}")
-    plant, reference = target.plant, target.reference
+    plant, reference = target.plant, target.reference  # a UDE design
     b = _toml_list(plant.b) if isinstance(plant.b, tuple) else repr(plant.b)
     lines += [
         "[plant]",

@@ -27,9 +27,9 @@ def is_parametric(design) -> bool:
     >>> is_parametric(ku.load_spec("examples/servo-lag.toml").parametric), is_parametric(ku.example("servo"))
     (True, False)
     """
-    from ..families._parametric_models import ParametricUDEDesign
+    from ..families._kinds import is_kind
 
-    return isinstance(design, ParametricUDEDesign)
+    return is_kind(design, "parametric_ude")
 
 
 def family_stable(design, T: float) -> bool:
@@ -46,10 +46,9 @@ def family_stable(design, T: float) -> bool:
     (True, False)
     """
     from ..analysis._robust import check_family
-    from ..families._parametric_family import ParametricFamily
 
     family = design.family(T)
-    if isinstance(family, ParametricFamily):
+    if family.is_mapping:
         from ..analysis._parametric_check import mapping_verdict
 
         verdict = mapping_verdict(family.characteristic, family.box())

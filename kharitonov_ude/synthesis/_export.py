@@ -121,9 +121,9 @@ class DiscreteFilter:
 
 
 def _filter_T(T) -> float:
-    from ..families._model import UDEDesign
+    from ..families._kinds import is_kind
 
-    if isinstance(T, UDEDesign):
+    if is_kind(T, "ude"):
         if T.T is None:
             raise SpecError("controller.T", "the design has no filter time constant T to discretise")
         if not T.default_filter:

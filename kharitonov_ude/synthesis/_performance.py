@@ -16,7 +16,6 @@ import numpy as np
 
 from .._errors import SpecError
 from ..families._model import UDEDesign
-from ..families._parametric_family import ParametricFamily
 
 __all__ = [
     "DampingRatio",
@@ -101,7 +100,7 @@ def damping_ratio(target) -> DampingRatio:
     from ..stability._regions import smallest_damping_ratio
 
     family = family_of(target)
-    if isinstance(family, ParametricFamily):  # multilinear: branch and bound on sub-box vertex polytopes
+    if family.is_mapping:  # multilinear: branch and bound on sub-box vertex polytopes
         from ..analysis._parametric_check import mapping_damping
 
         got = mapping_damping(family)

@@ -65,7 +65,7 @@ import numpy as np
 from .._errors import SpecError
 from .._validate import real_number, real_vector, ude_loop
 from ..families._model import UDEDesign
-from ..families._parametric_family import ParametricFamily
+from ..families._kinds import is_kind
 from ..families._parametric_models import ParametricUDEDesign
 from ._result import STATUSES, SynthesisResult
 from ._search import Search
@@ -82,9 +82,9 @@ def _validate(design, k_bound, alpha, zeta):
 
     design = ude_loop("design", design)
     n = design.n
-    if isinstance(design, ParametricUDEDesign):
+    if is_kind(design, "parametric_ude"):
         family = design.with_k((0.0,) * n).family_for_all_T()  # the class does not depend on k or T
-        if isinstance(family, ParametricFamily):
+        if family.is_mapping:
             free = [nm for nm, lo, hi in zip(family.names, family.lower, family.upper) if lo != hi]
             if family.dependence != "multilinear":
                 raise SpecError("plant.den", f"the coefficients of Pc are {family.dependence} in the parameters "

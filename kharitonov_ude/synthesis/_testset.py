@@ -33,7 +33,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._errors import SpecError
-from ..families._parametric_family import ParametricFamily, box_corners
+from ..families._kinds import is_kind
+from ..families._parametric_family import box_corners
 from ..families._parametric_models import ParametricUDEDesign, free_T_name, member_rows_in_T
 
 __all__ = ["TestSet", "test_set"]
@@ -179,7 +180,7 @@ def test_set(design) -> TestSet:
     >>> sorted(test_set(d).at([0.5], 0.5)[:, 1].tolist())      # the s coefficients of both members
     [0.75, 1.5]
     """
-    if isinstance(design, ParametricUDEDesign):
+    if is_kind(design, "parametric_ude"):
         return _parametric_test_set(design)
     zero = design.with_k((0.0,) * design.n)
     fam = zero.family(1.0)  # the members of the test set do not depend on T
@@ -218,7 +219,7 @@ def _parametric_test_set(design: ParametricUDEDesign) -> TestSet:
 
     zero = design.with_k((0.0,) * design.n)
     fam = zero.family_for_all_T()  # the members of the test set and the class do not depend on T
-    if isinstance(fam, ParametricFamily) and fam.dependence != "multilinear":
+    if fam.is_mapping and fam.dependence != "multilinear":
         free = [nm for nm, lo, hi in zip(fam.names, fam.lower, fam.upper) if lo != hi]
         raise SpecError("plant.den", f"the coefficients of Pc are {fam.dependence} in the parameters "
                         f"({', '.join(free)}): the gain synthesis needs them affine or multilinear (a power of a "
@@ -238,7 +239,7 @@ def _parametric_test_set(design: ParametricUDEDesign) -> TestSet:
     end = ends.index
 
     vertices = tuple(tuple(q) for q in box_corners(list(zip(fam.lower, fam.upper))))
-    hull = isinstance(fam, ParametricFamily)
+    hull = fam.is_mapping
     if hull:
         names = tuple(f"vertex {i}" for i in range(len(vertices)))
         groups = tuple((end(q),) for q in vertices)
