@@ -141,7 +141,8 @@ def plot_sampled_value_sets(target, samples: int = 400, seed: int = 0, ax=None):
     -------
     matplotlib.axes.Axes
     """
-    from ..analysis._montecarlo import family_of, sample_members
+    from ..analysis._montecarlo import sample_members
+    from ..families._kinds import family_of
     from ._common import axes_or_current
 
     family = family_of(target)
