@@ -162,3 +162,34 @@ def test_family_of_is_the_family_of_every_kind():
         fam = family_of(model)
         assert kind_of(fam) is FAMILY_KIND
         assert family_of(fam) is fam
+
+
+def test_a_new_kind_describes_its_members_through_the_registry():
+    # A kind added outside the package: its family's members are shown by its own member_json, and
+    # check, the messages and family_of take it with no other change (the protocol of docs/architecture.md).
+    from dataclasses import dataclass, replace
+
+    from kharitonov_ude.families import _kinds
+
+    @dataclass(frozen=True)
+    class Shifted:  # s^2 + s + c, c in [lo, hi]: Hurwitz iff c > 0
+        lo: float
+        hi: float
+
+        def family(self):
+            fam = ku.IntervalPolynomial([self.lo, 1, 1], [self.hi, 1, 1]).family()
+            return replace(fam, kind="shifted")
+
+    kind = ModelKind("shifted", "shifted", "a shifted quadratic", "target", ("shifted",),
+                     member_json=lambda family, q: {"c": q[0]})
+    register_kind(Shifted, kind)
+    try:
+        verdict = ku.check(Shifted(-1.0, 1.0))
+        assert verdict.robustly_stable is False and verdict.kind == "shifted"
+        assert verdict.to_dict()["counterexample"] == {"coefficients": [-1.0, 1.0, 1.0], "c": -1.0}
+        with pytest.raises(SpecError, match="^T: a shifted quadratic has no filter time constant"):
+            ku.check(Shifted(1.0, 2.0), T=0.1)
+        assert _kinds.describe_target(Shifted(1.0, 2.0)) == "a shifted quadratic"
+    finally:
+        _kinds._BY_CLASS.pop(Shifted)
+        _kinds._BY_KEY.pop("shifted")

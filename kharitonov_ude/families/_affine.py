@@ -159,4 +159,5 @@ def _edges_tested(n: int) -> str:
 
 
 register_kind(AffinePolynomial, ModelKind("affine_polynomial", "affine_polynomial", "an affine polytope", "polytope",
-                                          ("affine_polynomial",)))
+                                          ("affine_polynomial",),
+                                          member_json=lambda family, q: {"q": dict(zip(family.names, q))}))

@@ -454,22 +454,11 @@ class PolynomialFamily:
         return tuple(out)
 
     def describe_member(self, q) -> dict:
-        """The member as the JSON counterexample shows it (besides ``coefficients``)."""
-        q = [float(x) for x in q]
-        if self.kind == "ude":
-            n = self.dimension - (self.gain_index is not None)
-            out = {"f": q[:n]}
-            if self.gain_index is not None:
-                out["b"] = q[self.gain_index]
-            return out
-        if self.kind == "interval_plant":
-            k = sum(1 for nm in self.names if nm.startswith("num"))
-            return {"num": q[:k], "den": q[k:]}
-        if self.kind == "affine_polynomial":
-            return {"q": dict(zip(self.names, q))}
-        if self.kind == "parametric":
-            return {"parameters": dict(zip(self.names, q))}
-        return {}
+        """The member as the JSON counterexample shows it (besides ``coefficients``): each kind says how
+        (:attr:`ModelKind.member_json <kharitonov_ude.families._kinds.ModelKind>`)."""
+        from ._kinds import describe_member
+
+        return describe_member(self, [float(x) for x in q])
 
     # -- the polytope ------------------------------------------------------------
     def free_parameters(self) -> list[int]:

@@ -21,13 +21,15 @@ the family, :func:`model_kind` the one check that a target is a model at all.
 from __future__ import annotations
 
 import importlib
+from collections.abc import Callable
 from dataclasses import dataclass
 
 from .._errors import SpecError, SpecTypeError
 
 __all__ = ["ANALYSES", "COMMON", "EXPECTED", "FAMILY_KIND", "ModelKind", "register_kind", "kind_of", "kind_named",
            "registered_kinds", "model_kind", "family_of", "check_T", "filter_constant", "require_analysis", "counted",
-           "is_ude_loop", "is_kind"]
+           "is_ude_loop", "is_kind", "describe_target",
+           "describe_member", "named_member"]
 
 #: The analyses a kind may support, and how a refusal names each (what it needs).
 ANALYSES = {
@@ -70,6 +72,9 @@ class ModelKind:
         The analyses (keys of :data:`ANALYSES`) it supports.
     checker : str
         The documented function that decides it (``check`` decides every kind).
+    member_json : callable or None
+        ``member_json(family, q) -> dict``: a member of its family as the JSON shows it besides its
+        coefficients (``{"f": [...]}`` for a UDE design...); None: the coefficients say it all.
 
     Examples
     --------
@@ -88,6 +93,7 @@ class ModelKind:
     has_gains: bool = False
     analyses: frozenset = COMMON
     checker: str = "check"
+    member_json: Callable | None = None
 
     def supports(self, analysis: str) -> bool:
         """Whether this kind supports ``analysis`` (a key of :data:`ANALYSES`)."""
@@ -319,6 +325,63 @@ def require_analysis(field: str, target, analysis: str, needs: str | None = None
     why = ", which has no filter time constant T" if analysis in ("t_range", "synthesis") and not kind.has_T else ""
     raise SpecError(field, f"needs {needs or ANALYSES[analysis]}; this spec holds {kind.display}{why} (it supports "
                     f"{instead})")
+
+
+def describe_member(family, q) -> dict:
+    """A member ``q`` of ``family`` as the JSON counterexample shows it, by the kind the family came from.
+
+    Examples
+    --------
+    >>> from kharitonov_ude import example
+    >>> fam = example("servo").family()
+    >>> describe_member(fam, fam.tests[0].start_member)
+    {'f': [0.0, 0.0]}
+    """
+    for kind in registered_kinds():
+        if kind.name == family.kind and kind.member_json is not None:
+            return kind.member_json(family, q)
+    return {}
+
+
+def named_member(family, q) -> dict:
+    """``{"parameters": {name: value}}``: a member of a family in named parameters, as the JSON shows it.
+
+    Examples
+    --------
+    >>> from kharitonov_ude import UncertainPolynomial
+    >>> fam = UncertainPolynomial("s^2 + a s + b", {"a": (1, 2), "b": (1, 3)}).family()
+    >>> named_member(fam, [1.0, 3.0])
+    {'parameters': {'a': 1.0, 'b': 3.0}}
+    """
+    return {"parameters": dict(zip(family.names, q))}
+
+
+def describe_target(target) -> str:
+    """How a message names ``target``: its kind's display name, or, for a family model, the model it came
+    from (``"the family of an interval polynomial"``) or its dependence (``"a multilinear family in named
+    parameters"``).
+
+    Examples
+    --------
+    >>> from kharitonov_ude import UncertainPolynomial, example
+    >>> describe_target(example("bck-6.1")), describe_target(example("bck-6.1").family())
+    ('an interval polynomial', 'the family of an interval polynomial')
+    >>> describe_target(UncertainPolynomial("(s + a)(s + b)", {"a": (1, 2), "b": (1, 2)}).family())
+    'a multilinear family in named parameters'
+    >>> describe_target(3.0)
+    'float'
+    """
+    kind = kind_of(target)
+    if kind is None:
+        return type(target).__name__
+    if kind.key != "family":
+        return kind.display
+    if target.is_mapping:
+        return f"a {target.dependence} family in named parameters"
+    if target.kind == "parametric":
+        return "the family of a model in named parameters"
+    source = next((k for k in registered_kinds() if k.name == target.kind), None)
+    return f"the family of {source.display}" if source is not None else f"a family ({target.kind})"
 
 
 def counted(n: int, noun: str, plural: str | None = None) -> str:

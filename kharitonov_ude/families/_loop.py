@@ -210,5 +210,11 @@ class IntervalPlantLoop:
         return C * G
 
 
+def _plant_member(family, q) -> dict:
+    k = sum(1 for nm in family.names if nm.startswith("num"))
+    return {"num": list(q[:k]), "den": list(q[k:])}
+
+
 register_kind(IntervalPlantLoop, ModelKind("interval_plant", "interval_plant", "a fixed-controller loop", "loop",
-                                           ("fixed_controller", "interval_plant"), analyses=COMMON | {"worst_case"}))
+                                           ("fixed_controller", "interval_plant"), analyses=COMMON | {"worst_case"},
+                                           member_json=_plant_member))

@@ -640,6 +640,15 @@ class UDEDesign:
         return messages
 
 
+def ude_member(family, q) -> dict:
+    """A member of a UDE loop's family in the JSON: its ``f`` (and ``b`` when the gain is uncertain)."""
+    n = family.dimension - (family.gain_index is not None)
+    out = {"f": list(q[:n])}
+    if family.gain_index is not None:
+        out["b"] = q[family.gain_index]
+    return out
+
+
 register_kind(UDEDesign, ModelKind(
     "ude", "ude", "a UDE design", "design", ("plant", "reference", "controller"), has_T=True, has_gains=True,
-    analyses=COMMON | {"t_range", "synthesis", "worst_case"}, checker="check_design"))
+    analyses=COMMON | {"t_range", "synthesis", "worst_case"}, checker="check_design", member_json=ude_member))

@@ -52,7 +52,7 @@ from ._family import (
     kharitonov_choice,
 )
 from ._interval import KHARITONOV_PATTERN
-from ._kinds import FAMILY_KIND, register_kind
+from ._kinds import FAMILY_KIND, named_member, register_kind
 from ._parametric import ParametricPolynomial, check_names, from_terms
 
 __all__ = [
@@ -270,7 +270,7 @@ class ParametricFamily:
 
     def describe_member(self, q) -> dict:
         """``{"parameters": {name: value}}``, as the JSON counterexample shows a member."""
-        return {"parameters": {n: float(x) for n, x in zip(self.names, q)}}
+        return named_member(self, [float(x) for x in q])
 
     def centre(self) -> tuple[float, ...]:
         return tuple((a + b) / 2 for a, b in zip(self.lower, self.upper))

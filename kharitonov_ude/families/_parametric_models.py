@@ -38,7 +38,7 @@ from numbers import Real
 
 from .._errors import SpecError
 from .._validate import MAX_ORDER, describe, finite_coefficients, real_number, real_vector
-from ._kinds import COMMON, ModelKind, register_kind
+from ._kinds import COMMON, ModelKind, named_member, register_kind
 from ._model import IntervalPlant, ReferenceModel, UDEDesign
 from ._parametric import ParametricPolynomial, from_terms
 from ._parametric_family import (GKTGroup, ParametricFamily, classify_family, free_dependence, over_names,
@@ -788,9 +788,10 @@ def _to_float(x: Fraction) -> float:
 
 
 register_kind(UncertainPolynomial, ModelKind("parametric_polynomial", "parametric", "a polynomial in named parameters",
-                                             "parametric", ("polynomial", "parameters")))
+              "parametric", ("polynomial", "parameters"), member_json=named_member))
 register_kind(ParametricPlantLoop, ModelKind("parametric_loop", "parametric", "a fixed controller around a plant in "
-              "named parameters", "parametric", ("fixed_controller", "interval_plant", "parameters")))
+              "named parameters", "parametric", ("fixed_controller", "interval_plant", "parameters"),
+              member_json=named_member))
 register_kind(ParametricUDEDesign, ModelKind("parametric_ude", "parametric", "a UDE design in physical parameters",
               "parametric", ("plant", "reference", "controller", "parameters"), has_T=True, has_gains=True,
-              analyses=COMMON | {"t_range", "synthesis"}))
+              analyses=COMMON | {"t_range", "synthesis"}, member_json=named_member))
