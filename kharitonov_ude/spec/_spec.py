@@ -93,14 +93,11 @@ class Spec:
 
     @property
     def kind(self) -> str:
-        """``"ude"``, ``"interval"``, ``"interval_plant"``, ``"affine_polynomial"`` or ``"parametric"``."""
-        if self.design is not None:
-            return "ude"
-        if self.family is not None:
-            return "interval"
-        if self.parametric is not None:
-            return "parametric"
-        return "interval_plant" if self.loop is not None else "affine_polynomial"
+        """``"ude"``, ``"interval"``, ``"interval_plant"``, ``"affine_polynomial"`` or ``"parametric"``: the
+        registered name of the kind of model it holds."""
+        from ..families._kinds import kind_of
+
+        return kind_of(self.target).name
 
     @property
     def target(self):
