@@ -13,6 +13,7 @@ from .._validate import describe
 from ..exact import _realroots as rr
 from ..families._family import MAX_EDGE_PARAMETERS, PolynomialFamily
 from ..families._interval import IntervalPolynomial
+from ..families._kinds import FAMILY_KIND, family_of, kind_of
 from ..families._model import UDEDesign
 from ..stability._oneparam import affine_family, stable_pieces
 from ..stability._routh import hurwitz_exact, hurwitz_float_verdicts, max_real_parts_agreeing
@@ -509,14 +510,12 @@ def check(target, *, T: float | None = None, budget: int | None = None, dask=Non
     >>> from kharitonov_ude import IntervalPolynomial, example
     >>> check(example("servo")).method
     'vertices'
-    >>> check(example("first-order"), T=2.0).robustly_stable        # the design's own T = 0.5; T < 1 is needed
+    >>> check(example("first-order"), T=2.0).robustly_stable        # the example's own T = 0.01; T < 1 is needed
     False
     >>> p = IntervalPolynomial([1, -1, 1], [2, 2, 1])
     >>> check(p).counterexample_coefficients == check(p.family()).counterexample_coefficients == (1.0, -1.0, 1.0)
     True
     """
-    from ..families._kinds import family_of, kind_of
-
     family = family_of(target, T, "a robustness check")  # a model of a registered kind, T only where it has one
     if family.is_mapping:
         verdict = mapping_family_verdict(family, budget, dask)
@@ -538,8 +537,6 @@ def check_family(family: PolynomialFamily, dask=None) -> RobustVerdict:
     >>> check_family(IntervalPolynomial([9.5, 14, 6, 1], [10.5, 18, 8, 1]).family()).robustly_stable
     True
     """
-    from ..families._kinds import FAMILY_KIND, kind_of
-
     if kind_of(family) is not FAMILY_KIND:
         raise SpecError("family", f"expected a PolynomialFamily, got {describe(family)}")
     return check(family, dask=dask)

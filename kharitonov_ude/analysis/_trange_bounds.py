@@ -42,6 +42,7 @@ from itertools import product
 from .._errors import SpecError
 from .._validate import describe, real_number
 from ..exact._realroots import compare
+from ..families._kinds import kind_named, kind_of
 from ..families._parametric_models import free_T_name, member_rows_in_T
 from ..stability._oneparam import polynomial_family, stable_pieces, to_range
 from ._mapping import MAPPING_BUDGET, check_multilinear
@@ -270,8 +271,6 @@ def admissible_T_bounds(model, *, budget: int = MAPPING_BUDGET, tolerance: float
     >>> round(r.T_max_upper, 6), round(12 / 11, 6), r.gap < 1e-3, r.limiting
     (1.090909, 1.090909, True, ({'f': Fraction(2, 1)},))
     """
-    from ..families._kinds import kind_named, kind_of
-
     if kind_of(model) is not kind_named("parametric_ude"):
         raise SpecError("model", "expected a ParametricUDEDesign (a UDE loop in named parameters), got "
                         f"{describe(model)}")

@@ -180,8 +180,8 @@ def _where(limit: dict) -> str:
 
 def run(spec, args, prog: str) -> int:
     """Run ``--t-range`` and/or ``--margins``; 0 when computed."""
-    if spec.kind == "ude":
-        for message in spec.design.design_warnings():
+    if is_ude_loop(spec.target):
+        for message in spec.target.design_warnings():
             print(f"{prog}: warning: {message}", file=sys.stderr)
     outs, texts = {}, []
     if args.t_range:

@@ -7,6 +7,8 @@ from __future__ import annotations
 
 import math
 
+from ..families._kinds import counted
+
 __all__ = ["format_number", "format_real_part", "format_vector", "format_poly", "segment_lines", "STABLE_BECAUSE",
            "stable_because", "stability_word"]
 
@@ -104,8 +106,6 @@ def segment_lines(segments, ends, domain: str = "continuous") -> list[str]:
     >>> segment_lines(segs[1:], lambda sg: "", "discrete")[0]
     '1 segment tested exactly, 1 not Schur stable:'
     """
-    from ..families._kinds import counted
-
     failing = [sg for sg in segments if not sg.hurwitz]
     lines = [f"{counted(len(segments), 'segment')} tested exactly, {len(failing)} not {stability_word(domain)}"
              + (":" if failing else "")]

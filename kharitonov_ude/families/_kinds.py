@@ -25,6 +25,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 from .._errors import SpecError, SpecTypeError
+from .._validate import design_or_family
 
 __all__ = ["ANALYSES", "COMMON", "EXPECTED", "FAMILY_KIND", "ModelKind", "register_kind", "kind_of", "kind_named",
            "registered_kinds", "model_kind", "family_of", "check_T", "filter_constant", "require_analysis", "counted",
@@ -290,8 +291,6 @@ def family_of(target, T=None, purpose: str = "a robustness check", field: str = 
     ...
     kharitonov_ude._errors.SpecError: T: an interval polynomial has no filter time constant T; leave out T
     """
-    from .._validate import design_or_family
-
     kind = kind_of(design_or_family(field, target))
     check_T(kind, T)
     if kind.key == "family":

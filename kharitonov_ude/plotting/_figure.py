@@ -141,8 +141,7 @@ def plot_sampled_value_sets(target, samples: int = 400, seed: int = 0, ax=None):
     -------
     matplotlib.axes.Axes
     """
-    from ..analysis._montecarlo import sample_members
-    from ..families._kinds import family_of
+    from ..analysis._montecarlo import family_of, sample_members
     from ._common import axes_or_current
 
     family = family_of(target)

@@ -16,6 +16,7 @@ import os
 from .._errors import SpecError, SpecTypeError
 from ..families._affine import AffinePolynomial
 from ..families._interval import IntervalPolynomial
+from ..families._kinds import kind_of
 from ..families._loop import IntervalPlantLoop
 from ..families._model import IntervalPlant, UDEDesign
 from .._validate import describe, quote
@@ -95,8 +96,6 @@ class Spec:
     def kind(self) -> str:
         """``"ude"``, ``"interval"``, ``"interval_plant"``, ``"affine_polynomial"`` or ``"parametric"``: the
         registered name of the kind of model it holds."""
-        from ..families._kinds import kind_of
-
         return kind_of(self.target).name
 
     @property
@@ -421,7 +420,6 @@ def spec_text(target, comment: str | None = None) -> str:
     <BLANKLINE>
     """
     from .._validate import design_or_family
-    from ..families._kinds import kind_of
 
     kind = kind_of(design_or_family("target", target))  # the registry: which spec tables the kind writes
     if kind.key not in SPEC_WRITTEN:
