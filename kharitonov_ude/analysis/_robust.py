@@ -135,7 +135,8 @@ class RobustVerdict:
         coefficients ``num + den`` for an interval-plant loop, ``q`` for a
         polytope.
     kind : str
-        ``"ude"``, ``"interval"``, ``"interval_plant"`` or ``"affine_polynomial"``.
+        The registered name of the model's kind (:mod:`kharitonov_ude.families._kinds`): ``"ude"``,
+        ``"interval"``, ``"interval_plant"``, ``"affine_polynomial"`` or ``"parametric"``.
     warnings : tuple of str
         Design warnings (a reference model or ``Pm + Pk`` that is not Hurwitz).
     method : str
