@@ -222,7 +222,7 @@ def _decay(family: PolynomialFamily) -> DecayRate:
 
 def _margin_family(target, multilinear: bool = False) -> PolynomialFamily:
     """The family of ``target`` for the edge theorem; with ``multilinear`` a ParametricFamily passes too."""
-    family = family_of(target, purpose="the margins", field="design")
+    family = family_of(target, purpose="the margins need", field="design")
     if family.is_mapping and not multilinear:
         free = [n for n, lo, hi in zip(family.names, family.lower, family.upper) if lo != hi]
         raise SpecError("parameters", f"the coefficients are {family.dependence} in the parameters "
@@ -544,8 +544,8 @@ def margins(target, exact: bool = False) -> Margins:
         raise SpecError("exact", f"expected True or False, got {exact!r}")
     from dataclasses import replace
 
-    family = family_of(target, purpose="the margins", field="design")
-    T = filter_constant(target, "the margins")  # None for a kind without a filter time constant
+    family = family_of(target, purpose="the margins need", field="design")
+    T = filter_constant(target, "the margins need")  # None for a kind without a filter time constant
     k = tuple(target.k) if is_ude_loop(target) else ()
     if family.is_mapping:  # multilinear: bisection on exact mapping verdicts
         from ._parametric_check import mapping_margins

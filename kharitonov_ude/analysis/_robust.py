@@ -517,7 +517,7 @@ def check(target, *, T: float | None = None, budget: int | None = None, dask=Non
     >>> check(p).counterexample_coefficients == check(p.family()).counterexample_coefficients == (1.0, -1.0, 1.0)
     True
     """
-    family = family_of(target, T, "a robustness check")  # a model of a registered kind, T only where it has one
+    family = family_of(target, T, "a robustness check needs")  # a model of a registered kind, T only where it has one
     if family.is_mapping:
         verdict = mapping_family_verdict(family, budget, dask)
     else:

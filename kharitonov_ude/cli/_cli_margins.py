@@ -123,7 +123,7 @@ def margins_report(spec, exact: bool):
     target = spec.target
     if is_ude_loop(target):
         design = spec.design
-        filter_constant(design, "--margins")
+        filter_constant(design, "--margins needs")
         lines = [f"{spec.name}: robustness margins at T = {design.T:g}, k = {list(design.k)}"]
         what = "f = "
     else:

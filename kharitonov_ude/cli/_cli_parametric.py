@@ -254,7 +254,7 @@ def margins_report(spec, exact: bool):
     from ..analysis._margins import margins
 
     model = spec.parametric
-    filter_constant(model, "--margins")
+    filter_constant(model, "--margins needs")
     result = margins(model, exact=exact)
     out = result.to_dict()
     if exact and result.box_scaling_exact is not None:

@@ -28,9 +28,8 @@ from .._errors import SpecError, SpecTypeError
 from .._validate import design_or_family
 
 __all__ = ["ANALYSES", "COMMON", "EXPECTED", "FAMILY_KIND", "ModelKind", "register_kind", "kind_of", "kind_named",
-           "registered_kinds", "model_kind", "family_of", "check_T", "filter_constant", "require_analysis", "counted",
-           "is_ude_loop", "is_kind", "describe_target",
-           "describe_member", "named_member"]
+           "registered_kinds", "model_kind", "is_kind", "is_ude_loop", "family_of", "check_T", "filter_constant",
+           "require_analysis", "describe_target", "describe_member", "named_member", "counted"]
 
 #: The analyses a kind may support, and how a refusal names each (what it needs).
 ANALYSES = {
@@ -180,7 +179,7 @@ def kind_named(key: str) -> ModelKind:
 
 
 def registered_kinds() -> tuple[ModelKind, ...]:
-    """Every registered kind, in the order of registration.
+    """Every registered kind, in the order messages and listings name them.
 
     Examples
     --------
@@ -240,14 +239,15 @@ def is_ude_loop(target) -> bool:
 
 
 def filter_constant(target, purpose: str):
-    """``target.T`` of a UDE loop, or the one-line SpecError that it is missing (None for other kinds).
+    """``target.T`` of a UDE loop, or the one-line SpecError that it is missing (None for other kinds);
+    ``purpose`` says what needs it, with its verb (``"the margins need"``).
 
     Examples
     --------
     >>> from kharitonov_ude import example
-    >>> filter_constant(example("servo"), "a check")
+    >>> filter_constant(example("servo"), "a check needs")
     0.005
-    >>> filter_constant(example("servo").with_T(None), "the margins")
+    >>> filter_constant(example("servo").with_T(None), "the margins need")
     Traceback (most recent call last):
     ...
     kharitonov_ude._errors.SpecError: controller.T: missing required key (the margins need the filter time constant)
@@ -255,8 +255,7 @@ def filter_constant(target, purpose: str):
     if not is_ude_loop(target):
         return None
     if target.T is None:
-        verb = "needs" if purpose.startswith(("a ", "an ", "--")) else "need"
-        raise SpecError("controller.T", f"missing required key ({purpose} {verb} the filter time constant)")
+        raise SpecError("controller.T", f"missing required key ({purpose} the filter time constant)")
     return target.T
 
 
@@ -266,7 +265,7 @@ def check_T(kind: ModelKind, T) -> None:
         raise SpecError("T", f"{kind.display} has no filter time constant T; leave out T")
 
 
-def family_of(target, T=None, purpose: str = "a robustness check", field: str = "target"):
+def family_of(target, T=None, purpose: str = "a robustness check needs", field: str = "target"):
     """The family model of any model (a family model is its own), with ``T`` overriding a UDE loop's.
 
     Parameters
@@ -277,7 +276,7 @@ def family_of(target, T=None, purpose: str = "a robustness check", field: str = 
         The filter time constant, for a kind that has one (default: the model's own ``T``); refused
         for the other kinds.
     purpose : str
-        Names the analysis in the message when a UDE loop has no ``T``.
+        What needs ``T``, with its verb, for the message when a UDE loop has none.
     field : str
         Names the argument in the message when ``target`` is not a model.
 
