@@ -191,5 +191,5 @@ def test_a_new_kind_describes_its_members_through_the_registry():
             ku.check(Shifted(1.0, 2.0), T=0.1)
         assert _kinds.describe_target(Shifted(1.0, 2.0)) == "a shifted quadratic"
     finally:
-        _kinds._BY_CLASS.pop(Shifted)
-        _kinds._BY_KEY.pop("shifted")
+        _kinds.unregister_kind(Shifted)
+    assert kind_of(Shifted(1.0, 2.0)) is None

@@ -27,9 +27,9 @@ from dataclasses import dataclass
 from .._errors import SpecError, SpecTypeError
 from .._validate import design_or_family
 
-__all__ = ["ANALYSES", "COMMON", "EXPECTED", "FAMILY_KIND", "ModelKind", "register_kind", "kind_of", "kind_named",
-           "registered_kinds", "model_kind", "is_kind", "is_ude_loop", "family_of", "check_T", "filter_constant",
-           "require_analysis", "describe_target", "describe_member", "named_member", "counted"]
+__all__ = ["ANALYSES", "COMMON", "EXPECTED", "FAMILY_KIND", "ModelKind", "register_kind", "unregister_kind", "kind_of",
+           "kind_named", "registered_kinds", "model_kind", "is_kind", "is_ude_loop", "family_of", "check_T",
+           "filter_constant", "require_analysis", "describe_target", "describe_member", "named_member", "counted"]
 
 #: The analyses a kind may support, and how a refusal names each (what it needs).
 ANALYSES = {
@@ -127,7 +127,8 @@ def register_kind(cls: type, kind: ModelKind) -> type:
     >>> _ = register_kind(Toy, ModelKind("toy", "toy", "a toy", "target", ("toy",)))
     >>> kind_of(Toy()).display
     'a toy'
-    >>> unregister = _BY_CLASS.pop(Toy), _BY_KEY.pop("toy")   # (the doctest leaves the registry as it was)
+    >>> unregister_kind(Toy).key          # (the example leaves the registry as it was)
+    'toy'
     """
     if not isinstance(kind, ModelKind):
         raise SpecTypeError("kind", f"expected a ModelKind, got {type(kind).__name__}")
@@ -137,6 +138,14 @@ def register_kind(cls: type, kind: ModelKind) -> type:
     _BY_CLASS[cls] = kind
     _BY_KEY[kind.key] = kind
     return cls
+
+
+def unregister_kind(cls: type) -> ModelKind:
+    """Remove the kind registered for ``cls`` (a kind defined for a while, as in a test); returns it."""
+    kind = _BY_CLASS.pop(cls)
+    if kind not in _BY_CLASS.values():
+        _BY_KEY.pop(kind.key, None)
+    return kind
 
 
 def _load() -> None:
