@@ -118,3 +118,11 @@ def test_every_kind_has_an_article_and_a_distinct_display_name():
         article, word = name.split(" ", 2)[:2]
         assert article == ("an" if word[0] in "aeiou" else "a"), name
     assert kind_of(ku.example("bck-6.1")).display == "an interval polynomial"
+
+
+def test_a_figure_title_with_one_edge_is_singular():
+    # before: "ROBUSTLY STABLE: all 1 box edges are Hurwitz"
+    from kharitonov_ude.plotting._figure import verdict_title
+
+    polytope = ku.parse_spec(ONE_PARAMETER_POLYTOPE).polytope
+    assert verdict_title(polytope, polytope.family(), ku.check(polytope)) == "ROBUSTLY STABLE: its one box edge is Hurwitz"

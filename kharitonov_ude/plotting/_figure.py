@@ -9,6 +9,7 @@ import warnings
 import numpy as np
 
 from .._errors import KharitonovWarning, SpecError
+from ..families._kinds import counted
 from ._common import FAIL_COLOUR, legend_below, picture_family
 from ._rootcloud import plot_root_cloud
 from ._valuesets import plot_value_sets
@@ -78,9 +79,11 @@ def verdict_title(model, family, verdict) -> str:
     points = sum(1 for t in family.tests if not t.is_segment)
     segments = len(family.tests) - points
     edges = family.method == "edges"
-    parts = ([f"{points} test vertices"] if points else []) + (
-        [f"{segments} {'box edges' if edges else 'test segments'}"] if segments else [])
+    parts = ([counted(points, "test vertex", "test vertices")] if points else []) + (
+        [counted(segments, "box edge" if edges else "test segment")] if segments else [])
     if verdict.robustly_stable:
+        if points + segments == 1:  # "its one box edge is", not "all 1 box edges are"
+            return f"ROBUSTLY STABLE: its one {parts[0].split(' ', 1)[1]} is {stable}"
         return f"ROBUSTLY STABLE: all {' and '.join(parts)} are {stable}"
     bad_points = [v.name for v in verdict.vertices if not v.hurwitz]
     bad_segments = [s.name for s in verdict.segments if not s.hurwitz]

@@ -15,7 +15,7 @@ import numpy as np
 from .._errors import SpecError
 from .._validate import real_number
 from ..analysis._montecarlo import companion_roots, sample_members
-from ..families._kinds import is_kind
+from ..families._kinds import counted, is_kind
 from ..stability._regions import bilinear_matrix
 from ..stability._routh import is_hurwitz_batch
 from ._common import (
@@ -257,9 +257,9 @@ def _what(data: RootCloud) -> tuple[str, str]:
         return "the 4 Kharitonov polynomials", "the interval polynomial"
     parts = []
     if n_points:
-        parts.append(f"{n_points} test vertices")
+        parts.append(counted(n_points, "test vertex", "test vertices"))
     if n_segments:
-        parts.append(f"{n_segments} {'box edges' if data.kind in ('interval', 'affine_polynomial') else 'test segments'}")
+        parts.append(counted(n_segments, "box edge" if data.kind in ("interval", "affine_polynomial") else "test segment"))
     tests = "the " + " and ".join(parts) if parts else "the test set"
     return tests, {"interval": "the interval polynomial", "interval_plant": r"$\delta = N_c N_p + D_c D_p$",
                    "affine_polynomial": "the polytope", "parametric": "the family in named parameters"}.get(

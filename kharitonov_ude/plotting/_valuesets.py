@@ -25,7 +25,7 @@ from .._validate import real_vector
 from ..analysis._montecarlo import companion_roots
 from ..families._family import PolynomialFamily
 from ..families._interval import IntervalPolynomial
-from ..families._kinds import is_kind
+from ..families._kinds import counted, is_kind
 from ._common import (
     FAIL_COLOUR,
     VERTEX_MARKERS,
@@ -519,10 +519,10 @@ def plot_value_sets(target, omegas=None, *, which: str = "pc", T=None, normalize
                 line_colours.append(FAIL_COLOUR if fails[i] else colours[i])
         ax.add_collection(LineCollection(lines, colors=line_colours, linewidths=0.7, linestyles=(0, (3, 2)),
                                          zorder=2.2))  # fmt: skip
-        what = "box edges" if data.kind in ("interval", "affine_polynomial") else "test segments"
+        what = "box edge" if data.kind in ("interval", "affine_polynomial") else "test segment"
         at = "at each ω" if shown.size == omega.size else "in the red value set" + ("s" if shown.size > 1 else "")
         handles.append(Line2D([], [], color="#555555", lw=0.7, ls=(0, (3, 2)),
-                              label=f"the {len(segments)} {what} {at}"))  # fmt: skip
+                              label=f"the {counted(len(segments), what)} {at}"))  # fmt: skip
     named = 0 < len(vertices) <= 4 and all(name in VERTEX_MARKERS for name in vertices)
     for name, values in vertices.items():
         marker, size = (VERTEX_MARKERS[name], 16) if named else ("o", 9)
