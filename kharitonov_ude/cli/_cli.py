@@ -251,7 +251,8 @@ def _table(spec, verdict, mc) -> str:
         if verdict.counterexample_coefficients is not None and spec.kind != "interval":
             lines.append(f"  its characteristic polynomial: {_poly(verdict.counterexample_coefficients)}")
     if mc is not None:
-        line = f"monte carlo: {mc.samples} members tested ({mc.corners} corners, seed {mc.seed}), {mc.unstable} unstable"
+        line = (f"monte carlo: {mc.samples} members tested ({counted(mc.corners, 'corner')}, seed {mc.seed}), "
+                f"{mc.unstable} unstable")
         if mc.unstable_sample is not None:
             line += ", e.g. " + _vec(mc.unstable_sample)
         lines.append(line)

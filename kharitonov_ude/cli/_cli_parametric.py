@@ -13,7 +13,7 @@ import sys
 import warnings
 
 from .._errors import KharitonovWarning, SpecError
-from ..families._kinds import filter_constant, is_ude_loop, kind_of, require_analysis
+from ..families._kinds import counted, filter_constant, is_ude_loop, kind_of, require_analysis
 from ._format import format_number as _fmt
 from ._format import format_poly as _poly
 from ._format import format_real_part, segment_lines, stable_because
@@ -149,7 +149,7 @@ def run_check(spec, args, prog: str) -> int:
     else:
         lines = header(spec) + _verdict_lines(verdict, family)
         if mc is not None:
-            line = (f"monte carlo: {mc.samples} members tested ({mc.corners} corners, seed {mc.seed}), "
+            line = (f"monte carlo: {mc.samples} members tested ({counted(mc.corners, 'corner')}, seed {mc.seed}), "
                     f"{mc.unstable} unstable")
             if mc.unstable_sample is not None:
                 line += ", e.g. " + _members(family.names, mc.unstable_sample)

@@ -155,6 +155,8 @@ class AffinePolynomial:
 
 
 def _edges_tested(n: int) -> str:
+    if n == 0:
+        return "no parameter is uncertain: its one member is tested"
     return "its one edge is tested" if n == 1 else f"the {counted(n, 'edge')} of the parameter box are tested"
 
 
