@@ -126,3 +126,9 @@ def test_a_figure_title_with_one_edge_is_singular():
 
     polytope = ku.parse_spec(ONE_PARAMETER_POLYTOPE).polytope
     assert verdict_title(polytope, polytope.family(), ku.check(polytope)) == "ROBUSTLY STABLE: its one box edge is Hurwitz"
+
+
+def test_synthesize_on_a_fixed_controller_spec_names_the_loop(capsys, tmp_path):
+    # before: "--synthesize: needs a UDE design ([plant] and [reference]), not an [interval_polynomial]"
+    code, _, err = run(capsys, tmp_path, PI_LOOP, "--synthesize")
+    assert code == 2 and "this spec holds a fixed-controller loop" in err and "interval_polynomial" not in err

@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from .._errors import KharitonovError, KharitonovWarning, SpecError
-from ..families._kinds import counted, family_of, kind_of
+from ..families._kinds import counted, family_of, kind_of, require_analysis
 from ._format import segment_lines, stable_because
 from ._format import format_number as _fmt
 from ._format import format_poly as _poly
@@ -371,10 +371,8 @@ def _run_synthesis(spec, args) -> int:
         if args.write_spec:
             raise SpecError("--write-spec", "writes canonical UDE specs ([plant] a, f_lower, f_upper); a spec in "
                             "named parameters takes the designed k and T by hand")
-    elif spec.kind != "ude":
-        raise SpecError("--synthesize", "needs a UDE design ([plant] and [reference]), not an [interval_polynomial]")
-    else:
-        design = spec.design
+    else:  # the kind's own name when it is not a UDE design
+        design = require_analysis("--synthesize", spec.target, "synthesis")
     if args.write_spec:
         _check_spec_target(args)
     try:

@@ -38,7 +38,7 @@ ANALYSES = {
     "margins": "a model with a family",
     "pictures": "a model with a family",
     "t_range": "a UDE design ([plant], [reference], [controller])",
-    "synthesis": "a UDE design ([plant], [reference], [controller])",
+    "synthesis": "a UDE design ([plant] and [reference])",
     "worst_case": "a UDE design ([plant], [reference], [controller]) or a fixed controller around an interval "
                   "plant ([interval_plant], [fixed_controller])",
 }
