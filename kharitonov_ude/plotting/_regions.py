@@ -13,7 +13,7 @@ import numpy as np
 from .._errors import SpecError
 from .._validate import real_number
 from ..families._model import UDEDesign
-from ..stability._routh import is_hurwitz_batch
+from ..stability._routh import is_hurwitz_rows  # the package's own arrays: an overflowed row is not Hurwitz
 from ._common import (
     NOMINAL_COLOUR,
     ROBUST_COLOUR,
@@ -171,7 +171,7 @@ def stability_region_data(
     if "T" in (x, y):
         T_fixed = None
     else:
-        T_fixed = design._require_T(None if T is None else real_number("T", T))
+        T_fixed = design.require_T(None if T is None else real_number("T", T))
         if T_fixed <= 0:
             raise SpecError("T", f"the filter time constant must be > 0, got {T_fixed!r}")
     f_nom = nominal_f(design, nominal)
@@ -221,7 +221,7 @@ def _region_points(design: UDEDesign, K: np.ndarray, Tgrid: np.ndarray, F: np.nd
     n = design.n
     N = K.shape[0]
     polys = pc_grid(design, K, Tgrid, F)  # (N, 5, n + 2)
-    verdicts = is_hurwitz_batch(polys.reshape(-1, n + 2)).reshape(N, 5)
+    verdicts = is_hurwitz_rows(polys.reshape(-1, n + 2)).reshape(N, 5)
     abscissa = spectral_abscissa(polys.reshape(-1, n + 2)).reshape(N, 5)
     return verdicts, abscissa
 

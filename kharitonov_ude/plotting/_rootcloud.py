@@ -17,7 +17,7 @@ from .._validate import real_number
 from ..analysis._montecarlo import companion_roots, sample_members
 from ..families._kinds import counted, is_kind
 from ..stability._regions import bilinear_matrix
-from ..stability._routh import is_hurwitz_batch
+from ..stability._routh import is_hurwitz_rows  # the package's own arrays: an overflowed row is not Hurwitz
 from ._common import (
     FAIL_COLOUR,
     ROBUST_COLOUR,
@@ -113,7 +113,7 @@ def stable_members(family, polys: np.ndarray) -> np.ndarray:
     if family.domain == "discrete":
         M = np.asarray(bilinear_matrix(polys.shape[1] - 1), dtype=float)
         polys = polys @ M.T
-    return is_hurwitz_batch(polys)
+    return is_hurwitz_rows(polys)
 
 
 def _floats(p) -> tuple[float, ...]:
