@@ -11,8 +11,11 @@ from __future__ import annotations
 
 import math
 import os
+import re
 from collections.abc import Mapping, Set
-from numbers import Integral, Real
+from decimal import Decimal
+from fractions import Fraction
+from numbers import Integral, Rational, Real
 
 import numpy as np
 
@@ -27,19 +30,159 @@ MAX_ORDER = 30
 _QUOTE_LIMIT = 40
 
 
-def real_number(field: str, value) -> float:
-    """A finite real number (bool is refused: ``true`` is not 1 in a spec)."""
-    if isinstance(value, bool) or not isinstance(value, Real):
+class ExactFloat(float):
+    """A float that remembers the exact rational it was given as.
+
+    A decimal written in a spec (``0.1``), a :class:`~decimal.Decimal`, a
+    :class:`~fractions.Fraction` or a decimal string that no binary float
+    holds exactly becomes one: its float value (what numpy and every batched
+    numeric path see) is the nearest binary float, and :class:`Fraction` of it
+    (what the exact paths use) is the number as given.  Arithmetic on it gives
+    plain floats; equality is float equality.
+
+    Examples
+    --------
+    >>> from fractions import Fraction
+    >>> x = ExactFloat(Fraction(1, 10))
+    >>> x, Fraction(x), Fraction(0.1) == Fraction(1, 10)
+    (0.1, Fraction(1, 10), False)
+    """
+
+    __slots__ = ("_ratio",)
+
+    def __new__(cls, value: Fraction):
+        self = super().__new__(cls, float(value))
+        self._ratio = (value.numerator, value.denominator)
+        return self
+
+    def as_integer_ratio(self) -> tuple[int, int]:
+        # Fraction(x) and Fraction.from_float(x) read this: the exact value, not the binary one.
+        return self._ratio
+
+    @property
+    def exact(self) -> Fraction:
+        """The exact value as a Fraction."""
+        return Fraction(*self._ratio)
+
+    def __neg__(self):
+        return ExactFloat(-self.exact)
+
+    def __pos__(self):
+        return self
+
+    def __abs__(self):
+        return self if self >= 0 else -self
+
+    def __reduce__(self):
+        return (ExactFloat, (self.exact,))
+
+
+#: A decimal as text (what a decimal string passed to the API must look like): no names, no code.
+_DECIMAL_TEXT = r"[+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?"
+#: Decimal exponents beyond these are refused (10**n of a huge n would take forever to build).
+_LARGEST_EXPONENT, _SMALLEST_EXPONENT = 308, -4000
+
+
+def _from_decimal(field: str, value: Decimal) -> Fraction:
+    if not value.is_finite():
+        raise SpecError(field, f"expected a finite number, got {float(value)!r}")
+    if value and value.adjusted() > _LARGEST_EXPONENT:
+        raise SpecError(field, f"expected a number of magnitude below 1.8e308 (the float range), got "
+                        f"{_shorten(str(value))}")
+    if value and value.adjusted() < _SMALLEST_EXPONENT:
+        raise SpecError(field, f"expected a number of magnitude above 1e{_SMALLEST_EXPONENT}, got "
+                        f"{_shorten(str(value))}")
+    return Fraction(value)
+
+
+def exact_number(field: str, value) -> Fraction:
+    """A finite real number as the exact rational it is: the one number-to-Fraction conversion.
+
+    An int or Fraction is itself, a float the binary value it is (an
+    :class:`ExactFloat` the value it was given as), a :class:`~decimal.Decimal`
+    or a decimal string (``"0.1"``, ``"-2.5e-3"``) the decimal it spells.  A
+    bool, a string that is not a decimal, nan and inf are refused naming ``field``.
+
+    Examples
+    --------
+    >>> from decimal import Decimal
+    >>> exact_number("k", "0.1"), exact_number("k", Decimal("0.1")), exact_number("k", 3)
+    (Fraction(1, 10), Fraction(1, 10), Fraction(3, 1))
+    >>> exact_number("k", 0.1)       # a float is the binary number it is
+    Fraction(3602879701896397, 36028797018963968)
+    >>> exact_number("k", "1/0")
+    Traceback (most recent call last):
+    ...
+    kharitonov_ude._errors.SpecError: k: expected a number, got the string '1/0'
+    """
+    if isinstance(value, ExactFloat):
+        return value.exact
+    if isinstance(value, Fraction):
+        return value
+    if isinstance(value, bool):
         raise SpecError(field, f"expected a number, got {describe(value)}")
+    if isinstance(value, Rational):  # int, numpy integers
+        return Fraction(int(value.numerator), int(value.denominator))
+    if isinstance(value, Decimal):
+        return _from_decimal(field, value)
+    if isinstance(value, str):
+        text = value.strip()
+        if not re.fullmatch(_DECIMAL_TEXT, text, re.ASCII):
+            raise SpecError(field, f"expected a number, got {describe(value)}")
+        return _from_decimal(field, Decimal(text))
+    if isinstance(value, Real):
+        x = value if isinstance(value, float) else float(value)
+        if not math.isfinite(x):
+            raise SpecError(field, f"expected a finite number, got {float(x)!r}")
+        return Fraction(x)
+    raise SpecError(field, f"expected a number, got {describe(value)}")
+
+
+def exact_float(value: Fraction) -> float:
+    """``value`` as a float that keeps it exactly: a plain float when one holds it, else an :class:`ExactFloat`.
+
+    Raises OverflowError beyond the float range.
+
+    Examples
+    --------
+    >>> from fractions import Fraction
+    >>> type(exact_float(Fraction(1, 4))).__name__, type(exact_float(Fraction(1, 10))).__name__
+    ('float', 'ExactFloat')
+    """
+    x = float(value)
+    if x.as_integer_ratio() == (value.numerator, value.denominator):
+        return x
+    return ExactFloat(value)
+
+
+def real_number(field: str, value) -> float:
+    """A finite real number (bool is refused: ``true`` is not 1 in a spec).
+
+    A float is returned as it is; an int, Fraction, Decimal or decimal string as
+    a float that keeps its exact value (:func:`exact_float`).
+
+    Examples
+    --------
+    >>> from fractions import Fraction
+    >>> x = real_number("T", "0.1")
+    >>> x, Fraction(x), Fraction(real_number("T", 0.1)) == Fraction(1, 10)
+    (0.1, Fraction(1, 10), False)
+    """
+    if isinstance(value, float) and type(value) in (float, ExactFloat):
+        if not math.isfinite(value):
+            raise SpecError(field, f"expected a finite number, got {value!r}")
+        return value
+    if isinstance(value, bool) or not isinstance(value, (Real, Decimal, str)):
+        raise SpecError(field, f"expected a number, got {describe(value)}")
+    if isinstance(value, Real) and not isinstance(value, Rational):  # numpy floats and the like
+        return real_number(field, float(value))
+    exact = exact_number(field, value)
     try:
-        number = float(value)
+        return exact_float(exact)
     except OverflowError:  # a huge int or Fraction: TOML integers are unbounded
         raise SpecError(
             field, f"expected a number of magnitude below 1.8e308 (the float range), got {describe(value)}"
         ) from None
-    if not math.isfinite(number):
-        raise SpecError(field, f"expected a finite number, got {number!r}")
-    return number
 
 
 def real_vector(field: str, values, length: int | None = None, length_hint: str = "") -> tuple[float, ...]:
@@ -138,8 +281,10 @@ def _symbolic(value) -> bool:
 def coefficients(field: str, values, exact: bool = False, symbolic: bool = False) -> list:
     """A non-empty list of finite real coefficients (lowest power first).
 
-    The values are returned as given (a ``Fraction`` stays exact); a bool, a
-    string, a nested list or a non-finite number is refused.  With ``exact``
+    The values are returned as given (a ``Fraction`` stays exact; a
+    ``Decimal`` or decimal string becomes its exact value, see
+    :func:`real_number`); a bool, another string, a nested list or a non-finite
+    number is refused.  With ``exact``
     integers and fractions of any size are accepted (else every value must
     fit a float); with ``symbolic`` a sympy expression is accepted too.
     """
@@ -150,6 +295,9 @@ def coefficients(field: str, values, exact: bool = False, symbolic: bool = False
         if isinstance(v, np.ndarray) and v.ndim == 0:
             v = items[i] = v[()]
         if symbolic and _symbolic(v):
+            continue
+        if isinstance(v, (Decimal, str)):  # a decimal: its exact value, as a Fraction or an ExactFloat
+            items[i] = exact_number(f"{field}[{i}]", v) if exact else real_number(f"{field}[{i}]", v)
             continue
         if exact and isinstance(v, Real) and not isinstance(v, bool) and not isinstance(v, (float, np.floating)):
             continue  # int, Fraction, numpy integer: exact, any size

@@ -48,7 +48,7 @@ CASES = [
     ("pc_batch one row as 1-D", lambda: servo().pc_batch(np.zeros(2)), "f", "shape (N, 2)"),
     ("pc_batch nan", lambda: servo().pc_batch(np.array([[NAN, 1.0]])), "f[0, 0]", "finite"),
     ("closed_loop one value too many", lambda: servo().closed_loop((1, 2, 3)), "f", "expected a list of 2"),
-    ("controller T as a string", lambda: servo().controller("0.1"), "controller.T", "the string '0.1'"),
+    ("controller T as a string", lambda: servo().controller("0.1 s"), "controller.T", "the string '0.1 s'"),
     # the verdicts: a spec, a file name or the other kind of family where a design is meant
     ("check_design a file name", lambda: ku.check_design("x.toml"), "design", "load_spec('x.toml').design"),
     ("check_design a spec", lambda: ku.check_design(servo_spec()), "design", "did you mean spec.design?"),
@@ -74,7 +74,7 @@ CASES = [
     ("decays_faster_than a spec", lambda: ku.decays_faster_than(servo_spec(), 1.0), "design", "spec.design"),
     ("parameter_range a string", lambda: ku.parameter_range("1 2", [1]), "D", "list of numbers"),
     ("synthesize a spec", lambda: ku.synthesize(servo_spec()), "design", "spec.design"),
-    ("synthesize k_bound as a string", lambda: ku.synthesize(servo(), k_bound="10"), "k_bound", "the string"),
+    ("synthesize k_bound as a string", lambda: ku.synthesize(servo(), k_bound="ten"), "k_bound", "the string"),
     # simulation
     ("simulate a design for the controller",
      lambda: ku.simulate(ku.linear_plant([[0.0]], [[1.0]]), servo()), "controller",
@@ -85,7 +85,7 @@ CASES = [
     ("IntervalPlant None", lambda: ku.IntervalPlant(None, None, None), "plant.a", "got None"),
     ("ReferenceModel a string", lambda: ku.ReferenceModel("1 2"), "reference.am", "the string"),
     ("UDEDesign tuples for the plant", lambda: ku.UDEDesign((1,), (1,)), "plant", "IntervalPlant"),
-    ("UDEDesign T as a string", lambda: ku.UDEDesign(servo().plant, servo().reference, T="0.1"), "controller.T",
+    ("UDEDesign T as a string", lambda: ku.UDEDesign(servo().plant, servo().reference, T="fast"), "controller.T",
      "the string"),
     ("with_k one gain too many", lambda: servo().with_k((1, 2, 3)), "controller.k", "2 numbers"),
     # stability tests on coefficient lists

@@ -11,6 +11,7 @@ import subprocess
 import sys
 import tokenize
 import warnings
+from decimal import Decimal
 from fractions import Fraction
 from pathlib import Path
 
@@ -116,7 +117,7 @@ def _servo_with(table: str, key: str, value: str) -> str:
 @pytest.mark.parametrize(
     "text, field, words",
     [
-        (_servo_with("plant", "a", "[0.0, '1']"), "plant.a[1]", "the string '1'"),
+        (_servo_with("plant", "a", "[0.0, 'one']"), "plant.a[1]", "the string 'one'"),
         (_servo_with("plant", "a", '["1/2", 0.0]'), "plant.a[0]", "the string '1/2'"),  # not evaluated
         (_servo_with("plant", "b", "1979-05-27"), "plant.b", "expected a number"),
         (_servo_with("plant", "b", "[2500.0]"), "plant.b", "a list of 1 item"),
@@ -260,7 +261,12 @@ def test_spec_parsing_does_not_import_sympy():
     "value, words",
     [
         (True, "the boolean true"),
-        ("1.0", "the string '1.0'"),
+        ("1.0 m", "the string '1.0 m'"),  # a decimal string is read, any other text is refused
+        ("1/2", "the string '1/2'"),
+        ("nan", "the string 'nan'"),
+        ("0x10", "the string '0x10'"),
+        (Decimal("NaN"), "finite"),
+        (Decimal("1e400"), "float range"),
         (None, "got None"),
         (1 + 0j, "complex"),
         (float("nan"), "finite"),
@@ -315,7 +321,7 @@ def test_model_constructors_refuse_bad_arguments():
     with pytest.raises(SpecError, match="^controller.T: the filter time constant must be > 0, got -1.0"):
         design.pc((0.0,), T=-1.0)
     with pytest.raises(SpecError, match="^controller.T: expected a number"):
-        design.vertex_polynomials(T="0.1")
+        design.vertex_polynomials(T="0.1 s")
     with pytest.raises(SpecError, match="^controller.k"):
         design.with_k(5.0)
     with pytest.raises(SpecError, match="^controller.T: a filter time constant is required"):

@@ -9,24 +9,25 @@ from __future__ import annotations
 
 import math
 from fractions import Fraction
-from numbers import Rational, Real
+
+from .._errors import SpecError
+from .._validate import exact_number
 
 Poly = list[Fraction]
 
 
 def to_fraction(value) -> Fraction:
-    """Convert an int, float, Fraction or numpy scalar to a Fraction exactly.
+    """Convert an int, float, Fraction, Decimal or numpy scalar to a Fraction exactly.
 
-    A float converts to the rational it represents (no rounding to decimals).
+    A float converts to the rational it represents (no rounding to decimals);
+    the one conversion is :func:`kharitonov_ude._validate.exact_number`.
     """
     if isinstance(value, Fraction):
         return value
-    if isinstance(value, Rational):
-        return Fraction(int(value.numerator), int(value.denominator))
-    if isinstance(value, Real):
-        return Fraction(float(value))
-    # numpy scalars register as numbers.Real; anything else is refused.
-    raise TypeError(f"expected a real number, got {type(value).__name__}")
+    try:
+        return exact_number("value", value)
+    except SpecError as exc:
+        raise TypeError(exc.problem) from None
 
 
 def trim(p: Poly) -> Poly:

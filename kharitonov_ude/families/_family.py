@@ -33,6 +33,7 @@ from fractions import Fraction
 import numpy as np
 
 from .._errors import SpecError
+from .._validate import exact_number
 from ..exact import _exactpoly as xp
 from ..stability._routh import root_counts_exact
 
@@ -79,7 +80,7 @@ def exact_poly(coeffs) -> Poly:
     >>> exact_poly([1, 0.5])
     (Fraction(1, 1), Fraction(1, 2))
     """
-    return tuple(c if isinstance(c, Fraction) else Fraction(c) for c in coeffs)
+    return tuple(c if isinstance(c, Fraction) else exact_number("coefficients", c) for c in coeffs)
 
 
 def poly_add(*polys) -> Poly:

@@ -37,12 +37,11 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass, replace
 from fractions import Fraction
-from numbers import Real
 
 import numpy as np
 
 from .._errors import SpecError
-from .._validate import describe, quote, real_number
+from .._validate import describe, exact_number, quote, real_number
 from ._family import (
     KHARITONOV_SEGMENTS,
     PolynomialFamily,
@@ -120,7 +119,7 @@ def parameter_box(field: str, ranges) -> tuple[tuple[str, ...], tuple[float, ...
         if isinstance(r, (str, bytes, Mapping)) or not hasattr(r, "__len__") or len(r) != 2:
             raise SpecError(sub, f"expected a range [lo, hi], got {describe(r)}")
         lo, hi = real_number(f"{sub}[0]", r[0]), real_number(f"{sub}[1]", r[1])
-        if lo > hi:
+        if exact_number(sub, lo) > exact_number(sub, hi):
             raise SpecError(sub, f"reversed range: lower bound {lo!r} exceeds upper bound {hi!r}")
         names.append(name)
         lower.append(lo)
@@ -415,8 +414,8 @@ def classify_family(characteristic: ParametricPolynomial, names, lower, upper, g
     'edges'
     """
     names = tuple(names)
-    lower = tuple(float(x) for x in lower)
-    upper = tuple(float(x) for x in upper)
+    lower = tuple(real_number("lower", x) for x in lower)  # floats that keep an exact bound exact
+    upper = tuple(real_number("upper", x) for x in upper)
     if groups is None:
         groups = [GKTGroup("p", (Fraction(1),), characteristic)]
     dependence = free_dependence(characteristic, lower, upper)
@@ -561,16 +560,6 @@ def _lead_sign(field: str, poly: ParametricPolynomial, lower, upper, what: str) 
     if lo <= 0 <= hi:
         raise SpecError(field, f"the leading coefficient (of s^{m}) of {what} ranges over [{float(lo):.6g}, "
                         f"{float(hi):.6g}], which holds 0: the degree must be the same for every member")
-
-
-def exact_number(field: str, value) -> Fraction:
-    """A finite real number as the exact rational it is (floats exactly)."""
-    if isinstance(value, Fraction):
-        return value
-    if isinstance(value, bool) or not isinstance(value, Real):
-        raise SpecError(field, f"expected a number, got {describe(value)}")
-    x = real_number(field, value)
-    return Fraction(value) if isinstance(value, int) else Fraction(x)
 
 
 def lcm_denominator(values) -> int:

@@ -323,8 +323,9 @@ class ParametricPlantLoop:
             if p.degree > MAX_ORDER + 1:
                 raise SpecError(field_name, f"degree {p.degree} is above the limit {MAX_ORDER + 1}")
         _check_used(names, [npl, dpl])
-        object.__setattr__(self, "controller_num", tuple(float(c) for c in nc.evaluate([])))
-        object.__setattr__(self, "controller_den", tuple(float(c) for c in dc.evaluate([])))
+        for key, p in (("num", nc), ("den", dc)):  # floats that keep the exact coefficients
+            object.__setattr__(self, f"controller_{key}", tuple(real_number(f"fixed_controller.{key}", c)
+                                                                for c in p.evaluate([])))
         object.__setattr__(self, "plant_num", npl)
         object.__setattr__(self, "plant_den", dpl)
         object.__setattr__(self, "parameters", {n: (lo, hi) for n, lo, hi in zip(names, lower, upper)})
@@ -467,7 +468,7 @@ class ParametricUDEDesign:
             if not exact_model:
                 raise SpecError("controller.b_nominal", f"the plant has degree {den.degree} in s, above the controller "
                                 f"order n = {n}: give the controller's model [controller] b_nominal and a")
-            b0 = float(num.evaluate(mid)[0] / den.evaluate(mid)[n])
+            b0 = real_number("controller.b_nominal", num.evaluate(mid)[0] / den.evaluate(mid)[n])
         else:
             b0 = real_number("controller.b_nominal", self.b_nominal)
             if b0 == 0 or (exact_model and (b0 > 0) != (lead_sign * num_sign > 0)):
@@ -492,14 +493,14 @@ class ParametricUDEDesign:
                 raise SpecError("controller.a", f"the plant has degree {den.degree} in s, above the controller order "
                                 f"n = {n}: give the controller's model [controller] a (and b_nominal)")
             c = den.evaluate(mid)
-            return tuple(float(x / c[n]) for x in c[:n])
+            return tuple(real_number("controller.a", x / c[n]) for x in c[:n])
         if isinstance(a, (str, ParametricPolynomial)):
             p = polynomial_argument("controller.a", a, ())
             c = p.evaluate([])
             if p.degree != n or c[-1] != 1:
                 raise SpecError("controller.a", f"expected the monic known part Pa(s) of degree n = {n} "
                                 f"(s^{n} + ...), got {p.to_text()}")
-            return tuple(float(x) for x in c[:n])
+            return tuple(real_number("controller.a", x) for x in c[:n])
         return real_vector("controller.a", a, n, "the controller order n = len(reference.am)")
 
     @classmethod

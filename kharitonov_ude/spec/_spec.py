@@ -6,8 +6,11 @@ field by field; nothing in a file is evaluated.
 
 from __future__ import annotations
 
+import math
 import tomllib
 from dataclasses import dataclass
+from decimal import Decimal
+from fractions import Fraction
 from importlib import resources
 from pathlib import Path
 
@@ -18,7 +21,7 @@ from ..families._affine import AffinePolynomial
 from ..families._interval import IntervalPolynomial
 from ..families._loop import IntervalPlantLoop
 from ..families._model import IntervalPlant, UDEDesign
-from .._validate import describe, quote
+from .._validate import describe, exact_float, quote
 
 __all__ = ["Spec", "parse_spec", "load_spec", "example", "example_names", "example_spec", "spec_text", "write_spec"]
 
@@ -279,12 +282,32 @@ def parse_spec(text: str, name: str = "spec") -> Spec:
     if text.startswith("\ufeff"):  # a byte-order mark written by some editors
         text = text[1:]
     try:
-        data = tomllib.loads(text)
+        data = tomllib.loads(text, parse_float=spec_float)
     except tomllib.TOMLDecodeError as exc:  # its message ends with "(at line L, column C)"
         raise SpecError(name, f"malformed TOML: {exc}") from None
     except RecursionError:  # tomllib recurses once per nesting level of arrays and inline tables
         raise SpecError(name, "malformed TOML: arrays or inline tables nested too deeply") from None
     return spec_from_dict(data, name)
+
+
+def spec_float(text: str) -> float:
+    """A TOML float as the decimal it spells (``tomllib``'s ``parse_float``): ``0.1`` is ``1/10``.
+
+    The value is a float (numpy and the numeric paths see the nearest binary
+    one) that keeps the decimal for the exact paths (:func:`exact_float`).
+
+    Examples
+    --------
+    >>> from fractions import Fraction
+    >>> x = spec_float("0.1")
+    >>> x, Fraction(x), Fraction(float("0.1")) == Fraction(1, 10)
+    (0.1, Fraction(1, 10), False)
+    """
+    number = Decimal(text)  # tomllib has removed the underscores
+    x = float(number)
+    if not math.isfinite(x) or not number or number.adjusted() < -4000:  # nan, inf, beyond the float range
+        return x  # refused by the field's validator; -0.0 keeps its sign; a decimal far below the range is 0.0
+    return exact_float(Fraction(number))
 
 
 def load_spec(path) -> Spec:

@@ -21,6 +21,8 @@ parameter's ``coefficients``.
 
 from __future__ import annotations
 
+from decimal import Decimal
+
 from .._errors import SpecError
 from .._validate import describe, real_number
 from ..families._model import ReferenceModel
@@ -38,7 +40,7 @@ def parameter_table(data: dict) -> dict:
         raise SpecError("parameters", f"expected a table [parameters] of ranges NAME = [lo, hi], got {describe(table)}")
     ranges = {}
     for name, value in table.items():
-        if isinstance(value, (int, float)) and not isinstance(value, bool):
+        if isinstance(value, (int, float, Decimal)) and not isinstance(value, bool):
             value = [value, value]
         ranges[name] = value
     parameter_box("parameters", ranges)  # names and ranges checked here, each naming its field
@@ -46,9 +48,10 @@ def parameter_table(data: dict) -> dict:
 
 
 def _numeric(field: str, text) -> list[float]:
-    """A numeric polynomial in ``s`` as floats, lowest power first."""
+    """A numeric polynomial in ``s`` as floats that keep their exact values, lowest power first."""
     p = parse_polynomial(text, (), field)
-    return [float(c) for c in p.evaluate([])]
+    return [real_number(field, c) for c in p.evaluate([])]
+
 
 
 def _prototype(field: str, text) -> list[float]:
@@ -60,7 +63,7 @@ def _prototype(field: str, text) -> list[float]:
     top = p.parameter_degrees()[0]
     out = [0.0] * (top + 1)
     for (_, (e,)), c in p.terms().items():
-        out[e] = float(c)
+        out[e] = real_number(field, c)
     return out
 
 
@@ -72,7 +75,7 @@ def reference_from_table(table: dict) -> ReferenceModel:
         if p.degree < 1 or c[-1] != 1:
             raise SpecError("reference.pm", f"expected a monic polynomial Pm(s) = s^n + ... of degree n >= 1, got "
                             f"{p.to_text()}")
-        am = [float(x) for x in c[:-1]]
+        am = [real_number("reference.pm", x) for x in c[:-1]]
     else:
         am = table["am"]
     if "bm" in table:

@@ -26,9 +26,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from fractions import Fraction
-from numbers import Rational, Real
 
 from .._errors import SpecError
+from .._validate import exact_number  # the one number-to-Fraction conversion, re-exported
 from ..exact import _realroots as rr
 from ._routh import hurwitz_exact
 
@@ -52,28 +52,6 @@ __all__ = [
 # ----------------------------------------------------------------------------
 # exact helpers
 # ----------------------------------------------------------------------------
-
-
-def exact_number(field_name: str, value) -> Fraction:
-    """A finite real number as the exact rational it represents (floats exactly, not rounded).
-
-    Examples
-    --------
-    >>> exact_number("T", 0.5), exact_number("T", 3)
-    (Fraction(1, 2), Fraction(3, 1))
-    """
-    if isinstance(value, bool):
-        raise SpecError(field_name, f"expected a number, got the boolean {str(value).lower()}")
-    if isinstance(value, Fraction):
-        return value
-    if isinstance(value, Rational):
-        return Fraction(int(value.numerator), int(value.denominator))
-    if isinstance(value, Real):
-        x = float(value)
-        if not math.isfinite(x):
-            raise SpecError(field_name, f"expected a finite number, got {x!r}")
-        return Fraction(x)
-    raise SpecError(field_name, f"expected a number, got {type(value).__name__} {value!r}")
 
 
 def exact_coefficients(field_name: str, values) -> list[Fraction]:
