@@ -7,6 +7,7 @@ from __future__ import annotations
 import json
 import math
 import re
+from decimal import Decimal
 
 import pytest
 
@@ -121,15 +122,19 @@ def _long_digit_runs(text: str) -> list[str]:
     return re.findall(r"\d{19,}", text)
 
 
-def test_margins_exact_is_readable(capsys):
-    code, out, _ = run(capsys, "--example", "servo", "--margins", "--exact")
+def test_margins_exact_is_readable(capsys, tmp_path):
+    # The servo at the binary float nearest 0.005, written out in full (a spec's 0.005 is 1/200 exactly, whose
+    # box scaling 1204/85 - sqrt(109081)/85 is short): its exact box scaling carries 50-digit integers.
+    spec = tmp_path / "servo.toml"
+    spec.write_text(ku.spec_text(ku.example("servo")).replace("T = 0.005", f"T = {Decimal(0.005)}"))
+    code, out, _ = run(capsys, str(spec), "--margins", "--exact")
     assert code == 0 and "CRootOf" not in out and "sqrt(" not in out
     assert not _long_digit_runs(out), out
     line = next(ln for ln in out.splitlines() if "box scaling" in ln)
     # 15 significant digits of the exact value and its (rounded) minimal polynomial
     match = re.search(r"= (\d+\.\d+) \(root of (x\^2 [^,]*), coefficients rounded\)", line)
     assert match, line
-    exact = ku.margins(ku.example("servo"), exact=True).box_scaling_exact
+    exact = ku.margins(ku.example("servo").with_T(0.005), exact=True).box_scaling_exact
     assert float(match.group(1)) == pytest.approx(float(exact), rel=1e-14)
     # the rounded polynomial has the value as a root (to its rounding)
     import sympy as sp
@@ -138,7 +143,7 @@ def test_margins_exact_is_readable(capsys):
     poly = sp.sympify(re.sub(r"(\d) x", r"\1*x", match.group(2)).replace("^", "**"), locals={"x": x})
     assert abs(float(poly.subs(x, float(exact)))) < 1e-3 * float(exact) ** 2
     # the JSON keeps the exact value, which sympy reads back
-    code, out, _ = run(capsys, "--example", "servo", "--margins", "--exact", "--json")
+    code, out, _ = run(capsys, str(spec), "--margins", "--exact", "--json")
     assert sp.simplify(sp.sympify(json.loads(out)["box_scaling_exact"]) - exact) == 0
 
 

@@ -215,3 +215,14 @@ def test_spec_floats_are_decimals_and_keep_their_sign():
     assert str(lower[0]) == "-0.0"
     with pytest.raises(SpecError, match="finite"):
         ku.parse_spec("[interval_polynomial]\nlower = [1e400, 1.0]\nupper = [2.0, 1.0]\n")
+
+
+def test_the_servo_box_scaling_is_exact_at_T_one_two_hundredth():
+    # examples servo: Pc = T s^3 + (1 + 10 T + T f2) s^2 + (10 + 25 T + T f1) s + 25 with T = 1/200, f in
+    # [0, 425] x [0, 25] scaled by rho about (212.5, 12.5).  At the lowest corner, u = 1 - rho, Hurwitz iff
+    # (21/20 + u/16)(81/8 + 17 u/16) > 1/8, i.e. 85 u^2 + 2238 u + 13448 > 0: u > (-1119 + sqrt(109081))/85,
+    # rho < (1204 - sqrt(109081))/85 = 10.2791279.  (With the binary 0.005 the value carries 50-digit integers.)
+    import sympy as sp
+
+    exact = ku.margins(ku.example("servo"), exact=True).box_scaling_exact
+    assert sp.simplify(exact - (1204 - sp.sqrt(109081)) / 85) == 0
