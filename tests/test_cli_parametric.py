@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 import time
+from fractions import Fraction
 from pathlib import Path
 
 import numpy as np
@@ -60,7 +61,8 @@ def test_box_class_text_and_json(capsys):
     data = json.loads(out)
     assert (data["kind"], data["model"], data["method"], data["dependence"]) == ("parametric", "ude", "vertices", "box")
     assert data["vertices"][0]["parameters"] == {"J": 0.00044, "bs": 0.0, "ks": 0.0}
-    assert data["vertices"][0]["coefficients"] == [25.0, 10.125, 1.05, 12.5 * 0.00044]  # full precision, lowest first
+    # full precision, lowest first; 12.5 J with J the decimal 0.00044 (not 12.5 * 0.00044 in binary)
+    assert data["vertices"][0]["coefficients"] == [25.0, 10.125, 1.05, float(Fraction(25, 2) * Fraction("0.00044"))]
     assert data["parameters"] == {"J": [0.00036, 0.00044], "bs": [0.0, 0.01], "ks": [0.0, 0.17]}
 
 

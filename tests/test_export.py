@@ -107,7 +107,7 @@ def test_filter_from_a_design_and_its_difference_equation():
         ((-0.01, 1e-3), "T"),
         ((0.01, math.nan), "Ts"),
         ((0.01, 1e-3, "euler"), "method"),
-        ((0.01, "1e-3"), "Ts"),
+        ((0.01, "1e-3 s"), "Ts"),  # a decimal string is a number; other text is refused
     ],
 )
 def test_filter_bad_input(args, field):

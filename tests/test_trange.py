@@ -176,7 +176,7 @@ def test_input_errors():
     with pytest.raises(SpecError, match=r"N\[1\]"):
         parameter_range([1, 1], [0, float("nan")])
     with pytest.raises(SpecError, match=r"D\[0\]"):
-        parameter_range(["1"], [1])
+        parameter_range(["one"], [1])
     with pytest.raises(SpecError, match="upper"):
         parameter_range([1, 1], [1], lower=2, upper=1)
     with pytest.raises(SpecError, match="design"):
