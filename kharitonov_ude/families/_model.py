@@ -114,7 +114,7 @@ def _check_filter(num, den) -> tuple[tuple[float, ...], tuple[float, ...]]:
     if len(num) >= len(den):
         raise SpecError("controller.filter_num", f"the filter must be strictly proper: numerator degree "
                         f"{len(num) - 1} >= denominator degree {len(den) - 1}")
-    if num[0] != den[0] or den[0] == 0:
+    if Fraction(num[0]) != Fraction(den[0]) or den[0] == 0:  # exactly: decimals that one float holds differ
         raise SpecError("controller.filter_num", f"the filter must have unity DC gain: filter_num[0] = {num[0]!r} "
                         f"differs from filter_den[0] = {den[0]!r}")
     if not is_hurwitz(den):
@@ -326,7 +326,7 @@ class UDEDesign:
         object.__setattr__(self, "filter_den", den)
         lo, hi = self.plant.b_interval
         if self.b_nominal is None:
-            b0 = lo if lo == hi else (lo + hi) / 2
+            b0 = lo if lo == hi else real_number("controller.b_nominal", (Fraction(lo) + Fraction(hi)) / 2)  # exact
         else:
             b0 = real_number("controller.b_nominal", self.b_nominal)
             if b0 == 0 or (b0 > 0) != (lo > 0):
