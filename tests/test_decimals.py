@@ -226,3 +226,13 @@ def test_the_servo_box_scaling_is_exact_at_T_one_two_hundredth():
 
     exact = ku.margins(ku.example("servo"), exact=True).box_scaling_exact
     assert sp.simplify(exact - (1204 - sp.sqrt(109081)) / 85) == 0
+
+
+def test_spec_text_writes_exact_numbers_back_exactly():
+    text = ku.spec_text(ku.example("first-order")).replace("T = 0.01", "T = 0.01000000000000000001")
+    design = ku.parse_spec(text).design
+    assert Fraction(design.T) == Fraction("0.01000000000000000001")
+    again = ku.parse_spec(ku.spec_text(design)).design
+    assert Fraction(again.T) == Fraction(design.T) and again == design
+    # a float from Python is written as the shortest decimal that gives it back, and read as that decimal
+    assert "T = 0.01\n" in ku.spec_text(design.with_T(0.01))

@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 import tomllib
 from dataclasses import dataclass
-from decimal import Decimal
+from decimal import Decimal, localcontext
 from fractions import Fraction
 from importlib import resources
 from pathlib import Path
@@ -21,7 +21,7 @@ from ..families._affine import AffinePolynomial
 from ..families._interval import IntervalPolynomial
 from ..families._loop import IntervalPlantLoop
 from ..families._model import IntervalPlant, UDEDesign
-from .._validate import describe, exact_float, quote
+from .._validate import ExactFloat, describe, exact_float, quote
 
 __all__ = ["Spec", "parse_spec", "load_spec", "example", "example_names", "example_spec", "spec_text", "write_spec"]
 
@@ -408,7 +408,36 @@ def example(name: str):
 
 
 def _toml_list(values) -> str:
-    return "[" + ", ".join(repr(float(v)) for v in values) + "]"  # repr: the shortest text that reads back exactly
+    return "[" + ", ".join(toml_number(v) for v in values) + "]"
+
+
+def toml_number(value) -> str:
+    """A number as TOML text that :func:`parse_spec` reads back as the same float, and exactly when it can.
+
+    A float is written as the shortest decimal that gives it back (``repr``); an
+    :class:`~kharitonov_ude._validate.ExactFloat` whose value is a decimal of at most 40 digits as that decimal.
+
+    Examples
+    --------
+    >>> from kharitonov_ude._validate import real_number
+    >>> toml_number(0.1), toml_number(real_number("x", "0.10000000000000000001")), toml_number(2)
+    ('0.1', '0.10000000000000000001', '2.0')
+    """
+    if not isinstance(value, ExactFloat):
+        return repr(float(value))
+    exact, twos, fives = value.exact, 0, 0
+    den = exact.denominator
+    while den % 2 == 0:
+        den, twos = den // 2, twos + 1
+    while den % 5 == 0:
+        den, fives = den // 5, fives + 1
+    digits = max(twos, fives)
+    scaled = exact.numerator * 10**digits // exact.denominator
+    if den != 1 or len(str(abs(scaled))) > 40:  # not a finite decimal, or a long one: the nearest float
+        return repr(float(value))
+    with localcontext() as context:
+        context.prec = 50
+        return str(Decimal(scaled).scaleb(-digits))
 
 
 def spec_text(target, comment: str | None = None) -> str:
@@ -470,7 +499,7 @@ def spec_text(target, comment: str | None = None) -> str:
     if not isinstance(target, UDEDesign):
         raise SpecTypeError("target", f"expected a model, got {type(target).__name__}")
     plant, reference = target.plant, target.reference
-    b = _toml_list(plant.b) if isinstance(plant.b, tuple) else repr(plant.b)
+    b = _toml_list(plant.b) if isinstance(plant.b, tuple) else toml_number(plant.b)
     lines += [
         "[plant]",
         f"a = {_toml_list(plant.a)}",
@@ -480,17 +509,17 @@ def spec_text(target, comment: str | None = None) -> str:
         "",
         "[reference]",
         f"am = {_toml_list(reference.am)}",
-        f"bm = {reference.bm!r}",
+        f"bm = {toml_number(reference.bm)}",
         "",
         "[controller]",
         f"k = {_toml_list(target.k)}",
     ]
     if target.T is not None:
-        lines.append(f"T = {target.T!r}")
+        lines.append(f"T = {toml_number(target.T)}")
     if not target.default_filter:
         lines += [f"filter_num = {_toml_list(target.filter_num)}", f"filter_den = {_toml_list(target.filter_den)}"]
     if plant.b_uncertain or target.b_nominal != plant.b_interval[0]:
-        lines.append(f"b_nominal = {target.b_nominal!r}")
+        lines.append(f"b_nominal = {toml_number(target.b_nominal)}")
     return "\n".join(lines) + "\n"
 
 
