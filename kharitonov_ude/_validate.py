@@ -240,6 +240,8 @@ def describe(value) -> str:
         return f"the integer {text}"
     if isinstance(value, float):
         return f"the number {value!r}"
+    if isinstance(value, Decimal):
+        return f"the number {_shorten(str(value))}"
     return f"{type(value).__name__} {_shorten(repr(value))}"
 
 

@@ -343,16 +343,19 @@ def check_family(family: PolynomialFamily, dask=None) -> RobustVerdict:
     tests = family.tests
     points = [t for t in tests if not t.is_segment]
     segs = [t for t in tests if t.is_segment]
-    # every segment end is a point to test too
-    ends = {}
+    # every segment end is a point to test too; hashing a tuple of Fractions is slow (decimal denominators
+    # more so), so each end object is hashed once: segments share their end objects
+    ends: dict = {}
+    slot: dict[int, int] = {}
     for t in segs:
-        ends.setdefault(t.start, None)
-        ends.setdefault(t.end, None)
+        for p in (t.start, t.end):
+            if id(p) not in slot:
+                slot[id(p)] = ends.setdefault(p, len(ends))
     polys = [t.start for t in points] + list(ends)
     verdict = point_verdicts(polys)
     point_ok = verdict[: len(points)]
-    end_ok = dict(zip(ends, verdict[len(points):]))
-    pending = [i for i, t in enumerate(segs) if end_ok[t.start] and end_ok[t.end]]
+    end_ok = verdict[len(points):]
+    pending = [i for i, t in enumerate(segs) if end_ok[slot[id(t.start)]] and end_ok[slot[id(t.end)]]]
     seg_ok = np.zeros(len(segs), dtype=bool)
     pairs = [(segs[i].start, segs[i].end) for i in pending]
     if dask is None or not pairs:
