@@ -236,3 +236,9 @@ def test_spec_text_writes_exact_numbers_back_exactly():
     assert Fraction(again.T) == Fraction(design.T) and again == design
     # a float from Python is written as the shortest decimal that gives it back, and read as that decimal
     assert "T = 0.01\n" in ku.spec_text(design.with_T(0.01))
+
+
+def test_the_family_of_a_decimal_T_is_not_the_family_of_the_float():
+    design = ku.example("servo")
+    binary, decimal = design.family(0.1), design.family("0.1")
+    assert Fraction(binary.tests[0].start[3]) == Fraction(0.1) and Fraction(decimal.tests[0].start[3]) == Fraction(1, 10)

@@ -430,10 +430,11 @@ class UDEDesign:
         >>> fam.method, [t.name for t in fam.tests]
         ('vertices', ['P11', 'P12', 'P21', 'P22'])
         """
-        key = self._require_T(T)
+        T = self._require_T(T)
+        key = Fraction(T)  # the exact value: the float 0.1 and the decimal 0.1 are equal floats, not equal T
         cache = self.__dict__.setdefault("_family_cache", {})  # frozen: the family of a T is built once
         if key not in cache:
-            cache[key] = self._build_family(key)
+            cache[key] = self._build_family(T)
         return cache[key]
 
     def _build_family(self, T: float) -> PolynomialFamily:
