@@ -53,7 +53,6 @@ def _numeric(field: str, text) -> list[float]:
     return [real_number(field, c) for c in p.evaluate([])]
 
 
-
 def _prototype(field: str, text) -> list[float]:
     """A filter prototype in ``x = T s`` as floats, lowest power of ``x`` first."""
     p = parse_polynomial(text, ("x",), field)
