@@ -12,7 +12,7 @@ from fractions import Fraction
 import numpy as np
 
 from .._errors import SpecError
-from .._validate import real_number, real_vector
+from .._validate import exact_number, real_number, real_vector
 
 
 #: Relative gap between a reported peak and its certified upper bound at which the search stops.
@@ -76,7 +76,7 @@ def kharitonov_corners(lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
 
 
 def to_fraction(x) -> Fraction:
-    return Fraction(float(x))
+    return exact_number("value", x)  # the one number-to-Fraction conversion (a float as its binary value)
 
 
 def fraction_multiply(a: list, b: list) -> list:
