@@ -57,7 +57,8 @@ T = 3.0
 #: The JSON keys --synthesize has always had, and the performance keys added beside them.
 OLD_KEYS = ("k", "T", "robustly_stable", "status")
 NEW_KEYS = {"decay_rate", "damping_ratio", "damping_ratio_certified", "alpha_required", "alpha_default",
-            "zeta_required", "reference_decay_rate", "T_design", "T_exact", "method"}
+            "zeta_required", "reference_decay_rate", "T_design", "T_exact", "method", "requirement_T",
+            "requirement_T_exact"}
 
 
 def old_keys(data: dict) -> dict:

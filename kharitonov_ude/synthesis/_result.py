@@ -90,6 +90,20 @@ class SynthesisResult:
         multilinear family).
     verdict : RobustVerdict or None
         :func:`check_design` (a loop in physical parameters: :func:`check`) at ``(k, T_design)``.
+    requirement_T : tuple of (float, float or None)
+        The set of ``T`` at ``k`` where the requirement holds (robust
+        stability, with ``alpha`` every root of every member left of
+        ``-alpha``), as open intervals; it may be disconnected.  The design
+        lies in its widest interval, at ``T / (1 + backoff)`` (``T`` that
+        interval's supremum), or at its middle when it is narrower than the
+        back-off (``message`` says so).  Empty without a design.
+    requirement_T_exact : bool
+        ``requirement_T`` is the exact set of all ``T > 0``
+        (:func:`kharitonov_ude.admissible_T`, or with ``alpha`` the stability
+        set of the family's shifted edges in ``T``); False: only the interval
+        ``(T_c, T)`` from the ``T`` where the search verified the gains is known
+        (certified bounds of a multilinear family, bisection on the exact
+        test, a damping estimate).
 
     Examples
     --------
@@ -100,7 +114,7 @@ class SynthesisResult:
     >>> r.T_design, r.design.T                  # T / 1.1, where the gains were verified
     (1.818181..., 1.818181...)
     >>> sorted(r.to_dict())
-    ['T', 'T_design', 'T_exact', 'alpha_default', 'alpha_required', 'damping_ratio', 'damping_ratio_certified', 'decay_rate', 'k', 'method', 'reference_decay_rate', 'robustly_stable', 'status', 'zeta_required']
+    ['T', 'T_design', 'T_exact', 'alpha_default', 'alpha_required', 'damping_ratio', 'damping_ratio_certified', 'decay_rate', 'k', 'method', 'reference_decay_rate', 'requirement_T', 'requirement_T_exact', 'robustly_stable', 'status', 'zeta_required']
     """
 
     k: tuple[float, ...] | None
@@ -127,13 +141,17 @@ class SynthesisResult:
     warnings: tuple[str, ...] = ()
     method: str | None = None
     verdict: object = field(default=None, repr=False, compare=False)
+    requirement_T: tuple[tuple[float, float | None], ...] = ()
+    requirement_T_exact: bool = False
 
     def to_dict(self, full: bool = False) -> dict:
         """JSON-ready dict: ``k``, ``T``, ``robustly_stable``, ``status`` (as
         always), and the performance figures ``decay_rate``, ``damping_ratio``,
         ``damping_ratio_certified``, ``alpha_required`` (0 for none),
         ``alpha_default``, ``zeta_required``, ``reference_decay_rate``,
-        ``T_design``, ``T_exact``, ``method``.
+        ``T_design``, ``T_exact``, ``method``, and the set of ``T`` meeting the
+        requirement, ``requirement_T`` (a list of ``[lo, hi]``, ``hi`` null for
+        infinity) with ``requirement_T_exact``.
 
         With ``full=True`` the other attributes are added (not the design).
         """
@@ -152,6 +170,8 @@ class SynthesisResult:
             "T_design": self.T_design,
             "T_exact": self.T_exact if self.robustly_stable else None,
             "method": self.method,
+            "requirement_T": [[lo, hi] for lo, hi in self.requirement_T] if self.robustly_stable else None,
+            "requirement_T_exact": self.requirement_T_exact if self.robustly_stable else None,
         }
         if full:
             out.update(
@@ -194,6 +214,11 @@ class SynthesisResult:
         )
         if self.T_exact:
             lines.append("exact admissible T set at k (robust stability): " + fmt_intervals(self.admissible_T))
+        if needs and self.requirement_T_exact:
+            lines.append(f"exact T set at k with {' and '.join(needs)}: " + fmt_intervals(self.requirement_T))
+        elif needs or not self.T_exact:
+            lines.append(f"T with {' and '.join(needs) or 'robust stability'} known at k (not the exact set): "
+                         + fmt_intervals(self.requirement_T, closed=True))
         lines.append(f"verified: {self.verification}")
         lines.append("requirement: " + self.requirement_text())
         rate = f"decay rate at T = {self.T_design:.6g}: {self.decay_rate:.6g}"
@@ -286,8 +311,11 @@ def fmt_vec(v) -> str:
     return "[" + ", ".join(f"{x:.6g}" for x in v) + "]" if len(set(v)) > 1 else f"{v[0]:.6g}"
 
 
-def fmt_intervals(intervals) -> str:
+def fmt_intervals(intervals, closed: bool = False) -> str:
+    """``(lo, hi) U ...`` (``closed``: ``[lo, hi]``, the ends checked), ``inf`` for an unbounded end."""
     if not intervals:
         return "empty"
-    return " U ".join(f"({lo:.9g}, {'inf' if hi is None else format(hi, '.9g')})" for lo, hi in intervals)
+    left, right = ("[", "]") if closed else ("(", ")")
+    return " U ".join(f"{left}{lo:.9g}, {'inf' if hi is None else format(hi, '.9g')}"
+                      f"{')' if hi is None else right}" for lo, hi in intervals)
 

@@ -257,6 +257,7 @@ def synthesize(design: UDEDesign | ParametricUDEDesign, k_bound=None, alpha: flo
     k, Tc, eig, status = search.continuation(k, Tc, rel_tol)
     if polish and status != "unbounded":
         k, Tc, eig, status = _polish(search, k, Tc, eig, status, rel_tol, backoff)
+        k, Tc, eig = _reconnect(search, k, Tc, eig, req, backoff)
     return finish(search, k, Tc, eig, status, kb, req, backoff)
 
 
@@ -291,3 +292,43 @@ def _polish(search: Search, k, Tc, eig, status, rel_tol, backoff):
     if t2 is None or t2 >= tau:
         return k2, T2, eig2, status
     return k, T1, eig, status
+
+
+def _reconnect(search: Search, k, Tc, eig, req, backoff):
+    """Gains whose decay-rate requirement holds on one wide interval, when the found ones leave a hole.
+
+    The continuation and the polish push the end of the interval of ``T``
+    that holds ``Tc``; with a decay rate that interval can come loose from
+    the small ``T`` (the requirement fails in between), and the design then
+    goes into the widest interval of the exact set (:func:`._verify.design_T`),
+    which ends lower.  The pattern search is run again on the interval that
+    holds a ``T`` inside that widest one, and its gains are taken when the
+    widest interval of their exact set ends higher (every answer exact).
+    """
+    from ._requirement import decay_T_set, widest_interval
+    from ._tsets import interval_containing
+
+    if req.alpha is None or req.zeta is not None:
+        return k, Tc, eig
+    found = decay_T_set(search.gains(k), req.alpha)
+    if not found or interval_containing(found, Tc) is None:
+        return k, Tc, eig
+    lo, hi = widest_interval(found)
+    if interval_containing(((lo, hi),), Tc) or hi is None:
+        return k, Tc, eig
+    T0 = hi / (1 + backoff) if hi / (1 + backoff) > lo else (lo + hi) / 2
+    tau0 = search.tau(k, T0)
+    if not tau0:  # the float guide disagrees with the exact set at T0: keep the verified design
+        return k, Tc, eig
+    k2, _ = search.polish(np.asarray(k, dtype=float), T0, tau0)
+    again = decay_T_set(search.gains(k2), req.alpha)
+    if not again:
+        return k, Tc, eig
+    lo2, hi2 = widest_interval(again)
+    if hi2 is not None and hi2 <= hi:
+        return k, Tc, eig
+    T2 = (2 * lo2 if lo2 else T0) if hi2 is None else (hi2 / (1 + backoff) if hi2 / (1 + backoff) > lo2
+                                                        else (lo2 + hi2) / 2)
+    if not search.stable(k2, T2):  # pragma: no cover - an interior point of the exact set
+        return k, Tc, eig
+    return k2, T2, None

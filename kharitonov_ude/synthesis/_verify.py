@@ -17,12 +17,14 @@ import warnings
 import numpy as np
 
 from .._errors import KharitonovWarning, SpecError
-from ._result import SynthesisResult, fmt_vec
+from ._requirement import widest_interval
+from ._result import SynthesisResult, fmt_intervals, fmt_vec
 from ._checks import damping_ok, decay_ok_exact, family_stable, filter_loop_ok, is_parametric
 from ._search import Search
 from ._tsets import bisect, interval_containing
 
-__all__ = ["Requirements", "paper_family", "exact_T_range", "certified_T_bounds", "supremum", "finish", "no_design",
+__all__ = ["Requirements", "paper_family", "exact_T_range", "certified_T_bounds", "supremum", "requirement_T_set", "design_T", "finish",
+           "no_design",
            "ADMISSIBLE_T_READS_THE_FAMILY"]
 
 #: Relative distance of the checks just below and above a supremum found by bisection.
@@ -152,6 +154,96 @@ def supremum(ok, Tc: float, guess, cap=None):
             return cap
 
 
+def requirement_T_set(search: Search, d, Tc, req: Requirements):
+    """The set of ``T`` at the gains of ``d`` where the requirement holds, found around the verified ``Tc``.
+
+    Returns ``(intervals, exact, T_sup, how, extras)``: ``intervals`` the open
+    intervals where the requirement holds; ``exact`` whether that is the exact
+    set of all ``T > 0`` (robust stability: :func:`kharitonov_ude.admissible_T`;
+    a decay rate: :func:`._requirement.decay_T_set`) or only the interval
+    holding ``Tc`` as far as it is known (``(Tc, T_sup)``: bisection, the
+    certified bounds of a multilinear family, a damping estimate);
+    ``extras`` carries the robust-stability set and the certified bounds.
+    """
+    from ._requirement import decay_T_set
+
+    stable_set, note = exact_T_range(d, Tc)
+    bounds = certified_T_bounds(d, Tc, req.alpha) if stable_set is None else None
+    exact, alpha_done = stable_set is not None, False
+    if exact:
+        T_sup = interval_containing(stable_set, Tc)[1]
+        how = "T range by admissible_T (exact)"
+        required = stable_set
+    elif bounds is not None:
+        alpha_done = True
+        what = f"every root of every member left of -{req.alpha:g}" if req.alpha else "robustly stable"
+        if bounds.T_max_upper is None:  # certified up to the span: reported as unbounded, as the bisection does
+            T_sup = None
+            how = (f"no T fails: {what} for every T in [{Tc:.6g}, {bounds.T_max_lower:.6g}], certified by "
+                   "admissible_T_bounds (mapping theorem on slabs of T)")
+        else:
+            T_sup = bounds.T_max_lower
+            how = (f"T sup certified by admissible_T_bounds: {what} for every T in [{Tc:.6g}, T] (mapping "
+                   f"theorem on slabs of T), and some member not just above {bounds.T_max_upper:.9g}")
+    else:
+        T_sup = supremum(lambda t: family_stable(d, t), Tc, search.base_tau(d.k, Tc))
+        how = (f"T sup by bisection on the exact verdict (stable at T (1 - {SUP_RTOL:g}), not at T (1 + "
+               f"{SUP_RTOL:g})); {note}")
+    if req.alpha is not None and not alpha_done:
+        decay = decay_T_set(d, req.alpha)  # the exact set where the decay rate holds (inside the stable set)
+        if decay is not None and interval_containing(decay, Tc) is not None:
+            required, exact = decay, True
+            T_sup = interval_containing(decay, Tc)[1]
+            how += (f"; the T set with decay rate >= {req.alpha:g} exactly (edge theorem on the shifted polytope: "
+                    "the stability set of its edges as segments in T)")
+        else:  # a multilinear family whose certified bounds did not converge: bisection on the exact test
+            exact = False
+            T_sup = supremum(lambda t: decay_ok_exact(d, t, req.alpha), Tc, search.tau(d.k, Tc), T_sup)
+    if req.zeta is not None:  # a damping estimate: the interval holding Tc, by bisection
+        exact = False
+        T_sup = supremum(lambda t: (req.alpha is None or alpha_done or decay_ok_exact(d, t, req.alpha))
+                         and damping_ok(d, t, req.zeta), Tc, search.tau(d.k, Tc), T_sup)
+    if not exact:
+        required = ((Tc, T_sup),)
+    return required, exact, T_sup, how, (stable_set, bounds)
+
+
+def design_T(search: Search, k, Tc, required, exact: bool, backoff):
+    """``(lo, T_sup, T_design, note)``: the interval designed in and the ``T`` chosen in it.
+
+    With the exact set: its widest interval, at ``T_sup / (1 + backoff)``
+    (the documented back-off), or at its middle when the interval is
+    narrower than that; an unbounded one at ``Tc`` (or twice its start).
+    Otherwise the known interval ``(Tc, T_sup)``, at ``T_sup / (1 + backoff)``
+    if the exact test passes there, else at ``Tc``.  ``note`` says in words
+    whatever departs from the plain back-off.
+    """
+    lo, T_sup = widest_interval(required) if exact else (None, required[0][1])
+    note = ""
+    if exact and len(required) > 1:
+        note = ("the requirement holds at these gains for T in " + fmt_intervals(required) + " (exactly; not "
+                "between), so the design is placed in the widest interval " + fmt_intervals(((lo, T_sup),)))
+    if T_sup is None:
+        T_design = Tc if interval_containing(((lo or 0.0, None),), Tc) else 2 * lo
+    elif lo is None or lo < T_sup / (1 + backoff):
+        T_design = T_sup / (1 + backoff)
+    else:
+        T_design = (lo + T_sup) / 2
+        note = (note + "; " if note else "") + (
+            f"that interval is narrower than the back-off {backoff:g} (T_sup / (1 + backoff) = "
+            f"{T_sup / (1 + backoff):.6g} is below its start {lo:.9g}), so the design is at its middle")
+    if not search.stable(k, T_design):
+        if T_design == Tc or not search.stable(k, Tc):  # pragma: no cover - Tc passed the same exact test
+            raise ArithmeticError(f"the design verified during the search fails the exact test at T = {Tc!r}")
+        if exact:  # pragma: no cover - every interior point of the exact set passes the exact test
+            raise ArithmeticError(f"the exact T set {required!r} and the exact test at T = {T_design!r} disagree")
+        note = (note + "; " if note else "") + (
+            f"the back-off T_sup / (1 + backoff) = {T_design:.6g} fails the exact test (the set below T = "
+            f"{Tc:.6g} is not known for this family), so the design is at T = {Tc:.6g}, where it was verified")
+        T_design = Tc
+    return lo, T_sup, T_design, note
+
+
 def finish(search: Search, k, Tc, eig, status, kb, req: Requirements, backoff) -> SynthesisResult:
     """The verified result for the gains ``k``, verified at ``Tc``."""
     from ..analysis._margins import decay_rate
@@ -159,38 +251,9 @@ def finish(search: Search, k, Tc, eig, status, kb, req: Requirements, backoff) -
     from ._performance import damping_ratio
 
     d = search.gains(k)
-    intervals, note = exact_T_range(d, Tc)
-    bounds = certified_T_bounds(d, Tc, req.alpha) if intervals is None else None
-    alpha_done = False
-    if intervals is not None:
-        lo, T_sup = interval_containing(intervals, Tc)
-        how_T = "T range by admissible_T (exact)"
-    elif bounds is not None:
-        lo, intervals = None, ()
-        alpha_done = True
-        what = f"every root of every member left of -{req.alpha:g}" if req.alpha else "robustly stable"
-        if bounds.T_max_upper is None:  # certified up to the span: reported as unbounded, as the bisection does
-            T_sup = None
-            how_T = (f"no T fails: {what} for every T in [{Tc:.6g}, {bounds.T_max_lower:.6g}], certified by "
-                     "admissible_T_bounds (mapping theorem on slabs of T)")
-        else:
-            T_sup = bounds.T_max_lower
-            how_T = (f"T sup certified by admissible_T_bounds: {what} for every T in [{Tc:.6g}, T] (mapping "
-                     f"theorem on slabs of T), and some member not just above {bounds.T_max_upper:.9g}")
-    else:
-        lo, intervals = None, ()
-        T_sup = supremum(lambda t: family_stable(d, t), Tc, search.base_tau(d.k, Tc))
-        how_T = (f"T sup by bisection on the exact verdict (stable at T (1 - {SUP_RTOL:g}), not at T (1 + "
-                 f"{SUP_RTOL:g})); {note}")
-    if (req.alpha is not None and not alpha_done) or req.zeta is not None:
-        def ok(t):
-            return ((req.alpha is None or alpha_done or decay_ok_exact(d, t, req.alpha))
-                    and (req.zeta is None or damping_ok(d, t, req.zeta)))
-
-        T_sup = supremum(ok, Tc, search.tau(d.k, Tc), T_sup)
-    T_design = Tc
-    if T_sup is not None and (lo is None or lo < T_sup / (1 + backoff)) and search.stable(k, T_sup / (1 + backoff)):
-        T_design = T_sup / (1 + backoff)
+    required, exact, _, how_T, (intervals, bounds) = requirement_T_set(search, d, Tc, req)
+    lo, T_sup, T_design, placed = design_T(search, k, Tc, required, exact, backoff)
+    intervals = intervals or ()
     final = d.with_T(T_design)
     # The certificate of the returned design itself: gains fixed, central
     # polynomials its own test polynomials (or the shifted centre of the polytope).
@@ -219,7 +282,11 @@ def finish(search: Search, k, Tc, eig, status, kb, req: Requirements, backoff) -
         what = "every T > 0 is admissible"
     else:
         what = f"every T > {lo:.9g} is admissible"
+    if exact and lo is not None and lo > 0 and T_sup is not None:
+        what = f"admissible for T in ({lo:.9g}, {T_sup:.9g})"
     message = f"gains verified exactly at T = {T_design:.6g}; {what}"
+    if placed:
+        message += f" ({placed})"
     if bounds is not None and req.zeta is None and bounds.T_max_upper is None:
         message += f" (certified by admissible_T_bounds for every T in [{Tc:.6g}, {bounds.T_max_lower:.6g}])"
     elif bounds is not None and req.zeta is None:
@@ -243,7 +310,7 @@ def finish(search: Search, k, Tc, eig, status, kb, req: Requirements, backoff) -
     return SynthesisResult(d.k, T_sup, status, True, T_design, eig, search.solver_time, search.solves, intervals,
                            rate, message, kb, req.alpha, final, damping_value, damping_certified, req.alpha_default,
                            req.zeta, req.reference_rate, bool(intervals), verification,
-                           tuple(verdict.warnings) + tuple(perf), verdict.method, verdict)
+                           tuple(verdict.warnings) + tuple(perf), verdict.method, verdict, tuple(required), exact)
 
 
 def no_design(search: Search, kb, req: Requirements) -> SynthesisResult:
