@@ -10,6 +10,7 @@ decay rate) - so ``T`` really is the boundary.
 from __future__ import annotations
 
 import itertools
+import math
 import json
 import time
 import warnings
@@ -92,16 +93,55 @@ def test_test_set_with_an_uncertain_gain_is_divided_by_it():
 # ----------------------------------------------------------------------------
 
 
+def ends(intervals) -> list[float]:
+    """The ends of open intervals, an unbounded end as infinity."""
+    return [math.inf if x is None else x for iv in intervals for x in iv]
+
+
+def assert_guaranteed(model, k, T, T_design, alpha, backoff=0.1):
+    """What the synthesis guarantees for gains ``k`` on ``model``, whatever gains the solver returned: the
+    exact verdict and decay rate at ``T_design``, ``T`` the end of the widest interval of the exact set of
+    ``T`` meeting the requirement at ``k``, ``T_design`` inside it with the back-off."""
+    from kharitonov_ude.synthesis._requirement import decay_T_set, widest_interval
+
+    d = model.with_k(tuple(k))
+    assert quiet(ku.check, d.with_T(T_design)).robustly_stable is True
+    if alpha:
+        assert ku.decays_faster_than(d.with_T(T_design), alpha)
+    exact = decay_T_set(d, alpha) if alpha else ku.admissible_T(d).intervals
+    lo, hi = widest_interval(exact)
+    assert hi == pytest.approx(T, rel=1e-12) and lo < T_design < hi
+    assert T_design == pytest.approx(T / (1 + backoff), rel=1e-12)
+    return exact
+
+
 @pytest.mark.parametrize("kwargs", [dict(k_bound=20, alpha=0), {}])
 def test_an_exact_coefficient_box_gives_the_canonical_design(kwargs):
+    # The loop in parameters and its coefficient box are one family, so at the same gains they have the
+    # same exact verdicts, T sets and decay rates.  The two searches need not return the same gains (the
+    # SOS optimum is not unique and the solver's iterates differ between releases: cvxpy 1.9.4 with
+    # clarabel 0.11.1 gave decay rates 2.6535576 and 2.6535275): each design is checked exactly in both
+    # models, and the two T agree to the continuation's tolerance rel_tol = 1e-3.
     soft = servo(J=(4e-4, 4e-4), bs=(-0.006, 0.01), ks=(-0.04, 0.17))
+    box = soft.coefficient_box()
     assert soft.coefficient_box_is_exact
     r = quiet(ku.synthesize, soft, **kwargs)
-    c = quiet(ku.synthesize, soft.coefficient_box(), **kwargs)
+    c = quiet(ku.synthesize, box, **kwargs)
     assert r.status == c.status == "converged" and r.method == c.method == "vertices"
-    assert r.k == pytest.approx(c.k, abs=1e-6 * max(r.k_bound))
-    assert r.T == pytest.approx(c.T, rel=1e-6) and r.T_exact and c.T_exact
-    assert r.decay_rate == pytest.approx(c.decay_rate, rel=1e-6)
+    assert r.T_exact and c.T_exact and r.requirement_T_exact and c.requirement_T_exact
+    assert r.alpha == c.alpha
+    for res in (r, c):
+        sets = [assert_guaranteed(m, res.k, res.T, res.T_design, res.alpha) for m in (soft, box)]
+        assert ends(sets[0]) == pytest.approx(ends(sets[1]), rel=1e-9)
+        assert ends(res.requirement_T) == pytest.approx(ends(sets[0]), rel=1e-12)
+        # decay_rate bisects to 1e-8 relative, on either model of the same family
+        assert res.decay_rate == pytest.approx(ku.decay_rate(soft.with_k(res.k).with_T(res.T_design)), rel=1e-7)
+        assert res.decay_rate == pytest.approx(ku.decay_rate(box.with_k(res.k).with_T(res.T_design)), rel=1e-7)
+    assert r.T == pytest.approx(c.T, rel=1e-3)
+    if not kwargs.get("alpha", 1):  # robust stability only: the optimum is the gain-box corner, by hand
+        # T = (35 + sqrt(2215)) / 165 at k = (20, 20) (the soft servo, tests/test_synthesis.py)
+        assert r.k == c.k == (20.0, 20.0)
+        assert r.T == c.T == pytest.approx((35 + math.sqrt(2215)) / 165, rel=1e-12)
 
 
 # ----------------------------------------------------------------------------
@@ -275,8 +315,13 @@ def test_cli_synthesize_on_a_physical_spec(capsys):
     data = json.loads(out)
     canonical = json.loads(run(capsys, "--example", "servo", "--synthesize", "--json")[1])
     assert code == 0 and set(canonical) <= set(data)
-    r = quiet(ku.synthesize, load_spec("examples/servo-physical.toml").parametric)
-    assert data["k"] == pytest.approx(list(r.k)) and data["T"] == pytest.approx(r.T)
+    model = load_spec("examples/servo-physical.toml").parametric
+    r = quiet(ku.synthesize, model)
+    # the CLI's design and the API's are each what the synthesis guarantees (two solver runs need not
+    # agree to the digit), and they reach the same T to the continuation's tolerance
+    assert_guaranteed(model, data["k"], data["T"], data["T_design"], data["alpha_required"])
+    assert_guaranteed(model, r.k, r.T, r.T_design, r.alpha)
+    assert data["T"] == pytest.approx(r.T, rel=1e-3)
     assert data["method"] == "vertices" and data["robustly_stable"]
     assert data["kind"] == "parametric" and data["dependence"] == "box"
     code, out, _ = run(capsys, "examples/servo-physical.toml", "--synthesize", "--alpha", "0", "--k-bound", "20")

@@ -194,8 +194,7 @@ def requirement_T_set(search: Search, d, Tc, req: Requirements):
         if decay is not None and interval_containing(decay, Tc) is not None:
             required, exact = decay, True
             T_sup = interval_containing(decay, Tc)[1]
-            how += (f"; the T set with decay rate >= {req.alpha:g} exactly (edge theorem on the shifted polytope: "
-                    "the stability set of its edges as segments in T)")
+            how += f"; the T set with decay rate >= {req.alpha:g} exact (shifted edges as segments in T)"
         else:  # a multilinear family whose certified bounds did not converge: bisection on the exact test
             exact = False
             T_sup = supremum(lambda t: decay_ok_exact(d, t, req.alpha), Tc, search.tau(d.k, Tc), T_sup)
