@@ -177,3 +177,20 @@ def test_the_issue_spec_synthesises_a_set_it_meets(tmp_path, capsys):
     code = main([str(spec), "--synthesize"])
     text = capsys.readouterr().out
     assert code == 0 and "exact T set at k with decay rate >= 5: (" in text
+
+
+@pytest.mark.parametrize("Tc", [0.3, 5.0])
+def test_robust_stability_set_with_two_intervals_designs_in_the_unbounded_one(Tc):
+    # examples/disconnected-T.toml at k = 0: robustly stable exactly for 0 < T < 2 - sqrt(2) and for
+    # T > 2 + sqrt(2) (the vertex P11 is Hurwitz iff T^2 - 4 T + 2 > 0, the spec's comment); the unbounded
+    # interval is the widest, so the design goes there whichever interval the search ended in
+    design = ku.load_spec("examples/disconnected-T.toml").design
+    search = Search(design, np.array([1.0, 1.0]), None, 10)
+    r = quiet(finish, search, np.zeros(2), Tc, None, "converged", (1.0, 1.0), Requirements(None, False, None, None),
+              0.1)
+    (a, b), (c, d) = r.requirement_T
+    assert a == 0 and b == pytest.approx(2 - 2**0.5, rel=1e-12) and c == pytest.approx(2 + 2**0.5, rel=1e-12)
+    assert d is None and r.T is None and r.requirement_T_exact and r.requirement_T == r.admissible_T
+    assert r.T_design > c and ku.check_design(r.design).robustly_stable
+    assert not ku.check_design(design.with_T(2.0)).robustly_stable  # the hole
+    assert "not between" in r.message

@@ -79,6 +79,7 @@ def decay_T_set(design, alpha) -> tuple[tuple[float, float | None], ...] | None:
     >>> ku.decays_faster_than(ku.example("first-order").with_T(0.66), 0.25)
     True
     """
+    from .._errors import SpecError
     from ..families._parametric_family import ParametricFamily
     from ..stability._segment_range import segment_parameter_range
 
@@ -90,7 +91,10 @@ def decay_T_set(design, alpha) -> tuple[tuple[float, float | None], ...] | None:
         family = design.with_T(float(T)).family()
         if isinstance(family, ParametricFamily):
             return None
-        poly = family.polytope()
+        try:
+            poly = family.polytope()
+        except SpecError:  # too many uncertain parameters for the edges: the bisection on the exact test decides
+            return None
         if members is None:
             members, edges = poly.members, poly.edges
         elif poly.members != members:  # pragma: no cover - the box does not depend on T

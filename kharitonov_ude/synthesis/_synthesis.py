@@ -189,10 +189,17 @@ def synthesize(design: UDEDesign | ParametricUDEDesign, k_bound=None, alpha: flo
     3. Polish (optional): the best of the continuation and the gain-box
        corners is refined by a pattern search on ``tau(K)`` and the
        continuation is run again from it.
-    4. The result is verified exactly (:func:`check_design`, or :func:`check`
-       for a loop in parameters, and the exact decay rate); ``T`` is the supremum of the exact admissible interval at ``K``
-       (:func:`admissible_T`, or bisection on the exact verdict for a family
-       it does not cover) and ``T_design = T / (1 + backoff)`` is certified
+    4. When the exact set of ``T`` meeting the decay rate at ``K`` has a
+       hole, the pattern search runs once more on the interval holding a
+       ``T`` inside its widest interval (kept when that ends higher).
+    5. The result is verified exactly (:func:`check_design`, or :func:`check`
+       for a loop in parameters, and the exact decay rate).  ``requirement_T``
+       is the exact set of ``T`` at ``K`` meeting the requirement (it may be
+       disconnected: :func:`admissible_T`, with ``alpha`` the stability set of
+       the shifted edges in ``T``; for a multilinear family the certified
+       interval, else a bisection on the exact verdict); ``T`` is the supremum
+       of its widest interval and ``T_design = T / (1 + backoff)`` (the middle
+       of an interval narrower than that, as ``message`` says) is certified
        (SOS with the gains fixed) and verified.
 
     Examples

@@ -2,11 +2,15 @@
 
 Every design returned has passed :func:`kharitonov_ude.check_design` (the exact
 verdict on the family's exact test set) at ``T_design``, and with a decay-rate
-requirement the exact decay-rate test.  Its ``T`` is the supremum of the exact
-admissible set (:func:`kharitonov_ude.admissible_T`) where that applies; for a
-family it does not cover yet (a filter other than the paper's, a gain ``b``
-other than ``b0``), ``T`` is found by bisection on the exact verdict and the
-report says so.
+requirement the exact decay-rate test.  The set of ``T`` where the requirement
+holds at the gains found is exact where it can be (:func:`kharitonov_ude.admissible_T`;
+with a decay rate :func:`._requirement.decay_T_set`) and may be disconnected:
+the design goes into its widest interval, at its supremum ``T`` over
+``1 + backoff``, or at its middle when the interval is narrower than the
+back-off, and the message says so.  Where no exact set applies (a multilinear
+family: the certified bounds of ``admissible_T_bounds``; a damping estimate;
+else a bisection on the exact verdict), only the interval from the verified
+``T`` up is known, and the report says so.
 """
 
 from __future__ import annotations
