@@ -80,7 +80,6 @@ def decay_T_set(design, alpha) -> tuple[tuple[float, float | None], ...] | None:
     True
     """
     from .._errors import SpecError
-    from ..families._parametric_family import ParametricFamily
     from ..stability._segment_range import segment_parameter_range
 
     alpha = Fraction(alpha)
@@ -89,7 +88,7 @@ def decay_T_set(design, alpha) -> tuple[tuple[float, float | None], ...] | None:
     corners_at, members = [], None
     for T in points:
         family = design.with_T(float(T)).family()
-        if isinstance(family, ParametricFamily):
+        if not hasattr(family, "polytope"):  # multilinear: no finite test set, no polytope of members
             return None
         try:
             poly = family.polytope()
@@ -119,6 +118,8 @@ def decay_T_set(design, alpha) -> tuple[tuple[float, float | None], ...] | None:
 def widest_interval(intervals):
     """The widest of the intervals ``(lo, hi)`` (an unbounded one is widest; ties: the higher), or None.
 
+    Examples
+    --------
     >>> widest_interval(((0.0, 0.05), (0.16, 0.17)))
     (0.0, 0.05)
     >>> widest_interval(((0.0, 0.05), (0.1, None)))
