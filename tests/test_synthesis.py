@@ -152,6 +152,8 @@ def test_paper_servo_needs_no_gain():
 
 
 def test_k_and_T_of_the_input_are_ignored():
+    # the same problem twice (the input's k and T are replaced before anything is built): the solver
+    # gets the same floats in the same order, so the answers are the same to the bit
     a = synthesize(SOFT, k_bound=5.0)
     b = synthesize(SOFT.with_k((3.0, -4.0)).with_T(0.7), k_bound=5.0)
     assert a.k == b.k and a.T == b.T
@@ -345,7 +347,17 @@ def test_cli_synthesize_json(capsys, tmp_path):
     assert set(data) == set(OLD_KEYS) | NEW_KEYS
     assert data["alpha_required"] == 2.5 and data["alpha_default"] is True and data["decay_rate"] >= 2.5
     assert data["robustly_stable"] is True and data["status"] == "converged"
-    assert data["k"] == list(synthesize(SOFT, k_bound=20.0).k) and isinstance(data["T"], float)
+    # what the synthesis guarantees for the gains the CLI returned (another solver release may return
+    # other gains): the exact verdict and decay rate at T_design = T / 1.1, T the end of the exact set
+    # where the decay rate holds, and the same T as the API to the continuation's tolerance 1e-3
+    from kharitonov_ude.synthesis._requirement import decay_T_set, widest_interval
+
+    designed = SOFT.with_k(tuple(data["k"]))
+    assert check_design(designed.with_T(data["T_design"])).robustly_stable
+    assert decay_rate(designed.with_T(data["T_design"])) >= 2.5
+    assert data["requirement_T"] == [list(iv) for iv in decay_T_set(designed, 2.5)] and data["requirement_T_exact"]
+    assert widest_interval(decay_T_set(designed, 2.5))[1] == data["T"] == pytest.approx(data["T_design"] * 1.1)
+    assert data["T"] == pytest.approx(synthesize(SOFT, k_bound=20.0).T, rel=1e-3)
 
 
 def test_cli_synthesize_text_and_unbounded(capsys):
