@@ -194,3 +194,24 @@ def test_robust_stability_set_with_two_intervals_designs_in_the_unbounded_one(Tc
     assert r.T_design > c and ku.check_design(r.design).robustly_stable
     assert not ku.check_design(design.with_T(2.0)).robustly_stable  # the hole
     assert "not between" in r.message
+
+
+def test_without_the_exact_set_the_back_off_is_checked_and_a_failure_said(monkeypatch):
+    # Above MAX_EXACT_EDGES edges the decay-rate set is not computed: T sup by bisection on the exact
+    # decay test from the verified Tc, and the back-off T sup / 1.1 (in the hole here) is tried with the
+    # exact test; it fails, so the design stays at Tc and the message says why
+    from kharitonov_ude.synthesis import _requirement
+
+    model = loop()
+    band = decay_T_set(model.with_k(HOLE_GAINS), ALPHA)[-1]  # the thin band, before the limit is lowered
+    monkeypatch.setattr(_requirement, "MAX_EXACT_EDGES", 0)
+    assert decay_T_set(model.with_k(HOLE_GAINS), ALPHA) is None
+    search = Search(model, np.array([1000.0, 1000.0]), ALPHA, 10)
+    Tc = (band[0] + band[1]) / 2
+    r = quiet(finish, search, np.array(HOLE_GAINS), Tc, None, "converged", (1000.0, 1000.0),
+              Requirements(ALPHA, True, None, 10.0), 0.1)
+    assert not r.requirement_T_exact and r.requirement_T == ((Tc, r.T),)
+    assert r.T == pytest.approx(band[1], rel=1e-5) and r.T_design == Tc
+    assert "fails the exact test" in r.message and "bisection on the exact decay test" in r.verification
+    assert not ku.decays_faster_than(r.design.with_T(r.T / 1.1), ALPHA)  # the back-off point is in the hole
+    assert ku.decays_faster_than(r.design, ALPHA)

@@ -24,7 +24,12 @@ from __future__ import annotations
 import math
 from fractions import Fraction
 
-__all__ = ["decay_T_set", "widest_interval"]
+__all__ = ["decay_T_set", "widest_interval", "MAX_EXACT_EDGES"]
+
+#: Most polytope edges for the exact set (each edge is one segment family in ``T``, decided by resultants:
+#: measured 1 s for the 80 edges of an n = 5 box, 5 s for the 192 of n = 6); above it None, and the
+#: synthesis bisects on the exact decay test instead.
+MAX_EXACT_EDGES = 96
 
 
 def _interpolate(values: list[list[Fraction]], points: list[int]) -> list[list[Fraction]]:
@@ -62,7 +67,8 @@ def decay_T_set(design, alpha) -> tuple[tuple[float, float | None], ...] | None:
     Open intervals ``(lo, hi)`` (``hi`` None for infinity), sorted and
     disjoint; None when the family has no polytope to test (multilinear in its
     parameters: the certified bounds of
-    :func:`~kharitonov_ude.analysis._trange_bounds.admissible_T_bounds` apply).
+    :func:`~kharitonov_ude.analysis._trange_bounds.admissible_T_bounds` apply)
+    or more than :data:`MAX_EXACT_EDGES` edges.
     ``alpha`` (a float) is taken as the rational it is, as
     :func:`kharitonov_ude.decays_faster_than` takes it; ``design.T`` is ignored.
 
@@ -96,6 +102,8 @@ def decay_T_set(design, alpha) -> tuple[tuple[float, float | None], ...] | None:
             return None
         if members is None:
             members, edges = poly.members, poly.edges
+            if len(edges) > MAX_EXACT_EDGES:
+                return None
         elif poly.members != members:  # pragma: no cover - the box does not depend on T
             return None
         corners_at.append([list(p) for p in poly.corners])

@@ -21,7 +21,7 @@ import warnings
 import numpy as np
 
 from .._errors import KharitonovWarning, SpecError
-from ._requirement import widest_interval
+from ._requirement import MAX_EXACT_EDGES, widest_interval
 from ._result import SynthesisResult, fmt_intervals, fmt_vec
 from ._checks import damping_ok, decay_ok_exact, family_stable, filter_loop_ok, is_parametric
 from ._search import Search
@@ -199,8 +199,10 @@ def requirement_T_set(search: Search, d, Tc, req: Requirements):
             required, exact = decay, True
             T_sup = interval_containing(decay, Tc)[1]
             how += f"; the T set with decay rate >= {req.alpha:g} exact (shifted edges as segments in T)"
-        else:  # a multilinear family whose certified bounds did not converge: bisection on the exact test
+        else:  # a multilinear family whose bounds did not converge, or too many edges: bisect the exact test
             exact = False
+            how += (f"; T sup with decay rate >= {req.alpha:g} by bisection on the exact decay test (its exact T set "
+                    f"is computed for families with a polytope of at most {MAX_EXACT_EDGES} edges)")
             T_sup = supremum(lambda t: decay_ok_exact(d, t, req.alpha), Tc, search.tau(d.k, Tc), T_sup)
     if req.zeta is not None:  # a damping estimate: the interval holding Tc, by bisection
         exact = False
