@@ -163,6 +163,10 @@ def test_the_issue_spec_synthesises_a_set_it_meets(tmp_path, capsys):
     assert r.robustly_stable and r.alpha == ALPHA and r.alpha_default
     assert_set_is_the_requirement(r.design, r.requirement_T)
     assert_designed_in_the_widest(r)
+    # a baseline: the gains (1000, 3.45537) of the issue meet the rate on one interval (0, 0.1811); the
+    # search, which re-polishes when its gains leave a hole, gets at least 90 % of that
+    baseline = widest_interval(decay_T_set(loop().with_k((1000.0, 3.45537)), ALPHA))
+    assert baseline[0] == 0 and r.T >= 0.9 * baseline[1]
     # the CLI says the set in its text and in its JSON (new keys beside the old)
     spec = tmp_path / "spec.toml"
     spec.write_text(SPEC)
