@@ -75,10 +75,11 @@ class SynthesisResult:
     reference_decay_rate : float or None
         The reference model's decay rate ``min(-Re(roots of Pm))``.
     T_exact : bool
-        ``T`` and ``admissible_T`` come from the exact admissible ``T`` set;
-        False: ``T`` was found by bisection on the exact verdict (stable just
-        below, not just above) because the exact ``T`` set is not available
-        for this filter or gain.
+        ``admissible_T`` is the exact set of ``T`` of robust stability (and
+        without a further requirement ``T`` comes from it); False: it is not
+        available for this family (a multilinear one: certified bounds; else
+        a bisection on the exact verdict).  Whether ``T`` ends an exact set
+        of the requirement: ``requirement_T_exact``.
     verification : str
         How the design was verified, in words.
     warnings : tuple of str
