@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 import re
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -74,19 +75,144 @@ def fmt_time(T: float) -> str:
     return f"{T * 1e3:.4g} ms" if T < 1 else f"{T:.4g} s"
 
 
-def pc_grid(design: UDEDesign, K: np.ndarray, T: np.ndarray, F: np.ndarray) -> np.ndarray:
-    """``Pc = (1 + T s)(Pm + Pk) + T s f`` for gains ``K`` (N, n), filter constants ``T`` (N,)
-    and plant parameters ``F`` (V, n): coefficients (N, V, n + 2), lowest power first.
+#: A grid polynomial's coefficients are trusted in floats when their rounding error bound (a few
+#: ulps per term times the sum of the magnitudes of the terms) is below this fraction of their value,
+#: far below the float Routh test's confidence margin (``FLOAT_CONFIDENCE = 1e-9``); heavier
+#: cancellation sends the grid point to the exact test.
+CANCELLATION_TOL = 1e-11
 
-    The same floating-point operations, in the same order, as :meth:`UDEDesign.pc`."""
+
+@dataclass(frozen=True, eq=False)
+class GridPlan:
+    """What a map over a UDE design's gains and filter constant needs at every grid point, read
+    from the model: the design's exact test set (:meth:`UDEDesign.family`, whose points and
+    segments do not depend on ``k`` or ``T``) as members, and ``Pc`` as a polynomial in ``s``,
+    ``T`` and ``k`` (:meth:`UDEDesign.pc_parts_in_T`, any filter, any gain ratio ``r = b0/b``).
+
+    ``Pc = A(k = 0) + sum_i k_i E_i + (r - 1) B + r sum_j f_j C_j``, with ``E_i = Df s^(i-1)``
+    (the change of ``A = Df (Pm + Pk)`` with ``k_i``).
+
+    Attributes
+    ----------
+    basis : ndarray, shape (2 n + 2, m + 1, P)
+        ``A(k = 0), E_1 .. E_n, B, C_1 .. C_n``; ``basis[b, i, p]`` multiplies ``s^i T^p``.
+    exact_basis, exact_weights : tuple
+        The same (and :attr:`weights`) as Fractions, for the points decided exactly.
+    members : tuple of tuple of float
+        The family's parameters (``f``, and ``b`` when it is uncertain) of every member used.
+    weights : ndarray, shape (V, n + 1)
+        ``(r - 1, r f_1, .., r f_n)`` of each member (each rounded once from its exact value).
+    points : ndarray of int
+        Members that are points of the test set.
+    segments : ndarray of int, shape (S, 2)
+        Member pairs that are segments of the test set.
+    nominal : int
+        The nominal plant's member.
+    method : str
+        The test set's kind (``"vertices"`` or ``"segments"``).
+    """
+
+    basis: np.ndarray
+    members: tuple
+    weights: np.ndarray
+    points: np.ndarray
+    segments: np.ndarray
+    nominal: int
+    method: str
+    exact_basis: tuple
+    exact_weights: tuple
+
+    @property
+    def tested(self) -> np.ndarray:
+        """Every member the test set needs (points and segment ends)."""
+        return np.unique(np.concatenate([self.points, self.segments.ravel()])).astype(int)
+
+
+def grid_plan(design, nominal) -> GridPlan:
+    """The :class:`GridPlan` of a UDE design, its nominal plant ``f`` given.
+
+    Examples
+    --------
+    >>> import kharitonov_ude as ku
+    >>> plan = grid_plan(ku.example("first-order"), (-1.25,))
+    >>> plan.method, plan.members, plan.basis.shape
+    ('vertices', ((-2.0,), (-0.5,), (-1.25,)), (4, 3, 2))
+    """
+    from fractions import Fraction
+
     n = design.n
-    N, V = K.shape[0], F.shape[0]
-    d = np.concatenate([np.asarray(design.reference.am)[None, :] + K, np.ones((N, 1))], axis=1)
-    out = np.zeros((N, V, n + 2))
-    out[:, :, : n + 1] = d[:, None, :]
-    out[:, :, 1:] += T[:, None, None] * d[:, None, :]
-    out[:, :, 1 : n + 1] += T[:, None, None] * F[None, :, :]
-    return out
+    A0, B, C = design.with_k((0.0,) * n).pc_parts_in_T()
+    parts = [A0]
+    for i in range(n):
+        Ai = design.with_k(tuple(1.0 if j == i else 0.0 for j in range(n))).pc_parts_in_T()[0]
+        parts.append(tuple(tuple(x - y for x, y in zip(ra, r0)) for ra, r0 in zip(Ai, A0)))
+    parts += [B, *C]
+    width = max(len(row) for part in parts for row in part)
+    basis = np.zeros((len(parts), len(A0), width))
+    for b, part in enumerate(parts):
+        for i, row in enumerate(part):
+            basis[b, i, : len(row)] = [float(x) for x in row]
+    family = design.family(1.0)  # which points and segments: the same for every k and T
+    index: dict = {}
+
+    def member(q) -> int:
+        return index.setdefault(tuple(q), len(index))
+
+    points = [member(t.start_member) for t in family.tests if not t.is_segment]
+    segments = [(member(t.start_member), member(t.end_member)) for t in family.tests if t.is_segment]
+    uncertain = design.plant.b_uncertain
+    nominal_index = member(tuple(nominal) + ((design.b_nominal,) if uncertain else ()))
+    weights = []
+    for q in index:
+        r = design.gain_ratio(q[n] if uncertain else None)
+        weights.append((r - 1,) + tuple(r * Fraction(f) for f in q[:n]))
+    return GridPlan(basis, tuple(index), np.array([[float(w) for w in row] for row in weights]),
+                    np.array(points, dtype=int), np.array(segments, dtype=int).reshape(-1, 2), nominal_index,
+                    family.method, tuple(parts), tuple(weights))
+
+
+def exact_grid_members(plan: GridPlan, k, T) -> list:
+    """Every member's ``Pc`` at one grid point ``(k, T)``, exactly (lists of Fractions, lowest power
+    first): the same rationals as the members of ``design.with_k(k).family(T)``.
+
+    Examples
+    --------
+    >>> import kharitonov_ude as ku
+    >>> plan = grid_plan(ku.example("first-order"), (-1.25,))
+    >>> [str(c) for c in exact_grid_members(plan, [0.0], 0.5)[0]]   # 1 + (1 + T (1 + k1 + f1)) s + T s^2, f1 = -2
+    ['1', '1/2', '1/2']
+    """
+    from fractions import Fraction
+
+    T = Fraction(T)
+    gains = (Fraction(1),) + tuple(Fraction(v) for v in k)
+    values = [[sum((x * T**p for p, x in enumerate(row) if x), Fraction(0)) for row in part]
+              for part in plan.exact_basis]
+    fixed = [sum((g * part[i] for g, part in zip(gains, values) if g), Fraction(0)) for i in range(len(values[0]))]
+    rest = values[len(gains):]
+    return [[c + sum((w * part[i] for w, part in zip(weights, rest) if w), Fraction(0)) for i, c in enumerate(fixed)]
+            for weights in plan.exact_weights]
+
+
+def grid_polynomials(plan: GridPlan, K: np.ndarray, T: np.ndarray):
+    """Every member's ``Pc`` at N grid points (gains ``K`` (N, n), filter constants ``T`` (N,)):
+    ``(polys, clean)``, coefficients (N, V, m + 1) lowest power first, and whether each member's
+    floats are free of heavy cancellation (so a confident float verdict on them is the exact one)."""
+    N = K.shape[0]
+    n1 = K.shape[1] + 1
+    with np.errstate(over="ignore", invalid="ignore"):
+        powers = T[:, None] ** np.arange(plan.basis.shape[2])[None, :]
+        values = np.einsum("np,bip->nbi", powers, plan.basis)
+        sizes = np.einsum("np,bip->nbi", powers, np.abs(plan.basis))
+        gains = np.concatenate([np.ones((N, 1)), K], axis=1)
+        fixed = np.einsum("nb,nbi->ni", gains, values[:, :n1])
+        fixed_size = np.einsum("nb,nbi->ni", np.abs(gains), sizes[:, :n1])
+        polys = fixed[:, None, :] + np.einsum("vb,nbi->nvi", plan.weights, values[:, n1:])
+        size = fixed_size[:, None, :] + np.einsum("vb,nbi->nvi", np.abs(plan.weights), sizes[:, n1:])
+        rounding = (plan.basis.shape[0] + plan.basis.shape[2] + 4) * np.finfo(float).eps  # terms and powers
+        clean = (rounding * size <= CANCELLATION_TOL * np.abs(polys)) | (size == 0)
+    clean = np.all(clean & np.isfinite(polys), axis=-1)
+    return polys, clean
 
 
 def spectral_abscissa(coeffs: np.ndarray) -> np.ndarray:

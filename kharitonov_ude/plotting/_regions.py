@@ -6,6 +6,7 @@ Every picture is a *data* function (numpy only, a frozen result with ``to_dict()
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -13,7 +14,8 @@ import numpy as np
 from .._errors import SpecError
 from .._validate import real_number
 from ..families._model import UDEDesign
-from ..stability._routh import is_hurwitz_batch
+from ..stability._routh import hurwitz_exact, hurwitz_float_verdicts
+from ..stability._segments import bialas_float, segment_is_stable_exact
 from ._common import (
     NOMINAL_COLOUR,
     ROBUST_COLOUR,
@@ -28,7 +30,10 @@ from ._common import (
     level_lines,
     nominal_f,
     parameter_label,
-    pc_grid,
+    GridPlan,
+    exact_grid_members,
+    grid_plan,
+    grid_polynomials,
     spectral_abscissa,
     strips,
     ude_only,
@@ -49,13 +54,17 @@ class StabilityRegion:
     x, y : ndarray
         Grid values, shapes (nx,) and (ny,).
     robust : ndarray of bool, shape (ny, nx)
-        Exact vertex test: all four polynomials ``Pm + Pk + T s P_pq`` Hurwitz.
+        The exact test set of the design at each point (:meth:`UDEDesign.family`,
+        what :func:`check_design` decides): for the paper's filter and a known
+        gain the four polynomials ``Pm + Pk + T s P_pq`` Hurwitz; segments for
+        other filters or an uncertain gain.
     nominal : ndarray of bool, shape (ny, nx)
-        Exact Hurwitz test of the nominal plant's ``Pc`` only.
+        Exact Hurwitz test of the nominal plant's ``Pc`` only (gain ``b0``).
     margin, nominal_margin : ndarray, shape (ny, nx)
-        Signed margins: minus the largest real part of the roots of the four
-        vertex polynomials (of the nominal ``Pc``); positive exactly where the
-        point is stable (up to rounding right at the boundary).
+        Signed margins: minus the largest real part of the roots of the test
+        set's polynomials (points, segment ends and three points inside each
+        segment; of the nominal ``Pc``), with the sign of the exact verdict:
+        positive exactly where the point is stable.
     boundary, nominal_boundary : tuple of ndarray
         Polylines, each of shape (p, 2) in (x, y), where the margin is zero.
     T : float or None
@@ -68,6 +77,8 @@ class StabilityRegion:
         The design's own (x, y), when it has both values.
     n : int
         Plant order (for the units of the gains).
+    method : str
+        What the test set holds: ``"vertices"`` or ``"segments"``.
 
     Examples
     --------
@@ -98,6 +109,7 @@ class StabilityRegion:
     nominal_f: tuple[float, ...]
     point: tuple[float, float] | None
     n: int
+    method: str = "vertices"
 
     def to_dict(self) -> dict:
         return array_dict(self, self.__dataclass_fields__)
@@ -109,11 +121,13 @@ def stability_region_data(
 ) -> StabilityRegion:
     """Robust and nominal stability on a grid of two design parameters.
 
-    Each grid point is decided exactly by the paper's vertex test: the four
-    vertex polynomials of all points are built at once and decided by one
-    call of :func:`is_hurwitz_batch`.  The boundary is traced as the zero
-    level set of a signed margin (minus the largest real part of the vertex
-    polynomials' roots).
+    Each grid point is decided exactly by the design's own test set (that of
+    :func:`check_design`: any filter, a known or uncertain gain ``b``): the
+    members' polynomials of all points are built at once from the model's
+    ``Pc`` in ``s`` and ``T`` and decided by one batched float Routh call (and
+    one batched Bialas call for segments); a point whose float answer is in
+    doubt is decided exactly.  The boundary is traced as the zero level set
+    of a signed margin (minus the largest real part of the members' roots).
 
     Parameters
     ----------
@@ -186,22 +200,18 @@ def stability_region_data(
         else:
             K[:, int(name[1:]) - 1] = grid.ravel()
 
-    vertex_f = np.array(list(design.vertex_f().values()), dtype=float)  # P11, P12, P21, P22
-    F = np.vstack([vertex_f, np.asarray(f_nom)[None, :]])
+    plan = grid_plan(design, f_nom)
     if dask is None:
-        verdicts, abscissa = _region_points(design, K, Tgrid, F)
+        robust, nominal_ok, margin, nominal_margin = _region_points(design, K, Tgrid, plan)
     else:
         from .._parallel import map_chunks
 
         bounds = strips(N, X.shape[1])
-        parts = map_chunks(_region_points, [(design, K[a:b], Tgrid[a:b], F) for a, b in bounds], dask=dask)
-        verdicts = np.concatenate([v for v, _ in parts])
-        abscissa = np.concatenate([r for _, r in parts])
+        parts = map_chunks(_region_points, [(design, K[a:b], Tgrid[a:b], plan) for a, b in bounds], dask=dask)
+        robust, nominal_ok, margin, nominal_margin = (np.concatenate(col) for col in zip(*parts))
     shape = X.shape
-    robust = verdicts[:, :4].all(axis=1).reshape(shape)
-    nominal_ok = verdicts[:, 4].reshape(shape)
-    margin = (-abscissa[:, :4].max(axis=1)).reshape(shape)
-    nominal_margin = (-abscissa[:, 4]).reshape(shape)
+    robust, nominal_ok = robust.reshape(shape), nominal_ok.reshape(shape)
+    margin, nominal_margin = margin.reshape(shape), nominal_margin.reshape(shape)
 
     values = {f"k{i + 1}": kv for i, kv in enumerate(design.k)}
     values["T"] = design.T if T_fixed is None else T_fixed
@@ -211,21 +221,79 @@ def stability_region_data(
     return StabilityRegion(
         x, y, xs, ys, robust, nominal_ok, margin, nominal_margin,
         level_lines(xs, ys, margin), level_lines(xs, ys, nominal_margin),
-        T_fixed, tuple(design.k), f_nom, point, n,
+        T_fixed, tuple(design.k), f_nom, point, n, plan.method,
     )  # fmt: skip
 
 
-def _region_points(design: UDEDesign, K: np.ndarray, Tgrid: np.ndarray, F: np.ndarray):
-    """Verdicts and spectral abscissae (N, 5) of the four vertex polynomials and the nominal ``Pc``
-    at N grid points: one batched Routh call (and one batched eigenvalue call)."""
-    n = design.n
+def _region_points(design: UDEDesign, K: np.ndarray, Tgrid: np.ndarray, plan: GridPlan):
+    """Robust and nominal verdicts and signed margins (each (N,)) at N grid points.
+
+    Every member's ``Pc`` is built for all points at once (:func:`grid_polynomials`) and decided by
+    one batched float Routh call, the test set's segments by one batched float Bialas call; a point
+    whose float answer is in doubt is decided exactly, on the same rationals as the members of
+    ``design.with_k(k).family(T)`` that :func:`check_design` tests."""
     N = K.shape[0]
-    polys = pc_grid(design, K, Tgrid, F)  # (N, 5, n + 2)
-    verdicts = is_hurwitz_batch(polys.reshape(-1, n + 2)).reshape(N, 5)
-    abscissa = spectral_abscissa(polys.reshape(-1, n + 2)).reshape(N, 5)
-    return verdicts, abscissa
+    polys, clean = grid_polynomials(plan, K, Tgrid)
+    V, m1 = polys.shape[1:]
+    rows = polys.reshape(-1, m1)
+    finite = np.all(np.isfinite(rows), axis=1)
+    with np.errstate(all="ignore"):
+        verdict, confident = hurwitz_float_verdicts(np.where(finite[:, None], rows, 1.0))
+    verdict = verdict.reshape(N, V)
+    confident = confident.reshape(N, V) & clean & finite.reshape(N, V)
+    tested = plan.tested
+    sure_fail = (confident & ~verdict)[:, tested].any(axis=1)
+    doubt = ~sure_fail & ~confident[:, tested].all(axis=1)
+    robust = ~sure_fail & verdict[:, tested].all(axis=1)
+    seg_polys = np.zeros((N, 0, m1))
+    if len(plan.segments):
+        P0, P1 = polys[:, plan.segments[:, 0]], polys[:, plan.segments[:, 1]]  # (N, S, m + 1)
+        pending = np.flatnonzero(robust & ~doubt)  # every end Hurwitz: the segments decide
+        if pending.size:
+            S = plan.segments.shape[0]
+            a, b = P0[pending].reshape(-1, m1), P1[pending].reshape(-1, m1)
+            sign = np.sign(a[:, -1:])
+            same = (a[:, -1] != 0) & (np.sign(b[:, -1:]) == sign)[:, 0]
+            ok = np.zeros(a.shape[0], dtype=bool)
+            sure = np.zeros(a.shape[0], dtype=bool)
+            if m1 >= 3:  # degree >= 2 (lower degrees are left to the exact test)
+                with np.errstate(all="ignore"):
+                    ok, sure = bialas_float(np.where(same[:, None], a * sign, 1.0), np.where(same[:, None], b * sign, 1.0))
+                sure = sure & same
+            ok, sure = ok.reshape(-1, S), sure.reshape(-1, S)
+            seg_fail = (sure & ~ok).any(axis=1)
+            robust[pending] = ~seg_fail & ok.all(axis=1)
+            doubt[pending] = ~seg_fail & ~sure.all(axis=1)
+        lam = np.array([0.25, 0.5, 0.75])[None, None, :, None]  # members inside, for the margin only
+        seg_polys = (P0[:, :, None] + lam * (P1 - P0)[:, :, None]).reshape(N, -1, m1)
+    nominal_ok = verdict[:, plan.nominal].copy()
+    nominal_doubt = ~confident[:, plan.nominal]
+    for g in np.flatnonzero(doubt | nominal_doubt):
+        exact = exact_grid_members(plan, K[g], Tgrid[g])
+        if doubt[g]:
+            robust[g] = _exact_robust(plan, exact)
+        if nominal_doubt[g]:
+            nominal_ok[g] = hurwitz_exact(exact[plan.nominal])
+    abscissa = spectral_abscissa(rows).reshape(N, V)
+    worst = abscissa[:, tested].max(axis=1)
+    if seg_polys.shape[1]:
+        worst = np.maximum(worst, spectral_abscissa(seg_polys.reshape(-1, m1)).reshape(N, -1).max(axis=1))
+    return robust, nominal_ok, _agreeing(-worst, robust), _agreeing(-abscissa[:, plan.nominal], nominal_ok)
 
 
+def _exact_robust(plan: GridPlan, exact: list) -> bool:
+    """The exact verdict of the test set on a grid point's exact members (as :func:`check_family`)."""
+    ok = {int(v): hurwitz_exact(exact[v]) for v in plan.tested}
+    if not all(ok.values()):
+        return False
+    return all(segment_is_stable_exact(exact[a], exact[b]) for a, b in plan.segments)
+
+
+def _agreeing(margin: np.ndarray, stable: np.ndarray) -> np.ndarray:
+    """The margin with the sign of the exact verdict (positive exactly where stable), so its zero level
+    set runs between opposite verdicts even where sampling missed the worst member or rounding the axis."""
+    size = np.maximum(np.abs(margin), math.ulp(0.0))
+    return np.where(np.isnan(margin), margin, np.where(stable, size, -size))
 
 def _log_axis(values: np.ndarray) -> bool:
     return values[0] > 0 and values[-1] / values[0] > 20
@@ -271,7 +339,8 @@ def plot_stability_region(design, x="k1", y="k2", x_values=None, y_values=None, 
     for line in region.boundary:
         ax.plot(line[:, 0], line[:, 1], color="#1b2a49", lw=1.8)
     handles = [
-        Patch(color=ROBUST_COLOUR, label="robustly stable (4 vertex polynomials Hurwitz)"),
+        Patch(color=ROBUST_COLOUR, label="robustly stable (4 vertex polynomials Hurwitz)" if region.method == "vertices"
+              else "robustly stable (exact test set: segments)"),
         Patch(color=NOMINAL_COLOUR, label="stable for the nominal plant only"),
         Patch(facecolor=UNSTABLE_COLOUR, edgecolor="#999999", label="unstable for the nominal plant"),
         Line2D([], [], color="#1b2a49", lw=1.8, label="robust boundary"),
@@ -294,7 +363,8 @@ def plot_stability_region(design, x="k1", y="k2", x_values=None, y_values=None, 
     others = [f"k{i + 1} = {fmt(v)}" for i, v in enumerate(region.k) if f"k{i + 1}" not in (region.x_name, region.y_name)]
     ax.set_title(
         f"Robust vs nominal stability in ({region.x_name}, {region.y_name}), {', '.join([fixed, *others])}\n"
-        f"exact vertex test at {region.robust.size} grid points; nominal f = "
+        f"exact {'vertex' if region.method == 'vertices' else 'segment'} test at {region.robust.size} grid points; "
+        f"nominal f = "
         f"[{', '.join(fmt(v) for v in region.nominal_f)}]",
         fontsize=10,
     )
