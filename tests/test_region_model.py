@@ -158,3 +158,19 @@ def test_tmax_map_agrees_with_check_design_around_each_T_max(design):
     paper = ku.tmax_map_data(_soft_servo(), "k1", "k2", [0, 20], [0, 20])
     assert not np.allclose(paper.T_max, m.T_max, rtol=1e-2)
     assert math.isfinite(float(paper.T_max[0, 0]))
+
+
+def test_pictures_ask_the_model_what_kind_it_is():
+    from kharitonov_ude.plotting._common import describe_kind
+
+    loop = ku.IntervalPlantLoop([2, 1], [0, 1], [1], [2], [1, 2, 1], [1.5, 3, 1])
+    affine = ku.AffinePolynomial([0.9, 1, 1, 1], {"q1": ((0, 1), [0, 3, 3, 0])})
+    lag = ku.ParametricUDEDesign("s - f", {"f": (0.5, 2)}, ku.ReferenceModel([1]), a=[0], b_nominal=1)
+    assert describe_kind(replace(example("servo"), T=None)) == "a UDE design"  # no family without T
+    assert describe_kind(example("bck-6.1")) == "an interval polynomial"
+    assert describe_kind(loop) == "an interval-plant loop (fixed controller)"
+    assert describe_kind(affine) == "an affine polytope"
+    assert describe_kind(lag) == "a model in named parameters (ParametricUDEDesign)"
+    assert describe_kind(loop.family()) == "a interval_plant family"
+    with pytest.raises(ku.SpecError, match="A stability-region map sweeps .* an interval polynomial has neither"):
+        ku.stability_region_data(example("bck-6.1"), "k1", "T", [0, 1], [1, 2])

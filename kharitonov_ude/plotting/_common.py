@@ -15,10 +15,6 @@ import numpy as np
 from .._errors import SpecError
 from .._validate import real_vector
 from ..analysis._montecarlo import companion_roots
-from ..families._family import PolynomialFamily
-from ..families._interval import IntervalPolynomial
-from ..families._parametric_family import ParametricFamily
-from ..families._model import UDEDesign
 
 ROBUST_COLOUR = "#4c72b0"
 NOMINAL_COLOUR = "#f5c28b"
@@ -220,7 +216,7 @@ def spectral_abscissa(coeffs: np.ndarray) -> np.ndarray:
     return np.max(companion_roots(coeffs).real, axis=1)
 
 
-def nominal_f(design: UDEDesign, nominal) -> tuple[float, ...]:
+def nominal_f(design, nominal) -> tuple[float, ...]:
     if nominal is None:
         return tuple((lo + hi) / 2 for lo, hi in zip(design.plant.f_lower, design.plant.f_upper))
     f = real_vector("nominal", nominal, design.n, "the plant order n = len(plant.a)")
@@ -271,42 +267,62 @@ def picture_family(target, T=None):
 
     target = design_or_family("target", target)
     if T is not None:
-        if not (isinstance(target, UDEDesign) or callable(getattr(target, "with_T", None))):
+        if not callable(getattr(target, "with_T", None)):
             raise SpecError("T", f"a filter time constant applies to UDE designs only, not to {describe_kind(target)}")
         target = target.with_T(real_number("T", T))
-    if isinstance(target, (PolynomialFamily, ParametricFamily)):
+    if not callable(getattr(target, "family", None)):  # a family model itself
         return target, target
     return target, target.family()  # refuses a design without T (controller.T)
 
 
-def describe_kind(target) -> str:
-    """``"a UDE design"``, ``"an interval polynomial"``, ... (for messages and titles)."""
-    from ..families._affine import AffinePolynomial
-    from ..families._loop import IntervalPlantLoop
+#: How messages name a family model's ``kind`` (the others: "a <kind> family").
+KIND_NAMES = {
+    "ude": "a UDE design",
+    "interval": "an interval polynomial",
+    "interval_plant": "an interval-plant loop (fixed controller)",
+    "affine_polynomial": "an affine polytope",
+}
 
-    if isinstance(target, UDEDesign):
-        return "a UDE design"
-    if isinstance(target, IntervalPolynomial):
-        return "an interval polynomial"
-    if isinstance(target, IntervalPlantLoop):
-        return "an interval-plant loop (fixed controller)"
-    if isinstance(target, AffinePolynomial):
-        return "an affine polytope"
-    if isinstance(target, PolynomialFamily):
-        return f"a {target.kind} family"
-    if isinstance(target, ParametricFamily):
-        return f"a {target.dependence} family in named parameters"
-    if callable(getattr(target, "family", None)):
-        return f"a model in named parameters ({type(target).__name__})"
-    return type(target).__name__
+
+def describe_kind(target) -> str:
+    """``"a UDE design"``, ``"an interval polynomial"``, ... (for messages and titles): what the
+    model's own family model says it is.
+
+    Examples
+    --------
+    >>> import kharitonov_ude as ku
+    >>> describe_kind(ku.example("servo").with_T(None)), describe_kind(ku.example("bck-6.1"))
+    ('a UDE design', 'an interval polynomial')
+    >>> describe_kind(ku.example("servo").family())
+    'a ude family'
+    """
+    make_family = getattr(target, "family", None)
+    if not callable(make_family):  # a family model
+        if hasattr(target, "tests"):
+            return f"a {target.kind} family"
+        if hasattr(target, "dependence"):
+            return f"a {target.dependence} family in named parameters"
+        return type(target).__name__
+    if callable(getattr(target, "pc_parts_in_T", None)):  # a UDE design, with or without its T
+        return KIND_NAMES["ude"]
+    try:
+        kind = getattr(make_family(), "kind", None)
+    except (SpecError, TypeError, ValueError):  # a model whose family needs more (a T)
+        kind = None
+    if kind in KIND_NAMES:
+        return KIND_NAMES[kind]
+    return f"a model in named parameters ({type(target).__name__})"
 
 
 def ude_only(field_name: str, target, picture: str):
-    """The UDE design of a picture that sweeps ``k`` and ``T``; other kinds are refused in one line."""
+    """The UDE design of a picture that sweeps ``k`` and ``T``; other kinds are refused in one line.
+
+    The picture asks the model for ``Pc`` in ``s`` and ``T`` (:meth:`UDEDesign.pc_parts_in_T`) and
+    for the same design at other gains (``with_k``)."""
     from .._errors import SpecTypeError
     from .._validate import design_or_family
 
-    if isinstance(target, UDEDesign):
+    if callable(getattr(target, "pc_parts_in_T", None)) and callable(getattr(target, "with_k", None)):
         return target
     try:
         kind = describe_kind(design_or_family(field_name, target))
