@@ -24,8 +24,13 @@ interval polynomial, an interval-plant loop, an affine polytope).
   the gain interval kept), so each point of the test set of the scaled box is
   ``p(centre) + rho (p(vertex) - p(centre))``: the one-parameter method of
   :mod:`kharitonov_ude.stability._oneparam` gives ``rho*`` exactly when the
-  test set holds points only; segments are scaled alike and decided by
-  bisection on ``rho`` with the exact segment test.
+  test set holds points only; segments are scaled alike, and the exact
+  stability set of segment families in ``rho``
+  (:func:`~kharitonov_ude.stability._segment_range.segment_parameter_range`)
+  gives ``rho*`` exactly.  A Schur family (``domain = "discrete"``, its test
+  set the box's edges) goes the same way after the bilinear map
+  ``z = (1 + s)/(1 - s)``, linear in the coefficients, so segments stay
+  segments.
 """
 
 from __future__ import annotations
@@ -386,40 +391,33 @@ def _box_scaling(family: PolynomialFamily, exact: bool = False) -> BoxScaling:
                 limiting = tuple(names[i] for i in sorted(piece.hi.sources))
                 return BoxScaling(float(piece.hi), limiting, piece.hi.sympy() if exact else None)
         raise ArithmeticError("the centre is stable but no piece contains rho = 0")  # pragma: no cover
-    if not discrete:
-        # Segments: each end is affine in rho, so each segment is A(rho) + l B(rho) with coefficients
-        # affine in rho: the exact stability set of segment families in rho.
-        from ..stability._segment_range import segment_parameter_range
+    # Segments (and, in discrete time, points as segments of length zero): each end is affine in rho, so
+    # each segment is A(rho) + l B(rho) with coefficients affine in rho: the exact stability set of segment
+    # families in rho.  On the disc the bilinear map z = (1 + s)/(1 - s) (linear in the coefficients, so
+    # segments stay segments) makes "Schur" "Hurwitz of the nominal degree" (the degree drops only where
+    # a member has the root z = -1, which is not Schur: the end condition c_m = 0 is a candidate point).
+    from ..stability._segment_range import segment_parameter_range
 
-        names, segments = [], []
-        for name, D, N0, end in scaled:
-            D1, N1 = end if end is not None else (D, N0)
-            segments.append(([[d, n] for d, n in zip(D, N0)],
-                             [[d1 - d, n1 - n] for d, n, d1, n1 in zip(D, N0, D1, N1)]))
-            names.append(name)
-        r = segment_parameter_range(segments, exact=exact)
-        for k, (lo, hi) in enumerate(r.intervals):
-            if (lo is None or lo < 0 or (lo == 0 and r.closed[k][0])) and (hi is None or hi > 0):
-                if hi is None:
-                    return BoxScaling(None, (), None)
-                limiting = tuple(names[i] for i in sorted(r.sources[k][1]))
-                return BoxScaling(hi, limiting, r.exact_intervals[k][1] if exact else None)
-        raise ArithmeticError("the centre is stable but no piece contains rho = 0")  # pragma: no cover
-    # Discrete time: bisection on rho (nested boxes: the stable rho form [0, rho*)), exact Schur tests.
-    lo, hi = Fraction(0), Fraction(1)
-    while _scaled_stable(scaled, hi, discrete):
-        lo, hi = hi, hi * 2
-        if hi > 2**40:
-            return BoxScaling(None, (), None)
-    while hi - lo > Fraction(1, 10**12) * hi:
-        mid = _dyadic(float((lo + hi) / 2), float(hi - lo) / 8)
-        if not lo < mid < hi:
-            mid = (lo + hi) / 2
-        if _scaled_stable(scaled, mid, discrete):
-            lo = mid
-        else:
-            hi = mid
-    return BoxScaling(float(lo), (), None)
+    if discrete:
+        from ..stability._regions import schur_to_hurwitz as to_continuous
+    else:
+        def to_continuous(p):
+            return p
+    names, segments = [], []
+    for name, D, N0, end in scaled:
+        D1, N1 = end if end is not None else (D, N0)
+        D, N0, D1, N1 = (to_continuous(list(p)) for p in (D, N0, D1, N1))
+        segments.append(([[d, n] for d, n in zip(D, N0)],
+                         [[d1 - d, n1 - n] for d, n, d1, n1 in zip(D, N0, D1, N1)]))
+        names.append(name)
+    r = segment_parameter_range(segments, exact=exact)
+    for k, (lo, hi) in enumerate(r.intervals):
+        if (lo is None or lo < 0 or (lo == 0 and r.closed[k][0])) and (hi is None or hi > 0):
+            if hi is None:
+                return BoxScaling(None, (), None)
+            limiting = tuple(names[i] for i in sorted(r.sources[k][1]))
+            return BoxScaling(hi, limiting, r.exact_intervals[k][1] if exact else None)
+    raise ArithmeticError("the centre is stable but no piece contains rho = 0")  # pragma: no cover
 
 
 def box_scaling(target) -> float | None:
@@ -531,8 +529,8 @@ def margins(target, exact: bool = False) -> Margins:
         the damping ratio by branch and bound on sub-box vertex polytopes, a
         certified lower bound within 1e-3 (:func:`~kharitonov_ude.analysis._parametric_check.mapping_damping`).
     exact : bool
-        Also give ``box_scaling`` as a sympy algebraic number (when the test
-        set holds points only).
+        Also give ``box_scaling`` as a sympy algebraic number (families affine
+        in their parameters, continuous or discrete time).
 
     Returns
     -------

@@ -134,8 +134,8 @@ def margins_report(spec, exact: bool):
         what = "parameters "
     result = margins(target, exact=exact)
     out = result.to_dict()
-    if exact and result.box_scaling_exact is not None:
-        out["box_scaling_exact"] = str(result.box_scaling_exact)
+    if exact:  # null where no exact value exists (unbounded, or a multilinear family's bisection)
+        out["box_scaling_exact"] = None if result.box_scaling_exact is None else str(result.box_scaling_exact)
     if result.decay_rate is not None:
         if result.decay_limit_kind == "vertex":
             where = f"the corner {what}" + " and ".join(_vec(f) for f in result.decay_limits)
@@ -159,7 +159,10 @@ def margins_report(spec, exact: bool):
     elif result.box_scaling == 0.0:
         lines.append("  box scaling  0: the centre of the box is not stable")
     else:
-        exact_text = f" = {readable_exact(result.box_scaling_exact)}" if exact else ""
+        exact_text = ""
+        if exact:
+            exact_text = (" (no exact value: bisection on exact verdicts)" if result.box_scaling_exact is None
+                          else f" = {readable_exact(result.box_scaling_exact)}")
         lines.append(
             f"  box scaling  {result.box_scaling:.10g}{exact_text}: the box scaled about its centre by "
             f"rho < {result.box_scaling:.6g} stays robustly stable"
