@@ -68,7 +68,9 @@ def test_unknown_example_names_the_flag_in_the_cli_only(capsys):
     assert info.value.field == "name" and "--" not in str(info.value)
 
 
-def test_plot_has_its_own_sample_count_and_says_what_it_wrote(capsys, tmp_path, monkeypatch):
+def test_plot_draws_samples_members_unless_plot_samples_and_says_what_it_wrote(capsys, tmp_path, monkeypatch):
+    """docs/cli.md: the root cloud of --plot has ``--samples N`` members (default 1000); ``--plot-samples N``
+    overrides it (issue 18, item 6: --samples was ignored)."""
     drawn = []
     from matplotlib.figure import Figure
 
@@ -80,14 +82,17 @@ def test_plot_has_its_own_sample_count_and_says_what_it_wrote(capsys, tmp_path, 
 
     monkeypatch.setattr(_plotting, "check_figure", spy)
     out = tmp_path / "fig.png"
-    code, text, err = run(capsys, "--example", "servo", "--plot", str(out), "--samples", "3000")
+    code, text, err = run(capsys, "--example", "servo", "--plot", str(out), "--samples", "300")
     assert code == 0 and err == "" and out.exists()
-    assert drawn == [_cli.PLOT_SAMPLES]  # not the Monte Carlo's 3000
-    assert text.splitlines()[-1] == f"figure written to {out} (value sets and a root cloud of 1000 sampled members)"
+    assert drawn == [300]  # the documented --samples N
+    assert text.splitlines()[-1] == f"figure written to {out} (value sets and a root cloud of 300 sampled members)"
+    code, text, _ = run(capsys, "--example", "servo", "--plot", str(out), "--force")
+    assert code == 0 and drawn[-1] == _cli.PLOT_SAMPLES == 1000  # no --samples: the documented default
+    assert text.splitlines()[-1].endswith("a root cloud of 1000 sampled members)")
     code, text, _ = run(capsys, "--example", "servo", "--plot", str(out), "--force", "--plot-samples", "40",
                         "--json", "--samples", "100")
     data = json.loads(text)
-    assert code == 0 and drawn[-1] == 40
+    assert code == 0 and drawn[-1] == 40  # --plot-samples overrides --samples for the cloud alone
     assert data["plot"] == {"file": str(out), "samples": 40} and data["monte_carlo"]["samples"] == 104
 
 

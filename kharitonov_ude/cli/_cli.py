@@ -28,9 +28,10 @@ from ._format import format_vector as _vec
 
 EXIT_STABLE, EXIT_UNSTABLE, EXIT_BAD_INPUT, EXIT_UNDECIDED = 0, 1, 2, 3
 PROG = "kharitonov-check"
-#: Sampled members in the root cloud of ``--plot`` unless ``--plot-samples N`` is given
-#: (independent of the Monte Carlo's ``--samples``: a million verdicts are quick, a
-#: million roots in a picture are neither quick nor readable).
+#: Sampled members in the root cloud of ``--plot`` when neither ``--samples N`` nor
+#: ``--plot-samples N`` is given (``--plot-samples`` sets the cloud alone, e.g. beside a Monte Carlo
+#: of a million members: a million verdicts are quick, a million roots in a picture are neither
+#: quick nor readable).
 PLOT_SAMPLES = 1000
 
 
@@ -63,10 +64,11 @@ def build_parser() -> argparse.ArgumentParser:
                         help="run the Monte Carlo on dask: 'local' (a LocalCluster of 2 workers) or a scheduler "
                              "address such as tcp://host:8786; same answer as without (needs dask[distributed])")
     parser.add_argument("--plot", metavar="FILE.png",
-                        help="also write the check's figure (value sets and a root cloud of --plot-samples members)")
+                        help=f"also write the check's figure (value sets and a root cloud of --samples members, "
+                             f"default {PLOT_SAMPLES})")
     parser.add_argument("--plot-samples", type=_nonnegative_int, metavar="N",
-                        help=f"with --plot: members drawn in the root cloud (default {PLOT_SAMPLES}; "
-                             "independent of --samples)")
+                        help="with --plot: members drawn in the root cloud, overriding --samples (which also "
+                             "sets the Monte Carlo)")
     parser.add_argument("--force", action="store_true", help="let --plot or --write-spec overwrite an existing file")
     parser.add_argument("--synthesize", action="store_true",
                         help="choose the gains k and the largest admissible T (k and T in the spec are ignored)")
@@ -308,7 +310,10 @@ def _write_plot(target, args) -> int:
     """Write the figure of ``--plot``; return the number of members drawn."""
     from ..plotting._figure import check_figure, save_figure  # matplotlib only when a picture is asked for
 
-    samples = PLOT_SAMPLES if args.plot_samples is None else args.plot_samples
+    if args.plot_samples is not None:
+        samples = args.plot_samples
+    else:
+        samples = args.samples or PLOT_SAMPLES  # the documented --samples N; 0 (no Monte Carlo): the default
     fig = check_figure(target, samples, args.seed)
     try:
         save_figure(fig, args.plot, force=args.force)
