@@ -6,6 +6,7 @@ Private to :mod:`kharitonov_ude.plotting`; numpy only (matplotlib is imported in
 
 from __future__ import annotations
 
+import functools
 import math
 import re
 from dataclasses import dataclass
@@ -124,8 +125,10 @@ class GridPlan:
         return np.unique(np.concatenate([self.points, self.segments.ravel()])).astype(int)
 
 
-def grid_plan(design, nominal) -> GridPlan:
-    """The :class:`GridPlan` of a UDE design, its nominal plant ``f`` given.
+@functools.lru_cache(maxsize=16)  # designs are frozen (hashable); a notebook redraws the same design often
+def grid_plan(design, nominal, T: float = 1.0) -> GridPlan:
+    """The :class:`GridPlan` of a UDE design, its nominal plant ``f`` given (``T``: any filter
+    constant of the grid, where the test set's structure is read).
 
     Examples
     --------
@@ -148,7 +151,7 @@ def grid_plan(design, nominal) -> GridPlan:
     for b, part in enumerate(parts):
         for i, row in enumerate(part):
             basis[b, i, : len(row)] = [float(x) for x in row]
-    family = design.family(1.0)  # which points and segments: the same for every k and T
+    family = design.family(T)  # which points and segments: the same for every k and T
     index: dict = {}
 
     def member(q) -> int:
@@ -196,19 +199,22 @@ def grid_polynomials(plan: GridPlan, K: np.ndarray, T: np.ndarray):
     floats are free of heavy cancellation (so a confident float verdict on them is the exact one)."""
     N = K.shape[0]
     n1 = K.shape[1] + 1
+    nb, m1, P = plan.basis.shape
     with np.errstate(over="ignore", invalid="ignore"):
-        powers = T[:, None] ** np.arange(plan.basis.shape[2])[None, :]
-        values = np.einsum("np,bip->nbi", powers, plan.basis)
-        sizes = np.einsum("np,bip->nbi", powers, np.abs(plan.basis))
-        gains = np.concatenate([np.ones((N, 1)), K], axis=1)
-        fixed = np.einsum("nb,nbi->ni", gains, values[:, :n1])
-        fixed_size = np.einsum("nb,nbi->ni", np.abs(gains), sizes[:, :n1])
-        polys = fixed[:, None, :] + np.einsum("vb,nbi->nvi", plan.weights, values[:, n1:])
-        size = fixed_size[:, None, :] + np.einsum("vb,nbi->nvi", np.abs(plan.weights), sizes[:, n1:])
-        rounding = (plan.basis.shape[0] + plan.basis.shape[2] + 4) * np.finfo(float).eps  # terms and powers
-        clean = (rounding * size <= CANCELLATION_TOL * np.abs(polys)) | (size == 0)
-    clean = np.all(clean & np.isfinite(polys), axis=-1)
-    return polys, clean
+        # grid points last (contiguous): every basis polynomial at every T, and the sums of its terms' sizes
+        powers = T[None, :] ** np.arange(P)[:, None]  # (P, N)
+        values = (plan.basis.reshape(-1, P) @ powers).reshape(nb, m1, N)
+        sizes = (np.abs(plan.basis).reshape(-1, P) @ powers).reshape(nb, m1, N)
+        fixed, fixed_size = values[0].copy(), sizes[0].copy()  # A(k) = A(0) + sum_i k_i E_i
+        for i in range(n1 - 1):
+            fixed += K[:, i] * values[1 + i]
+            fixed_size += np.abs(K[:, i]) * sizes[1 + i]
+        # the plant part of each member: (V, nb - n1) @ (nb - n1, (m + 1) N)
+        polys = (plan.weights @ values[n1:].reshape(nb - n1, -1)).reshape(-1, m1, N) + fixed
+        size = (np.abs(plan.weights) @ sizes[n1:].reshape(nb - n1, -1)).reshape(-1, m1, N) + fixed_size
+        rounding = (nb + P + 4) * np.finfo(float).eps  # terms and powers
+        clean = ((rounding * size <= CANCELLATION_TOL * np.abs(polys)) | (size == 0)) & np.isfinite(polys)
+    return np.ascontiguousarray(polys.transpose(2, 0, 1)), np.ascontiguousarray(clean.all(axis=1).T)
 
 
 def spectral_abscissa(coeffs: np.ndarray) -> np.ndarray:

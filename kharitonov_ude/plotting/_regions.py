@@ -200,7 +200,7 @@ def stability_region_data(
         else:
             K[:, int(name[1:]) - 1] = grid.ravel()
 
-    plan = grid_plan(design, f_nom)
+    plan = grid_plan(design, tuple(f_nom), float(Tgrid[0]) if design.T is None else design.T)
     if dask is None:
         robust, nominal_ok, margin, nominal_margin = _region_points(design, K, Tgrid, plan)
     else:
