@@ -17,23 +17,23 @@ from ..families._model import UDEDesign
 from ..stability._routh import hurwitz_exact, hurwitz_float_verdicts
 from ..stability._segments import bialas_float, segment_is_stable_exact
 from ._common import (
+    GridPlan,
     NOMINAL_COLOUR,
     ROBUST_COLOUR,
     UNSTABLE_COLOUR,
     array_dict,
     axes_or_current,
     design_parameter,
+    exact_grid_members,
     fmt,
     fmt_time,
+    grid_plan,
+    grid_polynomials,
     grid_values,
     legend_below,
     level_lines,
     nominal_f,
     parameter_label,
-    GridPlan,
-    exact_grid_members,
-    grid_plan,
-    grid_polynomials,
     spectral_abscissa,
     strips,
     ude_only,
@@ -202,12 +202,12 @@ def stability_region_data(
 
     plan = grid_plan(design, tuple(f_nom), float(Tgrid[0]) if design.T is None else design.T)
     if dask is None:
-        robust, nominal_ok, margin, nominal_margin = _region_points(design, K, Tgrid, plan)
+        robust, nominal_ok, margin, nominal_margin = _region_points(K, Tgrid, plan)
     else:
         from .._parallel import map_chunks
 
         bounds = strips(N, X.shape[1])
-        parts = map_chunks(_region_points, [(design, K[a:b], Tgrid[a:b], plan) for a, b in bounds], dask=dask)
+        parts = map_chunks(_region_points, [(K[a:b], Tgrid[a:b], plan) for a, b in bounds], dask=dask)
         robust, nominal_ok, margin, nominal_margin = (np.concatenate(col) for col in zip(*parts))
     shape = X.shape
     robust, nominal_ok = robust.reshape(shape), nominal_ok.reshape(shape)
@@ -225,7 +225,7 @@ def stability_region_data(
     )  # fmt: skip
 
 
-def _region_points(design: UDEDesign, K: np.ndarray, Tgrid: np.ndarray, plan: GridPlan):
+def _region_points(K: np.ndarray, Tgrid: np.ndarray, plan: GridPlan):
     """Robust and nominal verdicts and signed margins (each (N,)) at N grid points.
 
     Every member's ``Pc`` is built for all points at once (:func:`grid_polynomials`) and decided by
