@@ -13,6 +13,8 @@ from fractions import Fraction
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import kharitonov_ude as ku
 from kharitonov_ude import example, is_hurwitz
@@ -174,3 +176,17 @@ def test_pictures_ask_the_model_what_kind_it_is():
     assert describe_kind(loop.family()) == "a interval_plant family"
     with pytest.raises(ku.SpecError, match="A stability-region map sweeps .* an interval polynomial has neither"):
         ku.stability_region_data(example("bck-6.1"), "k1", "T", [0, 1], [1, 2])
+
+
+@settings(max_examples=15, deadline=None)
+@given(st.floats(0.2, 3.0), st.floats(0.3, 1.0), st.floats(1.0, 3.0), st.booleans(), st.integers(0, 2**31))
+def test_region_property_any_filter_and_gain_matches_check_design(two_zeta, b_lo, b_hi, uncertain, seed):
+    """Random second-order filters ``1 / (1 + 2 zeta x + x^2)`` and gains (known ``b = b_lo`` with
+    ``b0 = 1``, or ``b`` in ``[b_lo, b_hi]``) on the first-order plant: every grid point of the map is
+    ``check_design``'s verdict there."""
+    rng = np.random.default_rng(seed)
+    plant = replace(example("first-order").plant, b=(b_lo, b_hi) if uncertain else b_lo)
+    design = _first_order(filter_den=(1.0, two_zeta, 1.0), plant=plant, b_nominal=1.0)
+    k1 = np.sort(rng.uniform(-3, 6, 4)) + np.arange(4) * 1e-3
+    T = np.sort(rng.uniform(0.05, 3, 4)) + np.arange(4) * 1e-3
+    _assert_matches_check_design(design, ("k1", "T"), k1, T)
