@@ -107,6 +107,13 @@ class GridPlan:
         The nominal plant's member.
     method : str
         The test set's kind (``"vertices"`` or ``"segments"``).
+
+    Examples
+    --------
+    >>> import kharitonov_ude as ku
+    >>> plan = grid_plan(ku.example("servo"), (212.5, 12.5))
+    >>> plan.method, plan.points.tolist(), plan.nominal, plan.tested.tolist()
+    ('vertices', [0, 1, 2, 3], 4, [0, 1, 2, 3])
     """
 
     basis: np.ndarray
@@ -196,7 +203,19 @@ def exact_grid_members(plan: GridPlan, k, T) -> list:
 def grid_polynomials(plan: GridPlan, K: np.ndarray, T: np.ndarray):
     """Every member's ``Pc`` at N grid points (gains ``K`` (N, n), filter constants ``T`` (N,)):
     ``(polys, clean)``, coefficients (N, V, m + 1) lowest power first, and whether each member's
-    floats are free of heavy cancellation (so a confident float verdict on them is the exact one)."""
+    floats are free of heavy cancellation (so a confident float verdict on them is the exact one).
+
+    Examples
+    --------
+    The first-order example at ``k1 = 0``, ``T = 0.5``: ``Pc = 1 + (1 + T (1 + f1)) s + T s^2`` at
+    ``f1 = -2, -0.5`` and the nominal ``-1.25``.
+
+    >>> import kharitonov_ude as ku
+    >>> plan = grid_plan(ku.example("first-order"), (-1.25,))
+    >>> polys, clean = grid_polynomials(plan, np.array([[0.0]]), np.array([0.5]))
+    >>> polys[0].tolist(), clean.tolist()
+    ([[1.0, 0.5, 0.5], [1.0, 1.25, 0.5], [1.0, 0.875, 0.5]], [[True, True, True]])
+    """
     N = K.shape[0]
     n1 = K.shape[1] + 1
     nb, m1, P = plan.basis.shape
