@@ -190,3 +190,30 @@ def test_region_property_any_filter_and_gain_matches_check_design(two_zeta, b_lo
     k1 = np.sort(rng.uniform(-3, 6, 4)) + np.arange(4) * 1e-3
     T = np.sort(rng.uniform(0.05, 3, 4)) + np.arange(4) * 1e-3
     _assert_matches_check_design(design, ("k1", "T"), k1, T)
+
+
+def test_points_whose_floats_cancel_are_decided_exactly():
+    """At ``T = 0.6666666666666666`` (the double just below 2/3) and ``k1 = -0.5`` the ``s`` coefficient
+    ``1 + T (k1 - 1)`` of the vertex ``f1 = -2`` is about ``5.6e-17 > 0`` exactly, while its terms are
+    of size 1: floats cannot tell its sign, the point goes to the exact test and is robust (section 4.1's
+    condition, in Fractions).  The nominal ``f1 = -1.25`` at ``T = 1.3333333333333333`` likewise."""
+    from kharitonov_ude.plotting._common import grid_plan, grid_polynomials
+
+    design = _first_order()
+    k1 = np.array([-0.5, -0.25])
+    T = np.array([0.6666666666666666, 1.3333333333333333])
+    plan = grid_plan(design, (-1.25,))
+    K, Tg = np.array([[-0.5], [-0.5]]), T
+    _, clean = grid_polynomials(plan, K, Tg)
+    assert not clean[0, 0] and not clean[1, plan.nominal]  # in doubt in floats: decided exactly
+    region = _assert_matches_check_design(design, ("k1", "T"), k1, T)
+
+    def robust(k, t):
+        return k > -1 and 1 + Fraction(t) * (Fraction(k) - 1) > 0
+
+    def nominal(k, t):
+        return k > -1 and 1 + Fraction(t) * (Fraction(k) - Fraction(1, 4)) > 0
+
+    assert region.robust.tolist() == [[robust(k, t) for k in k1] for t in T]
+    assert region.nominal.tolist() == [[nominal(k, t) for k in k1] for t in T]
+    assert region.robust[0, 0] and region.nominal[1, 0]  # both right at their boundaries, on the stable side
