@@ -2,6 +2,10 @@
 
 import sys
 
-from .cli._cli import main
+try:
+    from .cli._cli import main
+except KeyboardInterrupt:  # Ctrl-C while the modules load: as during the run, one line and 130
+    print("kharitonov-check: interrupted", file=sys.stderr)
+    sys.exit(130)
 
 sys.exit(main())

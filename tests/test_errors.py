@@ -184,10 +184,12 @@ def test_unreadable_file(tmp_path, monkeypatch, capsys):
     path = tmp_path / "spec.toml"
     path.write_text(SERVO)
 
-    def refuse(self):
+    def refuse(*args, **kwargs):
         raise PermissionError(13, "Permission denied")
 
-    monkeypatch.setattr(Path, "read_bytes", refuse)
+    from kharitonov_ude import _io  # the one reader of input files (read_bounded)
+
+    monkeypatch.setattr(_io, "open", refuse, raising=False)
     assert main([str(path)]) == 2
     assert capsys.readouterr().err == f"kharitonov-check: error: {path}: cannot read file: Permission denied\n"
 

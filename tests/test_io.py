@@ -168,7 +168,8 @@ def test_paper_cli_does_not_overwrite_without_force(tmp_path, capsys, cheap_pape
     assert _leftovers(tmp_path) == []
 
 
-def test_paper_cli_write_failure_is_exit_1(tmp_path, capsys, cheap_paper, monkeypatch):
+def test_paper_cli_write_failure_is_exit_74(tmp_path, capsys, cheap_paper, monkeypatch):
+    # EX_IOERR, as kharitonov-check (issue 22: never 0 or 1; it was 1)
     from kharitonov_ude.cli import _paper_cli
 
     def full(*args):
@@ -176,7 +177,7 @@ def test_paper_cli_write_failure_is_exit_1(tmp_path, capsys, cheap_paper, monkey
 
     monkeypatch.setattr(_io.os, "link", full)
     monkeypatch.setattr(_io.os, "replace", full)
-    assert _paper_cli.main([str(tmp_path), "--no-figures", "--quiet"]) == 1
+    assert _paper_cli.main([str(tmp_path), "--no-figures", "--quiet"]) == 74
     err = capsys.readouterr().err
     assert err == f"kharitonov-paper: error: {tmp_path / 'metrics.json'}: cannot write: No space left on device\n"
     assert list(tmp_path.iterdir()) == []
@@ -194,3 +195,61 @@ def test_output_error_is_an_os_error(tmp_path, monkeypatch):
     assert isinstance(info.value, OutputError) and info.value.errno == 13
     assert info.value.filename == str(tmp_path / "x")
     assert str(info.value) == f"{tmp_path / 'x'}: cannot write: Permission denied"
+
+
+# ----------------------------------------------------------------------------
+# only regular files are replaced; input files are read up to a limit (issue 22)
+# ----------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("force", [False, True])
+def test_an_empty_name_is_refused(tmp_path, monkeypatch, force):
+    monkeypatch.chdir(tmp_path)  # Path("") is the current folder: nothing may be written there
+    with pytest.raises(SpecError, match="expected a file name, got ''"):
+        atomic_write_bytes("", b"x", force=force)
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("force", [False, True])
+def test_a_fifo_is_never_replaced(tmp_path, force):
+    fifo = tmp_path / "out.png"
+    os.mkfifo(fifo)
+    with pytest.raises(SpecError, match="is a FIFO"):
+        atomic_write_bytes(fifo, b"x", force=force)
+    assert stat.S_ISFIFO(os.lstat(fifo).st_mode) and _leftovers(tmp_path) == []
+
+
+def test_a_device_is_never_replaced_even_by_root():
+    before = os.lstat("/dev/null")
+    with pytest.raises(SpecError, match="is a character device"):
+        atomic_write_bytes("/dev/null", b"x", force=True)
+    assert os.lstat("/dev/null").st_ino == before.st_ino
+
+
+def test_force_writes_through_a_symlink(tmp_path):
+    (tmp_path / "data").mkdir()
+    target = tmp_path / "data" / "real.txt"
+    target.write_text("old")
+    target.chmod(0o640)
+    link = tmp_path / "link.txt"
+    link.symlink_to(target)
+    atomic_write_text(link, "new", force=True)
+    assert link.is_symlink() and target.read_text() == "new" and stat.S_IMODE(target.stat().st_mode) == 0o640
+    assert _leftovers(tmp_path) == [] and _leftovers(tmp_path / "data") == []
+
+
+def test_read_bounded_refuses_devices_and_huge_files_at_once(tmp_path):
+    import time
+
+    start = time.monotonic()
+    with pytest.raises(SpecError, match="is a character device"):
+        _io.read_bounded("/dev/zero")
+    big = tmp_path / "big.toml"
+    with open(big, "wb") as handle:  # sparse: the size is what matters, not the bytes
+        handle.truncate(_io.MAX_INPUT_BYTES + 1)
+    with pytest.raises(SpecError, match=f"larger than the limit of {_io.MAX_INPUT_BYTES} bytes"):
+        _io.read_bounded(big)
+    assert time.monotonic() - start < 5  # refused before reading, not after
+    small = tmp_path / "small.toml"
+    small.write_bytes(b"x" * 10)
+    assert _io.read_bounded(small) == b"x" * 10

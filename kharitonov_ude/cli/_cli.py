@@ -4,7 +4,8 @@ Exit status: 0 robustly stable (or the requested answer was computed, as
 with ``--t-range`` and ``--margins``), 1 not robustly stable (with
 ``--synthesize``: no design found), 2 bad input or usage (one line on stderr),
 3 undecided (the mapping test of a spec in named parameters ran out of its
-budget of sub-boxes, ``--budget``).
+budget of sub-boxes, ``--budget``), 74 the output could not be written (stdout or
+a file), 130 interrupted (Ctrl-C), 141 stdout was a pipe closed early (quietly).
 """
 
 from __future__ import annotations
@@ -19,7 +20,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .._errors import KharitonovError, KharitonovWarning, SpecError
+from .._errors import KharitonovError, KharitonovWarning, OutputError, SpecError
+from ._exit import run_guarded
 from ._format import STABLE_BECAUSE, segment_lines
 from ._format import format_number as _fmt
 from ._format import format_poly as _poly
@@ -48,7 +50,8 @@ def build_parser() -> argparse.ArgumentParser:
         prog=PROG,
         description="Robust stability of a UDE-controlled interval plant, or of an interval polynomial.",
         epilog="Exit status: 0 robustly stable, 1 not robustly stable, 2 bad input or usage, 3 undecided (the "
-               "mapping test ran out of its --budget of sub-boxes).",
+               "mapping test ran out of its --budget of sub-boxes), 74 the output could not be written, "
+               "130 interrupted, 141 stdout closed early (a pipe).",
     )
     parser.add_argument("spec", nargs="?", help="TOML spec file (see README: 'Spec format')")
     parser.add_argument("--version", action="store_true", help="print the version and exit")
@@ -62,7 +65,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--dask", metavar="ADDRESS",
                         help="run the Monte Carlo on dask: 'local' (a LocalCluster of 2 workers) or a scheduler "
                              "address such as tcp://host:8786; same answer as without (needs dask[distributed])")
-    parser.add_argument("--plot", metavar="FILE.png",
+    parser.add_argument("--plot", type=_file_name, metavar="FILE.png",
                         help="also write the check's figure (value sets and a root cloud of --plot-samples members)")
     parser.add_argument("--plot-samples", type=_nonnegative_int, metavar="N",
                         help=f"with --plot: members drawn in the root cloud (default {PLOT_SAMPLES}; "
@@ -77,7 +80,7 @@ def build_parser() -> argparse.ArgumentParser:
                              "reference model's decay rate; 0 for robust stability only)")
     parser.add_argument("--zeta", type=_finite_float, metavar="Z",
                         help="with --synthesize: also require a damping ratio >= Z (0 <= Z < 1) for every root")
-    parser.add_argument("--write-spec", metavar="FILE.toml",
+    parser.add_argument("--write-spec", type=_file_name, metavar="FILE.toml",
                         help="with --synthesize: write the designed controller (k, T_design) as a spec file")
     parser.add_argument("--t-range", action="store_true",
                         help="the exact set of filter time constants T > 0 that keep the design robustly stable "
@@ -95,6 +98,13 @@ def build_parser() -> argparse.ArgumentParser:
                              "multilinear in its [parameters] (default 20000); when they run out the verdict is "
                              "undecided, exit 3")
     return parser
+
+
+def _file_name(text: str) -> str:
+    """An output file name: an empty one would be skipped or taken for the folder."""
+    if not text.strip():
+        raise argparse.ArgumentTypeError(f"expected a file name, got {text!r}")
+    return text
 
 
 def _positive_int(text: str) -> int:
@@ -314,17 +324,24 @@ def _write_plot(target, args) -> int:
         save_figure(fig, args.plot, force=args.force)
     except SpecError as exc:
         raise cli_spelling(exc, "--plot") from None
+    except OutputError:  # the file system refused it: exit 74, not bad input
+        raise
     except OSError as exc:
-        raise SpecError("--plot", f"cannot write {args.plot}: {exc.strerror or exc}") from None
+        raise OutputError(args.plot, f"cannot write: {exc.strerror or exc}", exc.errno) from None
     return samples
 
 
 def _check_spec_target(args) -> None:
     """Refuse a bad --write-spec file before the synthesis runs (it may take a while)."""
+    from .._io import output_path_problem
+
     path = args.write_spec
     folder = os.path.dirname(os.path.abspath(path))
     if os.path.isdir(path):
         raise SpecError("--write-spec", f"{path} is a directory, expected a file name")
+    problem = output_path_problem(path)
+    if problem is not None:
+        raise SpecError("--write-spec", f"{path} {problem.replace('force=True', '--force')}")
     if os.path.lexists(path) and not args.force:
         raise SpecError("--write-spec", f"{path} already exists; pass --force to overwrite it")
     if not os.path.isdir(folder):
@@ -342,10 +359,10 @@ def _write_spec(spec, result, args) -> None:
         f"Designed by {PROG} {__version__} --synthesize from {spec.name} (status {result.status}).\n"
         f"k and T = T_design are certified robustly stable; {ends}."
     )
-    try:
+    try:  # an OutputError (the file system refused it) goes on to exit 74
         write_spec(args.write_spec, result.design, comment=comment, force=args.force)
-    except OutputError as exc:
-        raise SpecError("--write-spec", f"cannot write {args.write_spec}: {exc.problem}") from None
+    except OutputError:
+        raise
     except SpecError as exc:
         raise cli_spelling(exc, "--write-spec") from None
 
@@ -416,7 +433,14 @@ def _run_synthesis(spec, args) -> int:
 
 
 def main(argv=None) -> int:
-    """Entry point of ``kharitonov-check``; returns the exit status."""
+    """Entry point of ``kharitonov-check``; returns the exit status.
+
+    A lost output (exit 74), a closed pipe (141) and Ctrl-C (130) end as :mod:`._exit` says.
+    """
+    return run_guarded(PROG, lambda: _main(argv))
+
+
+def _main(argv) -> int:
     parser = build_parser()
     try:
         args = parser.parse_args(argv)
@@ -479,6 +503,8 @@ def main(argv=None) -> int:
     except _UsageError as exc:
         print(f"{PROG}: usage error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except OutputError:  # a file that could not be written: run_guarded gives exit 74
+        raise
     except (SpecError, KharitonovError) as exc:
         print(f"{PROG}: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT

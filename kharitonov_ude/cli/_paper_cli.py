@@ -1,6 +1,7 @@
 """``kharitonov-paper OUTDIR``: reproduce the paper's section 4 (figures 2-8 and metrics.json).
 
-Exit status: 0 written, 1 a file could not be written, 2 bad usage (one line on stderr).
+Exit status: 0 written, 2 bad usage (one line on stderr), 74 a file (or stdout) could not be
+written (one line; it was 1 before), 130 interrupted (Ctrl-C), 141 stdout was a pipe closed early.
 Only the fixed names ``fig2.png`` .. ``fig8.png`` and ``metrics.json`` are written, each
 to a temporary file in OUTDIR first and then moved into place (:mod:`._io`); existing
 files are not overwritten without ``--force``.
@@ -16,8 +17,11 @@ import sys
 
 from .._errors import KharitonovError, OutputError
 from .._io import atomic_write_bytes
+from ._exit import EXIT_IO_ERROR, run_guarded
 
-EXIT_OK, EXIT_WRITE_FAILED, EXIT_USAGE = 0, 1, 2
+EXIT_OK, EXIT_USAGE = 0, 2
+#: A file could not be written: EX_IOERR, as ``kharitonov-check`` (was 1, which reads as a failed check).
+EXIT_WRITE_FAILED = EXIT_IO_ERROR
 PROG = "kharitonov-paper"
 
 
@@ -44,7 +48,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(
         prog=PROG,
         description="Simulate the paper's examples (section 4) and write fig2.png .. fig8.png and metrics.json to OUTDIR.",
-        epilog="Exit status: 0 written, 1 a file could not be written, 2 bad usage.",
+        epilog="Exit status: 0 written, 2 bad usage, 74 a file could not be written, 130 interrupted.",
     )
     parser.add_argument("outdir", metavar="OUTDIR", help="output directory (created if missing)")
     parser.add_argument("--no-figures", action="store_true", help="write metrics.json only (no matplotlib)")
@@ -96,9 +100,21 @@ def _png(fig, dpi: int) -> bytes:
 
 
 def main(argv=None) -> int:
-    """Entry point of ``kharitonov-paper``; returns the exit status."""
+    """Entry point of ``kharitonov-paper``; returns the exit status.
+
+    A file or stdout that cannot be written (exit 74), a closed pipe (141) and Ctrl-C (130)
+    end as :mod:`._exit` says.
+    """
+    return run_guarded(PROG, lambda: _main(argv), needs_stdout=False)
+
+
+def _main(argv) -> int:
     try:
         args = build_parser().parse_args(argv)
+        if not args.quiet and sys.stdout is None:  # the list of files would be lost: say so before the work
+            print(f"{PROG}: error: cannot write the output: standard output is closed (give --quiet)",
+                  file=sys.stderr)
+            return EXIT_WRITE_FAILED
         root = _prepare(args.outdir)
         from ..simulation._paper import PAPER_FIGURES, paper_metrics, run_paper_scenarios
 
@@ -122,16 +138,11 @@ def main(argv=None) -> int:
     except _UsageError as exc:
         print(f"{PROG}: usage error: {exc}", file=sys.stderr)
         return EXIT_USAGE
-    except OutputError as exc:
-        print(f"{PROG}: error: {exc}", file=sys.stderr)
-        return EXIT_WRITE_FAILED
+    except OutputError:  # run_guarded: one line, exit 74
+        raise
     except KharitonovError as exc:
         print(f"{PROG}: error: {exc}", file=sys.stderr)
         return EXIT_USAGE
-    except OSError as exc:
-        where = f" {exc.filename!r}" if getattr(exc, "filename", None) else ""
-        print(f"{PROG}: error: cannot write{where}: {exc.strerror or exc}", file=sys.stderr)
-        return EXIT_WRITE_FAILED
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -183,15 +183,21 @@ def check_plot_path(path, force: bool = False) -> str:
     Raises
     ------
     SpecError
-        ``path`` is a directory, exists and ``force`` is false, its folder does
-        not exist, or its extension is not an image type matplotlib writes.
+        ``path`` is empty, a directory, a FIFO, a device or a socket, exists
+        and ``force`` is false, its folder does not exist, or its extension is
+        not an image type matplotlib writes.
     """
     from matplotlib.backend_bases import FigureCanvasBase
+
+    from .._io import output_path_problem
 
     path = os.fspath(path)
     folder = os.path.dirname(os.path.abspath(path))
     if os.path.isdir(path):
         raise SpecError("path", f"{path} is a directory, expected an image file name")
+    problem = output_path_problem(path)  # empty, a FIFO, a device: refused even with force
+    if problem is not None:
+        raise SpecError("path", f"{path} {problem}" if path.strip() else problem)
     if os.path.lexists(path) and not force:
         raise SpecError("path", f"{path} already exists; pass force=True to overwrite it")
     if not os.path.isdir(folder):

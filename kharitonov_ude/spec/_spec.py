@@ -317,8 +317,10 @@ def load_spec(path) -> Spec:
         raise SpecTypeError("path", f"expected a file name (str or os.PathLike), got {type(path).__name__}")
     path = Path(path)
     shown = quote_path(path)
+    from .._io import read_bounded
+
     try:
-        raw = path.read_bytes()
+        raw = read_bounded(path)  # refuses a device (/dev/zero) or a file over 1 MiB before reading it
     except FileNotFoundError:
         stem = path.name[:-5] if path.name.endswith(".toml") else path.name
         hint = f"; a built-in example of that name is example({stem!r})" if stem in example_names() else ""
