@@ -51,6 +51,7 @@ __all__ = [
     "check_degree_invariance",
     "MAX_EDGE_PARAMETERS",
     "pad",
+    "clamp_member",
 ]
 
 #: The four Kharitonov segments: pairs of Kharitonov polynomials sharing their
@@ -133,6 +134,20 @@ def _trim(p) -> list:
     while p and p[-1] == 0:
         p.pop()
     return p
+
+
+def clamp_member(q, lower, upper) -> tuple[float, ...]:
+    """``q`` with each entry clamped into ``[lower_j, upper_j]`` (floats, compared exactly).
+
+    A member computed by a division (``b = b0 / r``) or an interpolation in floats may
+    land an ulp outside its interval; a reported member must lie in the closed box.
+
+    Examples
+    --------
+    >>> clamp_member([1.5739999999999998, 0.5], [1.574, 0.0], [2.071, 1.0])
+    (1.574, 0.5)
+    """
+    return tuple(min(max(float(x), float(lo)), float(hi)) for x, lo, hi in zip(q, lower, upper))
 
 
 def is_special_multiplier(F) -> bool:
@@ -432,26 +447,31 @@ class PolynomialFamily:
         """The parameters of the member at ``lam`` along a test element (or polytope edge).
 
         Along a segment ``(r, r f)`` is affine (the family is affine in them),
-        so ``r`` and ``r f`` are interpolated and ``f = (r f) / r``.
+        so ``r`` and ``r f`` are interpolated and ``f = (r f) / r``.  The result lies in the
+        closed box, exactly: the rounding of the division is clamped back.
         """
         a = element.start_member
         if element.end_member is None:
-            return tuple(a)
+            return clamp_member(a, self.lower, self.upper)
         b = element.end_member
         lam = float(lam)
         if self.gain_index is None:
-            return tuple(x + lam * (y - x) for x, y in zip(a, b))
-        g = self.gain_index
-        ra, rb = self.gain_ratio(a), self.gain_ratio(b)
-        r = ra + lam * (rb - ra)
-        out = []
-        for j, (x, y) in enumerate(zip(a, b)):
-            out.append(float(self.gain_nominal) / r if j == g else ((1 - lam) * ra * x + lam * rb * y) / r)
-        return tuple(out)
+            out = [x + lam * (y - x) for x, y in zip(a, b)]
+        else:
+            g = self.gain_index
+            ra, rb = self.gain_ratio(a), self.gain_ratio(b)
+            r = ra + lam * (rb - ra)
+            out = [float(self.gain_nominal) / r if j == g else ((1 - lam) * ra * x + lam * rb * y) / r
+                   for j, (x, y) in enumerate(zip(a, b))]
+        # Each entry is a convex combination of its ends (f with weights (1 - lam) ra / r and
+        # lam rb / r, b = b0 / r with r between ra and rb): clamp the rounding back between them.
+        lo = [min(x, y) for x, y in zip(a, b)]
+        hi = [max(x, y) for x, y in zip(a, b)]
+        return clamp_member(clamp_member(out, lo, hi), self.lower, self.upper)
 
     def describe_member(self, q) -> dict:
-        """The member as the JSON counterexample shows it (besides ``coefficients``)."""
-        q = [float(x) for x in q]
+        """The member as the JSON counterexample shows it (besides ``coefficients``), in the closed box."""
+        q = list(clamp_member(q, self.lower, self.upper))
         if self.kind == "ude":
             n = self.dimension - (self.gain_index is not None)
             out = {"f": q[:n]}

@@ -48,6 +48,7 @@ from ._family import (
     PolynomialFamily,
     TestElement,
     check_degree_invariance,
+    clamp_member,
     is_special_multiplier,
     kharitonov_choice,
 )
@@ -266,8 +267,8 @@ class ParametricFamily:
         return self.characteristic.evaluate_batch(Q)
 
     def describe_member(self, q) -> dict:
-        """``{"parameters": {name: value}}``, as the JSON counterexample shows a member."""
-        return {"parameters": {n: float(x) for n, x in zip(self.names, q)}}
+        """``{"parameters": {name: value}}``, as the JSON counterexample shows a member (in the closed box)."""
+        return {"parameters": dict(zip(self.names, clamp_member(q, self.lower, self.upper)))}
 
     def centre(self) -> tuple[float, ...]:
         return tuple((a + b) / 2 for a, b in zip(self.lower, self.upper))
