@@ -54,6 +54,7 @@ __all__ = [
     "check_multilinear",
     "MAPPING_BUDGET",
     "MAX_MAPPING_DIMENSION",
+    "check_mapping_dimension",
     "LEAD_BUDGET",
     "CHUNK_BOXES",
 ]
@@ -194,6 +195,34 @@ def _normalised_terms(poly: ParametricPolynomial, lo, hi, free: list[int]) -> di
     return {key: v for key, v in out.items() if v}
 
 
+def check_mapping_dimension(polynomial: ParametricPolynomial, free) -> None:
+    """Refuse, before any expansion or corner enumeration, a polynomial whose free parameters
+    ``free`` (indices into its names) make a box above :data:`MAX_MAPPING_DIMENSION` dimensions.
+
+    Examples
+    --------
+    >>> from kharitonov_ude.spec._expr import parse_polynomial
+    >>> names = tuple(f"p{i}" for i in range(30))
+    >>> check_mapping_dimension(parse_polynomial("s^2 + " + "*".join(names) + "*s + 1", names), range(30))
+    Traceback (most recent call last):
+    ...
+    kharitonov_ude._errors.SpecError: parameters: 30 uncertain parameters with powers [1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1] make a 30-dimensional box; the mapping test handles at most 8 (2^D vertices and their pairs per box)
+    """
+    terms = polynomial.terms()
+    _check_dimension([max([1] + [exps[j] for (_, exps) in terms]) for j in free])
+
+
+def _check_dimension(powers: list[int]) -> None:
+    """Refuse a surrogate box of more than MAX_MAPPING_DIMENSION dimensions (``sum powers``)."""
+    D = sum(powers)
+    if D > MAX_MAPPING_DIMENSION:
+        raise SpecError(
+            "parameters",
+            f"{len(powers)} uncertain parameters with powers {powers} make a {D}-dimensional box; the mapping test "
+            f"handles at most {MAX_MAPPING_DIMENSION} (2^D vertices and their pairs per box)",
+        )
+
+
 def _family(terms: dict, d: int, m: int, rows: tuple[int, ...] | None = None) -> _Family:
     """The multilinear surrogate: variable ``j`` of power ``k_j`` gets ``k_j`` copies,
     ``u_j^e -> u_(j,1) ... u_(j,e)``; coefficients scaled to integers."""
@@ -204,12 +233,7 @@ def _family(terms: dict, d: int, m: int, rows: tuple[int, ...] | None = None) ->
     owner = tuple(j for j in range(d) for _ in range(powers[j]))
     first = [sum(powers[:j]) for j in range(d)]
     D = len(owner)
-    if D > MAX_MAPPING_DIMENSION:
-        raise SpecError(
-            "parameters",
-            f"{d} uncertain parameters with powers {powers} make a {D}-dimensional box; the mapping test "
-            f"handles at most {MAX_MAPPING_DIMENSION} (2^D vertices and their pairs per box)",
-        )
+    _check_dimension(powers)
     keep = list(range(m + 1)) if rows is None else list(rows)
     den = 1
     for v in terms.values():
@@ -490,6 +514,7 @@ def check_multilinear(polynomial: ParametricPolynomial, box, budget: int = MAPPI
     free = [j for j in range(len(names)) if lo[j] < hi[j] and used[j] > 0]
     d = len(free)
     m = polynomial.degree
+    check_mapping_dimension(polynomial, free)  # before the expansion: a product of d parameters has 2^d terms
     terms = _normalised_terms(polynomial, lo, hi, free)
     dependence = polynomial.dependence
     lead = _family({key: v for key, v in terms.items() if key[0] == m}, d, m, rows=(m,))

@@ -17,7 +17,13 @@ from ..stability._routh import is_hurwitz_columns
 from .._validate import design_or_family, real_matrix, whole_number
 
 __all__ = ["MonteCarloResult", "monte_carlo", "sample_members", "sample_roots", "companion_roots", "damping_of_rows",
-           "family_of"]
+           "family_of", "MAX_SAMPLES", "MAX_RETURNED_SAMPLES", "count_text"]
+
+#: Most members one Monte Carlo tests: a day or so at 15 million a second; 1e99 is refused at once.
+MAX_SAMPLES = 10**12
+#: Most members whose parameters or roots are returned as an array (``sample_members``,
+#: ``sample_roots``): about 1 GiB of floats for a few parameters.
+MAX_RETURNED_SAMPLES = 10**7
 
 #: Samples drawn from one generator; generator ``i`` is ``SeedSequence(seed, spawn_key=(i,))``,
 #: so the samples depend on the seed only, never on how the work is chunked.
@@ -119,9 +125,24 @@ def _block_size(samples: int, index: int) -> int:
     return min(BLOCK, samples - index * BLOCK)
 
 
-def _checked(target, count, seed, count_name: str):
+def count_text(count: int) -> str:
+    """A count for a one-line message (``10**400`` is not written out in full).
+
+    Examples
+    --------
+    >>> count_text(1000), count_text(10**400)
+    ('1000', 'about 10^400')
+    """
+    import math
+
+    return str(count) if count < 10**15 else f"about 10^{round(math.log10(count))}"
+
+
+def _checked(target, count, seed, count_name: str, limit: int = MAX_SAMPLES):
     """The arguments every sampling function takes, checked (before any work)."""
     count = whole_number(count_name, count)
+    if count > limit:
+        raise SpecError(count_name, f"{count_text(count)} members is above the limit of {count_text(limit)}")
     seed = whole_number("seed", seed)
     return family_of(target), count, seed  # a UDE design without T is refused here
 
@@ -136,7 +157,7 @@ def sample_members(target, count: int, seed: int = 0) -> np.ndarray:
     >>> f.shape, bool((f >= 0).all() and (f[:, 0] <= 425).all() and (f[:, 1] <= 25).all())
     ((1000, 2), True)
     """
-    target, count, seed = _checked(target, count, seed, "count")
+    target, count, seed = _checked(target, count, seed, "count", MAX_RETURNED_SAMPLES)
     lo, hi = _box(target)
     blocks = [_block(lo, hi, seed, i, _block_size(count, i)) for i in range(_block_count(count))]
     return np.concatenate(blocks) if blocks else np.empty((0, lo.size))
@@ -312,5 +333,5 @@ def sample_roots(target, count: int, seed: int = 0) -> np.ndarray:
     >>> roots.shape, bool(roots.real.max() < -2.62)   # the exact decay rate is 2.6233
     ((500, 3), True)
     """
-    family, count, seed = _checked(target, count, seed, "count")
+    family, count, seed = _checked(target, count, seed, "count", MAX_RETURNED_SAMPLES)
     return companion_roots(family.polynomials(sample_members(family, count, seed)))

@@ -19,7 +19,7 @@ from .._validate import describe
 from ..families._family import PolynomialFamily
 from ..families._parametric_family import ParametricFamily, box_corners
 from ..families._parametric_models import ParametricUDEDesign, is_parametric_model
-from ._mapping import MAPPING_BUDGET, check_multilinear
+from ._mapping import MAPPING_BUDGET, check_mapping_dimension, check_multilinear
 from ._robust import RobustVerdict, check_family
 
 __all__ = ["check_parametric", "family_dependence", "mapping_verdict", "mapping_decay_rate", "mapping_damping",
@@ -344,6 +344,7 @@ def mapping_damping(family: ParametricFamily, rtol: float = DAMPING_RTOL,
 
     if family.dependence != "multilinear":
         return None
+    check_mapping_dimension(family.characteristic, family.free_parameters())  # before 2^d corners per box
     best = [np.inf, None, None]  # the least damped member seen: damping ratio, parameters, coefficients
 
     def members(box):

@@ -58,7 +58,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--example", metavar="NAME", help="check a built-in example instead of a file")
     parser.add_argument("--list-examples", action="store_true", help="list the built-in examples and exit")
     parser.add_argument("--json", action="store_true", help="print one JSON object on stdout")
-    parser.add_argument("--samples", type=_nonnegative_int, default=0, metavar="N",
+    parser.add_argument("--samples", type=_sample_count, default=0, metavar="N",
                         help="also test N random members of the box (Monte Carlo); 1e6 is read as 1000000")
     parser.add_argument("--seed", type=_nonnegative_int, default=0, metavar="S",
                         help="seed of the Monte-Carlo draws, >= 0 (default 0)")
@@ -67,7 +67,7 @@ def build_parser() -> argparse.ArgumentParser:
                              "address such as tcp://host:8786; same answer as without (needs dask[distributed])")
     parser.add_argument("--plot", type=_file_name, metavar="FILE.png",
                         help="also write the check's figure (value sets and a root cloud of --plot-samples members)")
-    parser.add_argument("--plot-samples", type=_nonnegative_int, metavar="N",
+    parser.add_argument("--plot-samples", type=_plot_sample_count, metavar="N",
                         help=f"with --plot: members drawn in the root cloud (default {PLOT_SAMPLES}; "
                              "independent of --samples)")
     parser.add_argument("--force", action="store_true", help="let --plot or --write-spec overwrite an existing file")
@@ -105,6 +105,30 @@ def _file_name(text: str) -> str:
     if not text.strip():
         raise argparse.ArgumentTypeError(f"expected a file name, got {text!r}")
     return text
+
+
+def _count_at_most(limit: int):
+    def count(text: str) -> int:
+        from ..analysis._montecarlo import count_text
+
+        value = _nonnegative_int(text)
+        if value > limit:  # refused before any work (1e99 would run for ever)
+            raise argparse.ArgumentTypeError(f"{count_text(value)} members is above the limit of {count_text(limit)}")
+        return value
+
+    return count
+
+
+def _sample_count(text: str) -> int:
+    from ..analysis._montecarlo import MAX_SAMPLES
+
+    return _count_at_most(MAX_SAMPLES)(text)
+
+
+def _plot_sample_count(text: str) -> int:
+    from ..analysis._montecarlo import MAX_RETURNED_SAMPLES
+
+    return _count_at_most(MAX_RETURNED_SAMPLES)(text)
 
 
 def _positive_int(text: str) -> int:

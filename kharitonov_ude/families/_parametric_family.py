@@ -79,6 +79,10 @@ MAX_EDGE_PARAMETERS = 16
 # ----------------------------------------------------------------------------
 
 
+#: Most uncertain parameters whose box corners :func:`box_corners` lists (2^20, about a million).
+MAX_CORNER_PARAMETERS = 20
+
+
 def box_corners(box) -> list[list]:
     """The corners of a box of ``(lo, hi)`` pairs: each parameter with ``lo != hi`` at either end (a fixed
     one stays), the first free parameter varying slowest.
@@ -89,6 +93,9 @@ def box_corners(box) -> list[list]:
     [[0, 5, 2], [0, 5, 3], [1, 5, 2], [1, 5, 3]]
     """
     free = [j for j, (lo, hi) in enumerate(box) if lo != hi]
+    if len(free) > MAX_CORNER_PARAMETERS:  # a backstop: each analysis has its own, lower limit
+        raise SpecError("parameters", f"{len(free)} uncertain parameters make 2^{len(free)} box corners; "
+                        f"at most 2^{MAX_CORNER_PARAMETERS} are enumerated")
     out = []
     for bits in itertools.product((0, 1), repeat=len(free)):
         q = [lo for lo, _ in box]

@@ -6,6 +6,7 @@ needs it.  Floats become the exact rationals they represent.
 
 from __future__ import annotations
 
+import math
 from fractions import Fraction
 
 import sympy as sp
@@ -13,7 +14,7 @@ import sympy as sp
 from .._errors import SpecError
 from ..families._model import UDEDesign
 from ..stability._routh import hurwitz_matrix
-from .._validate import coefficients, ude_design
+from .._validate import MAX_ORDER, coefficients, ude_design, whole_number
 
 __all__ = ["symbolic_pc", "symbolic_vertex_polynomials", "hurwitz_conditions", "exact"]
 
@@ -73,6 +74,10 @@ def symbolic_pc(design: UDEDesign | None = None, n: int | None = None, keep=("T"
     if design is None:
         if n is None:
             raise SpecError("n", "the plant order is required without a design")
+        n = whole_number("n", n, minimum=1)  # nan, 2.5, "3" are refused, and so is 10**400 (below)
+        if n > MAX_ORDER:
+            shown = n if n < 10**15 else f"about 10^{round(math.log10(n))}"
+            raise SpecError("n", f"the plant order {shown} is above the limit {MAX_ORDER}")
         am = _symbols("am", n)
         keep = {"T", "k", "f"}
     else:
@@ -174,6 +179,8 @@ def hurwitz_conditions(poly, simplify: bool = True) -> list:
     else:
         coeffs = [exact(c) for c in coefficients("poly", poly, exact=True, symbolic=True)]
     m = len(coeffs) - 1
+    if m > MAX_ORDER + 1:  # symbolic determinants of every leading minor: bounded by the package's degree limit
+        raise SpecError("poly", f"degree {m} is above the limit {MAX_ORDER + 1}")
     H = sp.Matrix(hurwitz_matrix(coeffs))
     exprs = [coeffs[m]]
     exprs += [H[:i, :i].det() for i in range(1, m)]
