@@ -167,6 +167,8 @@ def real_matrix(field: str, values, columns: int | None = None, hint: str = "", 
         raise SpecError(field, "expected an array of numbers, got strings or booleans")
     try:
         array = np.asarray(values, dtype=float)
+    except OverflowError:  # an int such as 10**400
+        raise SpecError(field, "a number is beyond the float range (|x| > 1.8e308)") from None
     except (TypeError, ValueError):
         raise SpecError(field, "expected a 2-D array of numbers (rows of equal length)") from None
     if array.ndim != 2 or (columns is not None and array.shape[1] != columns):

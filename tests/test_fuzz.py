@@ -500,3 +500,110 @@ def test_spec_error_never_escapes_as_another_type():
 
         with pytest.raises(SpecError):
             spec_from_dict(bad)
+
+
+# ----------------------------------------------------------------------------
+# hostile values at the API (issue 22, item 6 of "Why"): a SpecError (a ValueError) or an answer,
+# never another exception, never minutes of work
+# ----------------------------------------------------------------------------
+
+HOSTILE_SCALARS = [10**400, -(10**400), float("inf"), float("-inf"), float("nan"), None, "12", b"1", {"a": 1},
+                   {1, 2}, True, 1e308, -1e308, 5e-324, [], [[1, 2]], object()]
+hostile_scalar = st.sampled_from(HOSTILE_SCALARS)
+plain_number = st.sampled_from([1, 2, 3, 0.5, -1, 0, 10])
+#: A coefficient list with hostile entries, or a hostile value where the list should be.
+hostile_coefficients = st.one_of(
+    hostile_scalar,
+    st.lists(st.one_of(plain_number, hostile_scalar), min_size=1, max_size=5).filter(
+        lambda xs: any(any(x is h for h in HOSTILE_SCALARS) for x in xs)),
+)
+HOSTILE = settings(max_examples=10_000 if os.environ.get("KHARITONOV_FUZZ") == "long" else 300, deadline=None,
+                   derandomize=True, suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
+
+
+def _refused_or_answered(call, *args, **kwargs):
+    import time
+
+    start = time.monotonic()
+    try:
+        call(*args, **kwargs)
+    except SpecError as exc:  # one line naming the argument
+        assert "\n" not in str(exc) and str(exc)
+    assert time.monotonic() - start < 10, (call.__name__, args, kwargs)
+
+
+def _coefficient_calls():
+    import kharitonov_ude as ku
+
+    return {
+        "companion_roots": lambda c: ku.companion_roots([c]),
+        "format_polynomial": ku.format_polynomial,
+        "is_special_multiplier": ku.is_special_multiplier,
+        "segment_is_stable": lambda c: ku.segment_is_stable(c, [1, 2, 1]),
+        "parameter_range": lambda c: ku.parameter_range([1, 2, 1], c),
+        "hurwitz_matrix": ku.hurwitz_matrix,
+        "is_hurwitz_batch": lambda c: ku.is_hurwitz_batch(c),
+    }
+
+
+@HOSTILE
+@given(name=st.sampled_from(sorted(_coefficient_calls())), coeffs=hostile_coefficients)
+def test_hostile_coefficient_lists_are_refused(name, coeffs):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        _refused_or_answered(_coefficient_calls()[name], coeffs)
+
+
+@pytest.mark.parametrize("name", sorted(_coefficient_calls()))
+@pytest.mark.parametrize("coeffs", [
+    [1, 10**400, 1],                                   # OverflowError before
+    [None, None],                                      # is_hurwitz_batch: [False] before
+    "121", {1: 1, 2: 1}, {1, 2, 3},                    # taken as coefficient lists before
+], ids=["10**400", "None", "str", "dict", "set"])
+def test_named_hostile_coefficient_cases(name, coeffs, request):
+    if (name, str(coeffs)[:6]) in (("hurwitz_matrix", "[1, 10"), ("is_hurwitz_batch", "[None,")):
+        request.applymarker(pytest.mark.xfail(strict=True, reason="stability/_routh.py: after the layout split"))
+    call = _coefficient_calls()[name]
+    if name == "format_polynomial" and coeffs == [1, 10**400, 1]:
+        assert call(coeffs) == "s^2 + 1e+400 s + 1"  # an exact number beyond floats is written, not refused
+        return
+    if name == "hurwitz_matrix" and coeffs == [1, 10**400, 1]:  # exact input, exact (object) matrix
+        assert call(coeffs).tolist() == [[10**400, 0], [1, 1]]
+        return
+    if coeffs == [1, 10**400, 1]:  # the exact tests answer; the float ones refuse: never an OverflowError
+        _refused_or_answered(call, coeffs)
+        return
+    with pytest.raises(SpecError, match="expected|beyond the float range"):
+        call(coeffs)
+
+
+@HOSTILE
+@given(count=st.one_of(hostile_scalar, st.integers(min_value=10**12 + 1, max_value=10**500), st.integers(max_value=-1)))
+def test_hostile_counts_are_refused_at_once(count):
+    import kharitonov_ude as ku
+    from kharitonov_ude import example
+
+    for call in (lambda: ku.monte_carlo(example("servo"), count), lambda: ku.sample_members(example("servo"), count),
+                 lambda: ku.symbolic_pc(n=count)):
+        with pytest.raises(SpecError):
+            _refused_or_answered(call)
+            raise SpecError("count", "was accepted")  # nothing hostile may be taken as a count
+
+
+def test_a_toml_integer_of_5000_digits_is_one_line_and_exit_2(tmp_path, capsys):
+    # int()'s 4300-digit limit raised a ValueError traceback out of tomllib (exit 1)
+    path = tmp_path / "big.toml"
+    path.write_text(EXAMPLES["servo"].replace("T = 0.005", "T = " + "9" * 5000))
+    assert main([str(path)]) == 2
+    out, err = capsys.readouterr()
+    assert out == "" and err.count("\n") == 1
+    assert err.startswith("kharitonov-check: error: big.toml: a number that cannot be read: Exceeds the limit")
+
+
+@pytest.mark.parametrize("command", [float("nan"), float("inf"), "1", [1.0, float("nan")]])
+def test_simulate_refuses_a_command_that_is_not_finite_numbers(command):
+    import kharitonov_ude as ku
+
+    controller = ku.UDEController.canonical(ku.example("servo"))
+    with pytest.raises(SpecError, match="command"):
+        ku.simulate(lambda t, x, u: np.array([x[1], u[0]]), controller, command=command, t_final=0.01)

@@ -170,7 +170,9 @@ def is_special_multiplier(F) -> bool:
     >>> is_special_multiplier([0, 3, 3, 1])     # s (s^2 + 3 s + 3), for Gf = 1/(Ts+1)^3
     False
     """
-    F = xp.trim([Fraction(c) for c in F])
+    from .._validate import coefficients
+
+    F = xp.trim([Fraction(c) for c in coefficients("multiplier", F, exact=True)])  # no str, dict, set, inf
     if not F:
         raise SpecError("multiplier", "the zero polynomial")
     if len(F) == 1:

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
+from collections.abc import Set as AbstractSet
 from dataclasses import dataclass
 from fractions import Fraction
 from numbers import Rational, Real
@@ -158,7 +159,7 @@ class ParametricPolynomial:
     def __post_init__(self) -> None:
         names = check_names("names", self.names)
         coeffs = self.coefficients
-        if isinstance(coeffs, (str, bytes, Mapping)) or not hasattr(coeffs, "__iter__"):
+        if isinstance(coeffs, (str, bytes, Mapping, AbstractSet)) or not hasattr(coeffs, "__iter__"):  # a set has no order
             raise SpecError("coefficients", f"expected a list of coefficients (lowest power first), got {describe(coeffs)}")
         normal = [_normal_coefficient(f"coefficients[{k}]", c, len(names)) for k, c in enumerate(coeffs)]
         while len(normal) > 1 and not normal[-1]:
@@ -179,7 +180,7 @@ class ParametricPolynomial:
         >>> ParametricPolynomial.from_coefficients([25, 12.25, 1.175, 0.005]).to_text()
         '0.005 s^3 + 1.175 s^2 + 12.25 s + 25'
         """
-        if isinstance(coeffs, (str, bytes, Mapping)) or not hasattr(coeffs, "__iter__"):
+        if isinstance(coeffs, (str, bytes, Mapping, AbstractSet)) or not hasattr(coeffs, "__iter__"):  # a set has no order
             raise SpecError("coefficients", f"expected a list of numbers (lowest power first), got {describe(coeffs)}")
         values = list(coeffs)
         for i, c in enumerate(values):
@@ -623,12 +624,20 @@ def format_number(x, digits: int = TEXT_DIGITS) -> str:
     --------
     >>> format_number(Fraction(1, 8)), format_number(25.0), format_number(1e-7), format_number(2.0**70)
     ('0.125', '25', '1e-07', '1.18059162072e+21')
+    >>> format_number(-3 * 10**400)
+    '-3e+400'
     """
     if isinstance(x, Fraction) and x.denominator == 1 and abs(x.numerator) < 10**15:
         return str(x.numerator)
     if isinstance(x, int) and not isinstance(x, bool) and abs(x) < 10**15:
         return str(x)
-    f = float(x)
+    try:
+        f = float(x)
+    except OverflowError:  # an exact number beyond the float range (10**400): from its own digits
+        from decimal import Context, Decimal
+
+        q = Fraction(x)
+        return format(Context(prec=digits).divide(Decimal(q.numerator), Decimal(q.denominator)).normalize(), "g")
     if f.is_integer() and abs(f) < 1e15:
         return str(int(f))
     return format(f, f".{digits}g")
@@ -671,7 +680,7 @@ def format_polynomial(coeffs, digits: int = TEXT_DIGITS, var: str = "s") -> str:
     >>> format_polynomial([0, 0])
     '0'
     """
-    if isinstance(coeffs, (str, bytes, Mapping)) or not hasattr(coeffs, "__iter__"):
+    if isinstance(coeffs, (str, bytes, Mapping, AbstractSet)) or not hasattr(coeffs, "__iter__"):  # a set has no order
         raise SpecError("coefficients", f"expected a list of numbers (lowest power first), got {describe(coeffs)}")
     values = list(coeffs)
     parts = []

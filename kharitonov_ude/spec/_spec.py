@@ -284,6 +284,8 @@ def parse_spec(text: str, name: str = "spec") -> Spec:
         raise SpecError(name, f"malformed TOML: {exc}") from None
     except RecursionError:  # tomllib recurses once per nesting level of arrays and inline tables
         raise SpecError(name, "malformed TOML: arrays or inline tables nested too deeply") from None
+    except ValueError as exc:  # an integer of over 4300 digits (int()'s limit): not a number a spec means
+        raise SpecError(name, f"a number that cannot be read: {str(exc).split(';')[0]}") from None
     return spec_from_dict(data, name)
 
 

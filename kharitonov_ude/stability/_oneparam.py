@@ -24,6 +24,8 @@ grid and no assumption that the set is one interval.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
+from collections.abc import Set as AbstractSet
 from dataclasses import dataclass, field
 from fractions import Fraction
 from numbers import Rational, Real
@@ -84,7 +86,7 @@ def exact_coefficients(field_name: str, values) -> list[Fraction]:
     >>> exact_coefficients("p", [1, 0.25])
     [Fraction(1, 1), Fraction(1, 4)]
     """
-    if isinstance(values, (str, bytes)) or not hasattr(values, "__len__"):
+    if isinstance(values, (str, bytes, Mapping, AbstractSet)) or not hasattr(values, "__len__"):  # keys, no order
         raise SpecError(field_name, f"expected a list of numbers (lowest power first), got {type(values).__name__}")
     out = [exact_number(f"{field_name}[{i}]", v) for i, v in enumerate(values)]
     if not out:
