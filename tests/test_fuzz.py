@@ -601,7 +601,7 @@ def test_a_toml_integer_of_5000_digits_is_one_line_and_exit_2(tmp_path, capsys):
 
 
 @pytest.mark.xfail(strict=True, reason="simulation/_simulate.py: after the layout split")
-@pytest.mark.parametrize("command", [float("nan"), float("inf"), "1", [1.0, float("nan")]])
+@pytest.mark.parametrize("command", [float("nan"), float("inf"), "1", [float("nan")]])
 def test_simulate_refuses_a_command_that_is_not_finite_numbers(command):
     import kharitonov_ude as ku
 
