@@ -165,6 +165,8 @@ def real_matrix(field: str, values, columns: int | None = None, hint: str = "", 
     raw = np.asarray(values, dtype=object) if not isinstance(values, np.ndarray) else values
     if raw.dtype.kind in "USb" or (raw.dtype == object and any(isinstance(v, (str, bytes, bool)) for v in raw.flat)):
         raise SpecError(field, "expected an array of numbers, got strings or booleans")
+    if raw.dtype == object and any(v is None for v in raw.flat):  # numpy would read None as nan
+        raise SpecError(field, "expected an array of numbers, got None")
     try:
         array = np.asarray(values, dtype=float)
     except OverflowError:  # an int such as 10**400

@@ -561,7 +561,7 @@ def test_hostile_coefficient_lists_are_refused(name, coeffs):
     "121", {1: 1, 2: 1}, {1, 2, 3},                    # taken as coefficient lists before
 ], ids=["10**400", "None", "str", "dict", "set"])
 def test_named_hostile_coefficient_cases(name, coeffs, request):
-    if (name, str(coeffs)[:6]) in (("hurwitz_matrix", "[1, 10"), ("is_hurwitz_batch", "[None,")):
+    if (name, str(coeffs)[:6]) == ("hurwitz_matrix", "[1, 10"):
         request.applymarker(pytest.mark.xfail(strict=True, reason="stability/_routh.py: after the layout split"))
     call = _coefficient_calls()[name]
     if name == "format_polynomial" and coeffs == [1, 10**400, 1]:
