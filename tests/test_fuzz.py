@@ -560,9 +560,7 @@ def test_hostile_coefficient_lists_are_refused(name, coeffs):
     [None, None],                                      # is_hurwitz_batch: [False] before
     "121", {1: 1, 2: 1}, {1, 2, 3},                    # taken as coefficient lists before
 ], ids=["10**400", "None", "str", "dict", "set"])
-def test_named_hostile_coefficient_cases(name, coeffs, request):
-    if (name, str(coeffs)[:6]) == ("hurwitz_matrix", "[1, 10"):
-        request.applymarker(pytest.mark.xfail(strict=True, reason="stability/_routh.py: after the layout split"))
+def test_named_hostile_coefficient_cases(name, coeffs):
     call = _coefficient_calls()[name]
     if name == "format_polynomial" and coeffs == [1, 10**400, 1]:
         assert call(coeffs) == "s^2 + 1e+400 s + 1"  # an exact number beyond floats is written, not refused
@@ -600,7 +598,6 @@ def test_a_toml_integer_of_5000_digits_is_one_line_and_exit_2(tmp_path, capsys):
     assert err.startswith("kharitonov-check: error: big.toml: a number that cannot be read: Exceeds the limit")
 
 
-@pytest.mark.xfail(strict=True, reason="simulation/_simulate.py: after the layout split")
 @pytest.mark.parametrize("command", [float("nan"), float("inf"), "1", [float("nan")]])
 def test_simulate_refuses_a_command_that_is_not_finite_numbers(command):
     import kharitonov_ude as ku

@@ -632,13 +632,23 @@ def _signal(name: str, signal, size: int, t_probe: float = 0.0) -> Callable[[flo
         zero = np.zeros(size)
         return lambda t: zero
     if not callable(signal):
-        value = np.array(signal, dtype=float).reshape(-1)
+        raw = np.asarray(signal, dtype=object)
+        if any(isinstance(v, (str, bytes, bool)) or v is None for v in raw.reshape(-1)):  # "1" is not a signal
+            raise SpecError(name, f"expected a number, an array of numbers or a callable of t, got {signal!r}")
+        try:
+            value = np.array(signal, dtype=float).reshape(-1)
+        except (TypeError, ValueError, OverflowError):
+            raise SpecError(name, "expected a number, an array of numbers or a callable of t") from None
+        if not np.isfinite(value).all():
+            raise SpecError(name, f"expected finite values, got {value.tolist()}")
         if value.size == 1:
             value = np.full(size, value[0])
         if value.size != size:
             raise SpecError(name, f"expected {size} value(s), got {value.size}")
         return lambda t: value
     probe = np.asarray(signal(t_probe), dtype=float)
+    if not np.isfinite(probe).all():
+        raise SpecError(name, f"the callable returned {probe.tolist()} at t = {t_probe}: expected finite values")
     if probe.size == 1 and size == 1:
         return lambda t: np.asarray(signal(t), dtype=float).reshape(1)
     if probe.shape != (size,):

@@ -755,7 +755,9 @@ def hurwitz_matrix(coeffs) -> np.ndarray:
     """
     values = _checked_coefficients("coefficients", coeffs, exact=True, symbolic=True)
     m = len(values) - 1
-    dtype = float if all(isinstance(v, (int, float, np.floating, np.integer)) for v in values) else object
+    # Floats when every value is one (an int beyond the float range, 10**400, keeps the exact object matrix).
+    dtype = float if all(isinstance(v, (int, float, np.floating, np.integer)) and _fits_float(v) for v in values) \
+        else object
     H = np.zeros((m, m), dtype=dtype)
     for i in range(m):
         for j in range(m):
