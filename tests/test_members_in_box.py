@@ -13,7 +13,8 @@ import math
 import warnings
 from fractions import Fraction
 
-from hypothesis import HealthCheck, assume, given, settings
+import pytest
+from hypothesis import HealthCheck, assume, example, given, settings
 from hypothesis import strategies as st
 
 import kharitonov_ude as ku
@@ -178,3 +179,32 @@ def test_describe_member_reports_a_member_of_the_box():
     family = ku.AffinePolynomial([1.0, 1.0, 1.0], {"q1": ((0.1, 0.7), [0.0, 1.0, 0.0])}).family()
     just_above = math.nextafter(0.7, 1.0)
     assert family.describe_member([just_above]) == {"q": {"q1": 0.7}}
+
+
+# ----------------------------------------------------------------------------
+# the worst member in frequency (analysis/_worstcase): interpolated along a segment
+# ----------------------------------------------------------------------------
+
+
+@pytest.mark.xfail(strict=True, reason="analysis/_worstcase: the member clamp comes after the layout split")
+# r = 1 / t rounded one ulp above b0 / b_lo = 1.548 / 0.459 (found by this test with more examples)
+@example(ku.UDEDesign(ku.IntervalPlant([0.0], [0.0], [0.001], b=(0.459, 2.637)), ku.ReferenceModel([0.1]), k=[0.0],
+                      T=0.01, b_nominal=1.548))
+@given(ude_with_interval_b())
+@settings(max_examples=25, deadline=None, derandomize=True,
+          suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
+def test_the_worst_member_in_frequency_lies_in_the_box(design):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        assume(ku.check(design).robustly_stable)
+        member = ku.worst_case(design).member
+    plant = design.plant
+    n = len(plant.a)
+    p = member["p"]
+    for i in range(n):  # P = s^n + sum (a_i + f_i) s^i over the box of f
+        lo, hi = Fraction(plant.a[i]) + Fraction(plant.f_lower[i]), Fraction(plant.a[i]) + Fraction(plant.f_upper[i])
+        assert float(lo) <= p[i] <= float(hi), (i, p[i], lo, hi)
+    b_lo, b_hi = plant.b_interval
+    b0 = Fraction(design.b_nominal)
+    r_lo, r_hi = float(b0 / Fraction(b_hi)), float(b0 / Fraction(b_lo))  # the ends of r = b0 / b, rounded once
+    assert r_lo <= member["r"] <= r_hi, (member["r"], r_lo, r_hi)
