@@ -79,11 +79,26 @@ def _default_sigint():
     signal.signal(signal.SIGINT, signal.SIG_DFL)  # as in a terminal, whatever the test runner ignores
 
 
+def _wait_for_cpu(proc, seconds: float) -> None:
+    """Until ``proc`` has used ``seconds`` of CPU (Linux /proc), or 4 s of wall time elsewhere."""
+    stat_file = Path(f"/proc/{proc.pid}/stat")
+    if not stat_file.exists():
+        time.sleep(4.0)
+        return
+    tick = os.sysconf("SC_CLK_TCK")
+    deadline = time.monotonic() + TIMEOUT
+    while time.monotonic() < deadline and proc.poll() is None:
+        fields = stat_file.read_text().rsplit(")", 1)[1].split()
+        if (int(fields[11]) + int(fields[12])) / tick >= seconds:  # utime + stime
+            return
+        time.sleep(0.1)
+
+
 def test_ctrl_c_is_one_line_and_exit_130():
     # A Monte Carlo of 10^9 members runs for a minute or more; interrupt it after it has started.
     proc = subprocess.Popen(CHECK + ["--example", "servo", "--samples", "1000000000"], cwd=ROOT, env=ENV,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, preexec_fn=_default_sigint)
-    time.sleep(4.0)
+    _wait_for_cpu(proc, 3.0)  # the imports take about 1 s of CPU; by 3 s the Monte Carlo runs, however busy the machine
     assert proc.poll() is None, proc.communicate()
     proc.send_signal(signal.SIGINT)
     out, err = proc.communicate(timeout=TIMEOUT)
