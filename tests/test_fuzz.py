@@ -582,7 +582,7 @@ def test_hostile_counts_are_refused_at_once(count):
     from kharitonov_ude import example
 
     for call in (lambda: ku.monte_carlo(example("servo"), count), lambda: ku.sample_members(example("servo"), count),
-                 lambda: ku.symbolic_pc(n=count)):
+                 lambda: ku.symbolic_pc(n=count), lambda: ku.frequency_sweep(example("servo"), count)):
         with pytest.raises(SpecError):
             _refused_or_answered(call)
             raise SpecError("count", "was accepted")  # nothing hostile may be taken as a count

@@ -266,6 +266,10 @@ def _origin_band(model, family: PolynomialFamily) -> tuple[float, float] | None:
     return float(dense[first]), float(dense[last])
 
 
+#: Most frequencies of one sweep.
+MAX_SWEEP_FREQUENCIES = 10_000
+
+
 def frequency_sweep(target, count: int = 12, T=None) -> np.ndarray:
     """``count`` frequencies covering the test polynomials' root magnitudes (log-spaced, rad/s).
 
@@ -289,6 +293,9 @@ def frequency_sweep(target, count: int = 12, T=None) -> np.ndarray:
                         f"{describe_kind(family)}")
     if isinstance(count, bool) or not isinstance(count, int) or count < 2:
         raise SpecError("count", f"expected a whole number >= 2, got {count!r}")
+    if count > MAX_SWEEP_FREQUENCIES:  # 10**400 overflowed numpy; a million value sets are no picture either
+        raise SpecError("count", f"{count if count < 10**15 else 'a number'} frequencies is above the limit "
+                        f"{MAX_SWEEP_FREQUENCIES}")
     omega = _grid(family, count)
     band = _origin_band(model, family)
     if band is not None:
