@@ -13,7 +13,6 @@ import math
 import warnings
 from fractions import Fraction
 
-import pytest
 from hypothesis import HealthCheck, assume, example, given, settings
 from hypothesis import strategies as st
 
@@ -186,7 +185,6 @@ def test_describe_member_reports_a_member_of_the_box():
 # ----------------------------------------------------------------------------
 
 
-@pytest.mark.xfail(strict=True, reason="analysis/_worstcase: the member clamp comes after the layout split")
 # r = 1 / t rounded one ulp above b0 / b_lo = 1.548 / 0.459 (found by this test with more examples)
 @example(ku.UDEDesign(ku.IntervalPlant([0.0], [0.0], [0.001], b=(0.459, 2.637)), ku.ReferenceModel([0.1]), k=[0.0],
                       T=0.01, b_nominal=1.548))
@@ -208,3 +206,19 @@ def test_the_worst_member_in_frequency_lies_in_the_box(design):
     b0 = Fraction(design.b_nominal)
     r_lo, r_hi = float(b0 / Fraction(b_hi)), float(b0 / Fraction(b_lo))  # the ends of r = b0 / b, rounded once
     assert r_lo <= member["r"] <= r_hi, (member["r"], r_lo, r_hi)
+
+
+# found by this test with more examples: an interpolated plant coefficient one ulp outside its interval
+@example(ku.IntervalPlantLoop([0.1, 0.0], [0.532, 2.437], [0.1], [0.102], [0.022, 0.1], [0.023, 0.101]))
+@given(interval_plant_loops())
+@settings(max_examples=25, deadline=None, derandomize=True,
+          suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
+def test_the_worst_loop_member_lies_in_the_box(loop):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        assume(ku.check(loop).robustly_stable)
+        members = [ku.sensitivity_peak(loop).member, ku.complementary_peak(loop).member]
+    for member in members:
+        for key, lower, upper in (("np", loop.num_lower, loop.num_upper), ("dp", loop.den_lower, loop.den_upper)):
+            for i, x in enumerate(member[key]):
+                assert lower[i] <= x <= upper[i], (key, i, x, lower[i], upper[i])

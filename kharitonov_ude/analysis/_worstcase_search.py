@@ -30,6 +30,13 @@ from ._worstcase_numeric import (
 # ----------------------------------------------------------------------------
 
 
+def _between(x, a, b) -> np.ndarray:
+    """``x`` clipped between ``a`` and ``b`` elementwise: a point of a segment computed in floats may
+    round an ulp past its ends, and a reported member must lie in the box."""
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    return np.clip(np.asarray(x, dtype=float), np.minimum(a, b), np.maximum(a, b))
+
+
 @dataclass
 class UDEBand:
     """``N/D = M / (t F0 + F2 p)`` in the band variable (``w = w0 x`` or ``w = w0 / x``)."""
@@ -45,6 +52,7 @@ class UDEBand:
     t: np.ndarray  # (t1, t2)
     Nabs: np.ndarray  # bounds on the magnitudes of the coefficients of N and D over the family
     Dabs: np.ndarray
+    r_ends: tuple = ()  # r = 1/t at t[0] and t[1], as the family states them (1 / (1 / r) may differ by an ulp)
 
     def frequency(self, x):
         x = np.asarray(x, dtype=float)
@@ -87,12 +95,16 @@ class UDEBand:
         i, lam = int(info[0][k]), float(info[1][k])
         ta, ka, tb, kb = UDE_EDGES[i]
         t = (1 - lam) * self.t[ta] + lam * self.t[tb]
-        p = (1 - lam) * self.K_members[ka] + lam * self.K_members[kb]
+        p = _between((1 - lam) * self.K_members[ka] + lam * self.K_members[kb], self.K_members[ka], self.K_members[kb])
+        r = float(1.0 / t)
+        if self.r_ends:  # the reported member lies in the box: r in [r1, r2] exactly
+            ra, rb = self.r_ends[ta], self.r_ends[tb]
+            r = ra if ta == tb else min(max(r, min(ra, rb)), max(ra, rb))
         if ka == kb:
             where = f"p = {K_NAMES[ka]}, r on [r1, r2]"
         else:
             where = f"p on ({K_NAMES[ka]}, {K_NAMES[kb]}), r = r{2 - ta}"
-        return {"r": float(1.0 / t), "p": [float(v) for v in p], "segment": where, "l": lam}
+        return {"r": r, "p": [float(v) for v in p], "segment": where, "l": lam}
 
 
 @dataclass
@@ -167,8 +179,8 @@ class LoopBand:
 
 def loop_member(Np_members, Dp_members, i: int, lam: float) -> dict:
     na, nb, da, db = LOOP_SEGMENTS[i]
-    Np = (1 - lam) * Np_members[na] + lam * Np_members[nb]
-    Dp = (1 - lam) * Dp_members[da] + lam * Dp_members[db]
+    Np = _between((1 - lam) * Np_members[na] + lam * Np_members[nb], Np_members[na], Np_members[nb])
+    Dp = _between((1 - lam) * Dp_members[da] + lam * Dp_members[db], Dp_members[da], Dp_members[db])
     if na == nb:
         where = f"Np = {K_NAMES[na]}, Dp on ({K_NAMES[da]}, {K_NAMES[db]})"
     else:

@@ -85,7 +85,7 @@ class _UDEFamily:
             K, members, Pabs, dK = band_interval(self.lo, self.hi, w0, high)
             n = max(len(F0), len(F2) + len(Pabs) - 1)
             Dabs = pad_to(self.t[1] * np.abs(F0), n) + pad_to(abs_convolve(F2, Pabs), n)
-            out.append(UDEBand(w0, high, F0, F2, M, K, members, dK, self.t, np.abs(M), Dabs))
+            out.append(UDEBand(w0, high, F0, F2, M, K, members, dK, self.t, np.abs(M), Dabs, (self.r2, self.r1)))
         return out
 
 
