@@ -283,6 +283,8 @@ def parse_spec(text: str, name: str = "spec") -> Spec:
         raise SpecError(name, f"malformed TOML: {exc}") from None
     except RecursionError:  # tomllib recurses once per nesting level of arrays and inline tables
         raise SpecError(name, "malformed TOML: arrays or inline tables nested too deeply") from None
+    except ValueError as exc:  # an integer of over 4300 digits (int()'s limit): not a number a spec means
+        raise SpecError(name, f"a number that cannot be read: {str(exc).split(';')[0]}") from None
     return spec_from_dict(data, name)
 
 
@@ -336,8 +338,10 @@ def load_spec(path) -> Spec:
         raise SpecTypeError("path", f"expected a file name (str or os.PathLike), got {type(path).__name__}")
     path = Path(path)
     shown = quote_path(path)
+    from .._io import read_bounded
+
     try:
-        raw = path.read_bytes()
+        raw = read_bounded(path)  # refuses a device (/dev/zero) or a file over 1 MiB before reading it
     except FileNotFoundError:
         stem = path.name[:-5] if path.name.endswith(".toml") else path.name
         hint = f"; a built-in example of that name is example({stem!r})" if stem in example_names() else ""
