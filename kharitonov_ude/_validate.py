@@ -11,8 +11,11 @@ from __future__ import annotations
 
 import math
 import os
+import re
 from collections.abc import Mapping, Set
-from numbers import Integral, Real
+from decimal import Decimal
+from fractions import Fraction
+from numbers import Integral, Rational, Real
 
 import numpy as np
 
@@ -27,19 +30,159 @@ MAX_ORDER = 30
 _QUOTE_LIMIT = 40
 
 
-def real_number(field: str, value) -> float:
-    """A finite real number (bool is refused: ``true`` is not 1 in a spec)."""
-    if isinstance(value, bool) or not isinstance(value, Real):
+class ExactFloat(float):
+    """A float that remembers the exact rational it was given as.
+
+    A decimal written in a spec (``0.1``), a :class:`~decimal.Decimal`, a
+    :class:`~fractions.Fraction` or a decimal string that no binary float
+    holds exactly becomes one: its float value (what numpy and every batched
+    numeric path see) is the nearest binary float, and :class:`Fraction` of it
+    (what the exact paths use) is the number as given.  Arithmetic on it gives
+    plain floats; equality is float equality.
+
+    Examples
+    --------
+    >>> from fractions import Fraction
+    >>> x = ExactFloat(Fraction(1, 10))
+    >>> x, Fraction(x), Fraction(0.1) == Fraction(1, 10)
+    (0.1, Fraction(1, 10), False)
+    """
+
+    __slots__ = ("_ratio",)
+
+    def __new__(cls, value: Fraction):
+        self = super().__new__(cls, float(value))
+        self._ratio = (value.numerator, value.denominator)
+        return self
+
+    def as_integer_ratio(self) -> tuple[int, int]:
+        # Fraction(x) and Fraction.from_float(x) read this: the exact value, not the binary one.
+        return self._ratio
+
+    @property
+    def exact(self) -> Fraction:
+        """The exact value as a Fraction."""
+        return Fraction(*self._ratio)
+
+    def __neg__(self):
+        return ExactFloat(-self.exact)
+
+    def __pos__(self):
+        return self
+
+    def __abs__(self):
+        return self if self >= 0 else -self
+
+    def __reduce__(self):
+        return (ExactFloat, (self.exact,))
+
+
+#: A decimal as text (what a decimal string passed to the API must look like): no names, no code.
+_DECIMAL_TEXT = r"[+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?"
+#: Decimal exponents beyond these are refused (10**n of a huge n would take forever to build).
+_LARGEST_EXPONENT, _SMALLEST_EXPONENT = 308, -4000
+
+
+def _from_decimal(field: str, value: Decimal) -> Fraction:
+    if not value.is_finite():
+        raise SpecError(field, f"expected a finite number, got {float(value)!r}")
+    if value and value.adjusted() > _LARGEST_EXPONENT:
+        raise SpecError(field, f"expected a number of magnitude below 1.8e308 (the float range), got "
+                        f"{_shorten(str(value))}")
+    if value and value.adjusted() < _SMALLEST_EXPONENT:
+        raise SpecError(field, f"expected a number of magnitude above 1e{_SMALLEST_EXPONENT}, got "
+                        f"{_shorten(str(value))}")
+    return Fraction(value)
+
+
+def exact_number(field: str, value) -> Fraction:
+    """A finite real number as the exact rational it is: the one number-to-Fraction conversion.
+
+    An int or Fraction is itself, a float the binary value it is (an
+    :class:`ExactFloat` the value it was given as), a :class:`~decimal.Decimal`
+    or a decimal string (``"0.1"``, ``"-2.5e-3"``) the decimal it spells.  A
+    bool, a string that is not a decimal, nan and inf are refused naming ``field``.
+
+    Examples
+    --------
+    >>> from decimal import Decimal
+    >>> exact_number("k", "0.1"), exact_number("k", Decimal("0.1")), exact_number("k", 3)
+    (Fraction(1, 10), Fraction(1, 10), Fraction(3, 1))
+    >>> exact_number("k", 0.1)       # a float is the binary number it is
+    Fraction(3602879701896397, 36028797018963968)
+    >>> exact_number("k", "1/0")
+    Traceback (most recent call last):
+    ...
+    kharitonov_ude._errors.SpecError: k: expected a number, got the string '1/0'
+    """
+    if isinstance(value, ExactFloat):
+        return value.exact
+    if isinstance(value, Fraction):
+        return value
+    if isinstance(value, bool):
         raise SpecError(field, f"expected a number, got {describe(value)}")
+    if isinstance(value, Rational):  # int, numpy integers
+        return Fraction(int(value.numerator), int(value.denominator))
+    if isinstance(value, Decimal):
+        return _from_decimal(field, value)
+    if isinstance(value, str):
+        text = value.strip()
+        if not re.fullmatch(_DECIMAL_TEXT, text, re.ASCII):
+            raise SpecError(field, f"expected a number, got {describe(value)}")
+        return _from_decimal(field, Decimal(text))
+    if isinstance(value, Real):
+        x = value if isinstance(value, float) else float(value)
+        if not math.isfinite(x):
+            raise SpecError(field, f"expected a finite number, got {float(x)!r}")
+        return Fraction(x)
+    raise SpecError(field, f"expected a number, got {describe(value)}")
+
+
+def exact_float(value: Fraction) -> float:
+    """``value`` as a float that keeps it exactly: a plain float when one holds it, else an :class:`ExactFloat`.
+
+    Raises OverflowError beyond the float range.
+
+    Examples
+    --------
+    >>> from fractions import Fraction
+    >>> type(exact_float(Fraction(1, 4))).__name__, type(exact_float(Fraction(1, 10))).__name__
+    ('float', 'ExactFloat')
+    """
+    x = float(value)
+    if x.as_integer_ratio() == (value.numerator, value.denominator):
+        return x
+    return ExactFloat(value)
+
+
+def real_number(field: str, value) -> float:
+    """A finite real number (bool is refused: ``true`` is not 1 in a spec).
+
+    A float is returned as it is; an int, Fraction, Decimal or decimal string as
+    a float that keeps its exact value (:func:`exact_float`).
+
+    Examples
+    --------
+    >>> from fractions import Fraction
+    >>> x = real_number("T", "0.1")
+    >>> x, Fraction(x), Fraction(real_number("T", 0.1)) == Fraction(1, 10)
+    (0.1, Fraction(1, 10), False)
+    """
+    if isinstance(value, float) and type(value) in (float, ExactFloat):
+        if not math.isfinite(value):
+            raise SpecError(field, f"expected a finite number, got {value!r}")
+        return value
+    if isinstance(value, bool) or not isinstance(value, (Real, Decimal, str)):
+        raise SpecError(field, f"expected a number, got {describe(value)}")
+    if isinstance(value, Real) and not isinstance(value, Rational):  # numpy floats and the like
+        return real_number(field, float(value))
+    exact = exact_number(field, value)
     try:
-        number = float(value)
+        return exact_float(exact)
     except OverflowError:  # a huge int or Fraction: TOML integers are unbounded
         raise SpecError(
             field, f"expected a number of magnitude below 1.8e308 (the float range), got {describe(value)}"
         ) from None
-    if not math.isfinite(number):
-        raise SpecError(field, f"expected a finite number, got {number!r}")
-    return number
 
 
 def real_vector(field: str, values, length: int | None = None, length_hint: str = "") -> tuple[float, ...]:
@@ -97,6 +240,8 @@ def describe(value) -> str:
         return f"the integer {text}"
     if isinstance(value, float):
         return f"the number {value!r}"
+    if isinstance(value, Decimal):
+        return f"the number {_shorten(str(value))}"
     return f"{type(value).__name__} {_shorten(repr(value))}"
 
 
@@ -138,8 +283,10 @@ def _symbolic(value) -> bool:
 def coefficients(field: str, values, exact: bool = False, symbolic: bool = False) -> list:
     """A non-empty list of finite real coefficients (lowest power first).
 
-    The values are returned as given (a ``Fraction`` stays exact); a bool, a
-    string, a nested list or a non-finite number is refused.  With ``exact``
+    The values are returned as given (a ``Fraction`` stays exact; a
+    ``Decimal`` or decimal string becomes its exact value, see
+    :func:`real_number`); a bool, another string, a nested list or a non-finite
+    number is refused.  With ``exact``
     integers and fractions of any size are accepted (else every value must
     fit a float); with ``symbolic`` a sympy expression is accepted too.
     """
@@ -150,6 +297,9 @@ def coefficients(field: str, values, exact: bool = False, symbolic: bool = False
         if isinstance(v, np.ndarray) and v.ndim == 0:
             v = items[i] = v[()]
         if symbolic and _symbolic(v):
+            continue
+        if isinstance(v, (Decimal, str)):  # a decimal: its exact value, as a Fraction or an ExactFloat
+            items[i] = exact_number(f"{field}[{i}]", v) if exact else real_number(f"{field}[{i}]", v)
             continue
         if exact and isinstance(v, Real) and not isinstance(v, bool) and not isinstance(v, (float, np.floating)):
             continue  # int, Fraction, numpy integer: exact, any size
@@ -165,8 +315,12 @@ def real_matrix(field: str, values, columns: int | None = None, hint: str = "", 
     raw = np.asarray(values, dtype=object) if not isinstance(values, np.ndarray) else values
     if raw.dtype.kind in "USb" or (raw.dtype == object and any(isinstance(v, (str, bytes, bool)) for v in raw.flat)):
         raise SpecError(field, "expected an array of numbers, got strings or booleans")
+    if raw.dtype == object and any(v is None for v in raw.flat):  # numpy would read None as nan
+        raise SpecError(field, "expected an array of numbers, got None")
     try:
         array = np.asarray(values, dtype=float)
+    except OverflowError:  # an int such as 10**400
+        raise SpecError(field, "a number is beyond the float range (|x| > 1.8e308)") from None
     except (TypeError, ValueError):
         raise SpecError(field, "expected a 2-D array of numbers (rows of equal length)") from None
     if array.ndim != 2 or (columns is not None and array.shape[1] != columns):
@@ -196,44 +350,49 @@ def _kind(value) -> str:
 
 
 def _hint(value, wanted: str) -> str:
-    """What was probably meant when ``value`` was passed where a ``wanted`` is expected."""
-    from .families._interval import IntervalPolynomial
-    from .families._model import UDEDesign
+    """What was probably meant when ``value`` was passed where a ``wanted`` is expected (the registry of kinds
+    names what a spec or a model holds and which function decides it)."""
+    from .families._kinds import kind_of
     from .spec._spec import Spec, example_names
 
-    checker = {"design": "check_design", "family": "check_interval_polynomial", "loop": "check", "polytope": "check"}
-    if isinstance(value, Spec) and value.kind == "parametric":  # the model in named parameters
-        if wanted in ("design", "design or family"):
-            return "; did you mean spec.parametric (a model in named parameters: check, synthesize)?"
-        return "; this spec holds a model in named parameters (spec.parametric): use check"
     if isinstance(value, Spec):
-        held = {"ude": "design", "interval": "family", "interval_plant": "loop", "affine_polynomial": "polytope"}[
-            value.kind]
+        kind = kind_of(value.target)
+        held = kind.spec_attribute
+        if held == "parametric" and wanted in ("design", "design or family"):
+            return f"; did you mean spec.parametric ({kind.display}: check, synthesize)?"
+        if held == "parametric":
+            return f"; this spec holds {kind.display} (spec.parametric): use check"
         if wanted in (held, "design or family"):
             return f"; did you mean spec.{held}?"
-        what = {"design": "a UDE design", "family": "an interval polynomial", "loop": "an interval-plant loop",
-                "polytope": "an affine polytope"}[held]
-        return f"; this spec holds {what} (spec.{held}): use {checker[held]}"
+        return f"; this spec holds {kind.display} (spec.{held}): use {kind.checker}"
     if isinstance(value, (str, os.PathLike)):
         name = os.fspath(value)
         attribute = "" if wanted == "design or family" else f".{wanted}"
         if isinstance(name, str) and name in example_names():
             return f"; did you mean example({name!r})?"
         return f"; did you mean load_spec({_shorten(repr(name))}){attribute}?"
-    if wanted == "design" and isinstance(value, IntervalPolynomial):
-        return "; an interval polynomial is checked with check_interval_polynomial"
     if wanted == "family" and isinstance(value, (list, tuple)):
         return "; build one with IntervalPolynomial(lower, upper)"
-    if wanted == "family" and isinstance(value, UDEDesign):
-        return "; a UDE design is checked with check_design (design.q_family() is its interval polynomial Q)"
+    kind = kind_of(value)
+    if kind is None or kind.key == "family":
+        return ""
+    if wanted == "design" and not kind.has_T:
+        return f"; {kind.display} is checked with {kind.checker}"
+    if wanted == "family" and kind.key != "interval":
+        detail = " (design.q_family() is its interval polynomial Q)" if kind.key == "ude" else ""
+        return f"; {kind.display} is checked with {kind.checker}{detail}"
     return ""
+
+
+def _is(value, key: str) -> bool:
+    from .families._kinds import is_kind
+
+    return is_kind(value, key)
 
 
 def ude_design(field: str, value):
     """``value`` if it is a :class:`UDEDesign`, else :class:`SpecTypeError` saying what was meant."""
-    from .families._model import UDEDesign
-
-    if isinstance(value, UDEDesign):
+    if _is(value, "ude"):
         return value
     raise SpecTypeError(field, f"expected a UDEDesign, got {_kind(value)}{_hint(value, 'design')}")
 
@@ -241,10 +400,9 @@ def ude_design(field: str, value):
 def ude_loop(field: str, value):
     """``value`` if it is a UDE loop: a :class:`UDEDesign` or a :class:`ParametricUDEDesign`
     (a plant in physical parameters), else :class:`SpecTypeError`."""
-    from .families._model import UDEDesign
-    from .families._parametric_models import ParametricUDEDesign
+    from .families._kinds import is_ude_loop
 
-    if isinstance(value, (UDEDesign, ParametricUDEDesign)):
+    if is_ude_loop(value):
         return value
     raise SpecTypeError(field, f"expected a UDEDesign or a ParametricUDEDesign (a UDE loop), got "
                         f"{_kind(value)}{_hint(value, 'design')}")
@@ -252,31 +410,17 @@ def ude_loop(field: str, value):
 
 def interval_polynomial(field: str, value):
     """``value`` if it is an :class:`IntervalPolynomial`, else :class:`SpecTypeError`."""
-    from .families._interval import IntervalPolynomial
-
-    if isinstance(value, IntervalPolynomial):
+    if _is(value, "interval"):
         return value
     raise SpecTypeError(field, f"expected an IntervalPolynomial, got {_kind(value)}{_hint(value, 'family')}")
 
 
 def design_or_family(field: str, value):
-    """``value`` if it is a model with a family (a :class:`UDEDesign`, an :class:`IntervalPolynomial`,
-    an :class:`IntervalPlantLoop`, an :class:`AffinePolynomial`, a model in named parameters) or a
-    :class:`PolynomialFamily` or :class:`ParametricFamily`."""
-    from .families._affine import AffinePolynomial
-    from .families._family import PolynomialFamily
-    from .families._interval import IntervalPolynomial
-    from .families._loop import IntervalPlantLoop
-    from .families._model import UDEDesign
+    """``value`` if it is a model of a registered kind (:mod:`kharitonov_ude.families._kinds`: a
+    :class:`UDEDesign`, an :class:`IntervalPolynomial`, an :class:`IntervalPlantLoop`, an
+    :class:`AffinePolynomial`, a model in named parameters) or a family model."""
+    from .families._kinds import EXPECTED, kind_of
 
-    from .families._parametric_family import ParametricFamily
-    from .families._parametric_models import is_parametric_model
-
-    if isinstance(value, (UDEDesign, IntervalPolynomial, IntervalPlantLoop, AffinePolynomial, PolynomialFamily,
-                          ParametricFamily)) or is_parametric_model(value):
+    if kind_of(value) is not None:
         return value
-    raise SpecTypeError(
-        field, f"expected a UDEDesign, an IntervalPolynomial, an IntervalPlantLoop, an AffinePolynomial or a model "
-        "in named parameters, got "
-        f"{_kind(value)}{_hint(value, 'design or family')}"
-    )
+    raise SpecTypeError(field, f"expected {EXPECTED}, got {_kind(value)}{_hint(value, 'design or family')}")

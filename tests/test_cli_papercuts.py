@@ -7,6 +7,7 @@ from __future__ import annotations
 import json
 import math
 import re
+from decimal import Decimal
 
 import pytest
 
@@ -68,7 +69,9 @@ def test_unknown_example_names_the_flag_in_the_cli_only(capsys):
     assert info.value.field == "name" and "--" not in str(info.value)
 
 
-def test_plot_has_its_own_sample_count_and_says_what_it_wrote(capsys, tmp_path, monkeypatch):
+def test_plot_draws_samples_members_unless_plot_samples_and_says_what_it_wrote(capsys, tmp_path, monkeypatch):
+    """docs/cli.md: the root cloud of --plot has ``--samples N`` members (default 1000); ``--plot-samples N``
+    overrides it (issue 18, item 6: --samples was ignored)."""
     drawn = []
     from matplotlib.figure import Figure
 
@@ -80,14 +83,17 @@ def test_plot_has_its_own_sample_count_and_says_what_it_wrote(capsys, tmp_path, 
 
     monkeypatch.setattr(_plotting, "check_figure", spy)
     out = tmp_path / "fig.png"
-    code, text, err = run(capsys, "--example", "servo", "--plot", str(out), "--samples", "3000")
+    code, text, err = run(capsys, "--example", "servo", "--plot", str(out), "--samples", "300")
     assert code == 0 and err == "" and out.exists()
-    assert drawn == [_cli.PLOT_SAMPLES]  # not the Monte Carlo's 3000
-    assert text.splitlines()[-1] == f"figure written to {out} (value sets and a root cloud of 1000 sampled members)"
+    assert drawn == [300]  # the documented --samples N
+    assert text.splitlines()[-1] == f"figure written to {out} (value sets and a root cloud of 300 sampled members)"
+    code, text, _ = run(capsys, "--example", "servo", "--plot", str(out), "--force")
+    assert code == 0 and drawn[-1] == _cli.PLOT_SAMPLES == 1000  # no --samples: the documented default
+    assert text.splitlines()[-1].endswith("a root cloud of 1000 sampled members)")
     code, text, _ = run(capsys, "--example", "servo", "--plot", str(out), "--force", "--plot-samples", "40",
                         "--json", "--samples", "100")
     data = json.loads(text)
-    assert code == 0 and drawn[-1] == 40
+    assert code == 0 and drawn[-1] == 40  # --plot-samples overrides --samples for the cloud alone
     assert data["plot"] == {"file": str(out), "samples": 40} and data["monte_carlo"]["samples"] == 104
 
 
@@ -121,15 +127,19 @@ def _long_digit_runs(text: str) -> list[str]:
     return re.findall(r"\d{19,}", text)
 
 
-def test_margins_exact_is_readable(capsys):
-    code, out, _ = run(capsys, "--example", "servo", "--margins", "--exact")
+def test_margins_exact_is_readable(capsys, tmp_path):
+    # The servo at the binary float nearest 0.005, written out in full (a spec's 0.005 is 1/200 exactly, whose
+    # box scaling 1204/85 - sqrt(109081)/85 is short): its exact box scaling carries 50-digit integers.
+    spec = tmp_path / "servo.toml"
+    spec.write_text(ku.spec_text(ku.example("servo")).replace("T = 0.005", f"T = {Decimal(0.005)}"))
+    code, out, _ = run(capsys, str(spec), "--margins", "--exact")
     assert code == 0 and "CRootOf" not in out and "sqrt(" not in out
     assert not _long_digit_runs(out), out
     line = next(ln for ln in out.splitlines() if "box scaling" in ln)
     # 15 significant digits of the exact value and its (rounded) minimal polynomial
     match = re.search(r"= (\d+\.\d+) \(root of (x\^2 [^,]*), coefficients rounded\)", line)
     assert match, line
-    exact = ku.margins(ku.example("servo"), exact=True).box_scaling_exact
+    exact = ku.margins(ku.example("servo").with_T(0.005), exact=True).box_scaling_exact
     assert float(match.group(1)) == pytest.approx(float(exact), rel=1e-14)
     # the rounded polynomial has the value as a root (to its rounding)
     import sympy as sp
@@ -138,7 +148,7 @@ def test_margins_exact_is_readable(capsys):
     poly = sp.sympify(re.sub(r"(\d) x", r"\1*x", match.group(2)).replace("^", "**"), locals={"x": x})
     assert abs(float(poly.subs(x, float(exact)))) < 1e-3 * float(exact) ** 2
     # the JSON keeps the exact value, which sympy reads back
-    code, out, _ = run(capsys, "--example", "servo", "--margins", "--exact", "--json")
+    code, out, _ = run(capsys, str(spec), "--margins", "--exact", "--json")
     assert sp.simplify(sp.sympify(json.loads(out)["box_scaling_exact"]) - exact) == 0
 
 

@@ -44,7 +44,7 @@ import numpy as np
 
 from .._errors import SpecError
 from .._validate import describe
-from ..families._parametric import ParametricPolynomial, multiply_terms
+from ..families._parametric import ParametricPolynomial, multiply_terms, parametric_polynomial
 from ..stability._oneparam import exact_number
 from ..stability._routh import hurwitz_exact, hurwitz_float_verdicts
 from ..stability._segments import bialas_float, segment_is_stable_exact
@@ -54,6 +54,7 @@ __all__ = [
     "check_multilinear",
     "MAPPING_BUDGET",
     "MAX_MAPPING_DIMENSION",
+    "check_mapping_dimension",
     "LEAD_BUDGET",
     "CHUNK_BOXES",
 ]
@@ -194,6 +195,34 @@ def _normalised_terms(poly: ParametricPolynomial, lo, hi, free: list[int]) -> di
     return {key: v for key, v in out.items() if v}
 
 
+def check_mapping_dimension(polynomial: ParametricPolynomial, free) -> None:
+    """Refuse, before any expansion or corner enumeration, a polynomial whose free parameters
+    ``free`` (indices into its names) make a box above :data:`MAX_MAPPING_DIMENSION` dimensions.
+
+    Examples
+    --------
+    >>> from kharitonov_ude.spec._expr import parse_polynomial
+    >>> names = tuple(f"p{i}" for i in range(30))
+    >>> check_mapping_dimension(parse_polynomial("s^2 + " + "*".join(names) + "*s + 1", names), range(30))
+    Traceback (most recent call last):
+    ...
+    kharitonov_ude._errors.SpecError: parameters: 30 uncertain parameters with powers [1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1, 1] make a 30-dimensional box; the mapping test handles at most 8 (2^D vertices and their pairs per box)
+    """
+    terms = polynomial.terms()
+    _check_dimension([max([1] + [exps[j] for (_, exps) in terms]) for j in free])
+
+
+def _check_dimension(powers: list[int]) -> None:
+    """Refuse a surrogate box of more than MAX_MAPPING_DIMENSION dimensions (``sum powers``)."""
+    D = sum(powers)
+    if D > MAX_MAPPING_DIMENSION:
+        raise SpecError(
+            "parameters",
+            f"{len(powers)} uncertain parameters with powers {powers} make a {D}-dimensional box; the mapping test "
+            f"handles at most {MAX_MAPPING_DIMENSION} (2^D vertices and their pairs per box)",
+        )
+
+
 def _family(terms: dict, d: int, m: int, rows: tuple[int, ...] | None = None) -> _Family:
     """The multilinear surrogate: variable ``j`` of power ``k_j`` gets ``k_j`` copies,
     ``u_j^e -> u_(j,1) ... u_(j,e)``; coefficients scaled to integers."""
@@ -204,12 +233,7 @@ def _family(terms: dict, d: int, m: int, rows: tuple[int, ...] | None = None) ->
     owner = tuple(j for j in range(d) for _ in range(powers[j]))
     first = [sum(powers[:j]) for j in range(d)]
     D = len(owner)
-    if D > MAX_MAPPING_DIMENSION:
-        raise SpecError(
-            "parameters",
-            f"{d} uncertain parameters with powers {powers} make a {D}-dimensional box; the mapping test "
-            f"handles at most {MAX_MAPPING_DIMENSION} (2^D vertices and their pairs per box)",
-        )
+    _check_dimension(powers)
     keep = list(range(m + 1)) if rows is None else list(rows)
     den = 1
     for v in terms.values():
@@ -478,8 +502,7 @@ def check_multilinear(polynomial: ParametricPolynomial, box, budget: int = MAPPI
     >>> r.robustly_stable, r.to_dict()["counterexample"]["parameters"]
     (False, {'q1': 0.0, 'q2': 0.0})
     """
-    if not isinstance(polynomial, ParametricPolynomial):
-        raise SpecError("polynomial", f"expected a ParametricPolynomial, got {describe(polynomial)}")
+    polynomial = parametric_polynomial("polynomial", polynomial)
     if isinstance(budget, bool) or not isinstance(budget, int) or budget < 1:
         raise SpecError("budget", f"expected a positive whole number of boxes, got {describe(budget)}")
     if polynomial.is_zero:
@@ -490,6 +513,7 @@ def check_multilinear(polynomial: ParametricPolynomial, box, budget: int = MAPPI
     free = [j for j in range(len(names)) if lo[j] < hi[j] and used[j] > 0]
     d = len(free)
     m = polynomial.degree
+    check_mapping_dimension(polynomial, free)  # before the expansion: a product of d parameters has 2^d terms
     terms = _normalised_terms(polynomial, lo, hi, free)
     dependence = polynomial.dependence
     lead = _family({key: v for key, v in terms.items() if key[0] == m}, d, m, rows=(m,))

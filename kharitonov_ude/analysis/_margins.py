@@ -24,8 +24,13 @@ interval polynomial, an interval-plant loop, an affine polytope).
   the gain interval kept), so each point of the test set of the scaled box is
   ``p(centre) + rho (p(vertex) - p(centre))``: the one-parameter method of
   :mod:`kharitonov_ude.stability._oneparam` gives ``rho*`` exactly when the
-  test set holds points only; segments are scaled alike and decided by
-  bisection on ``rho`` with the exact segment test.
+  test set holds points only; segments are scaled alike, and the exact
+  stability set of segment families in ``rho``
+  (:func:`~kharitonov_ude.stability._segment_range.segment_parameter_range`)
+  gives ``rho*`` exactly.  A Schur family (``domain = "discrete"``, its test
+  set the box's edges) goes the same way after the bilinear map
+  ``z = (1 + s)/(1 - s)``, linear in the coefficients, so segments stay
+  segments.
 """
 
 from __future__ import annotations
@@ -38,10 +43,9 @@ import numpy as np
 
 from ..exact import _realroots as rr
 from .._errors import SpecError
-from .._validate import design_or_family, real_number
+from .._validate import real_number
 from ..families._family import PolynomialFamily
-from ..families._model import UDEDesign
-from ._montecarlo import family_of
+from ..families._kinds import family_of, filter_constant, is_ude_loop
 from ..stability._routh import hurwitz_float_verdicts
 from ..stability._routh import hurwitz_exact
 from ..stability._oneparam import affine_family, stable_pieces
@@ -223,14 +227,8 @@ def _decay(family: PolynomialFamily) -> DecayRate:
 
 def _margin_family(target, multilinear: bool = False) -> PolynomialFamily:
     """The family of ``target`` for the edge theorem; with ``multilinear`` a ParametricFamily passes too."""
-    from ..families._parametric_family import ParametricFamily
-    from ..families._parametric_models import ParametricUDEDesign
-
-    target = design_or_family("design", target)
-    if isinstance(target, (UDEDesign, ParametricUDEDesign)) and target.T is None:
-        raise SpecError("controller.T", "missing required key (the margins need the filter time constant)")
-    family = family_of(target)
-    if isinstance(family, ParametricFamily) and not multilinear:
+    family = family_of(target, purpose="the margins need", field="design")
+    if family.is_mapping and not multilinear:
         free = [n for n, lo, hi in zip(family.names, family.lower, family.upper) if lo != hi]
         raise SpecError("parameters", f"the coefficients are {family.dependence} in the parameters "
                         f"({', '.join(free)}): the decay rate, damping and box scaling are computed by the edge "
@@ -254,11 +252,9 @@ def decays_faster_than(target, alpha) -> bool:
     >>> decays_faster_than(d, 0.49), decays_faster_than(d, 0.5)
     (True, False)
     """
-    from ..families._parametric_family import ParametricFamily
-
     alpha = Fraction(real_number("alpha", alpha)) if not isinstance(alpha, Fraction) else alpha
     family = _margin_family(target, multilinear=True)
-    if isinstance(family, ParametricFamily):  # one exact mapping verdict on p(s - alpha, q); its budget is a no
+    if family.is_mapping:  # one exact mapping verdict on p(s - alpha, q); its budget is a no
         from ._parametric_check import mapping_verdict, shifted
 
         verdict = mapping_verdict(shifted(family.characteristic, alpha), family.box())
@@ -285,10 +281,8 @@ def decay_rate(target) -> float:
     >>> round(decay_rate(example("first-order").with_T(0.5)), 6)
     0.5
     """
-    from ..families._parametric_family import ParametricFamily
-
     family = _margin_family(target, multilinear=True)
-    if isinstance(family, ParametricFamily):
+    if family.is_mapping:
         from ._parametric_check import mapping_decay_rate
 
         return float(mapping_decay_rate(family)[0])
@@ -386,40 +380,33 @@ def _box_scaling(family: PolynomialFamily, exact: bool = False) -> BoxScaling:
                 limiting = tuple(names[i] for i in sorted(piece.hi.sources))
                 return BoxScaling(float(piece.hi), limiting, piece.hi.sympy() if exact else None)
         raise ArithmeticError("the centre is stable but no piece contains rho = 0")  # pragma: no cover
-    if not discrete:
-        # Segments: each end is affine in rho, so each segment is A(rho) + l B(rho) with coefficients
-        # affine in rho: the exact stability set of segment families in rho.
-        from ..stability._segment_range import segment_parameter_range
+    # Segments (and, in discrete time, points as segments of length zero): each end is affine in rho, so
+    # each segment is A(rho) + l B(rho) with coefficients affine in rho: the exact stability set of segment
+    # families in rho.  On the disc the bilinear map z = (1 + s)/(1 - s) (linear in the coefficients, so
+    # segments stay segments) makes "Schur" "Hurwitz of the nominal degree" (the degree drops only where
+    # a member has the root z = -1, which is not Schur: the end condition c_m = 0 is a candidate point).
+    from ..stability._segment_range import segment_parameter_range
 
-        names, segments = [], []
-        for name, D, N0, end in scaled:
-            D1, N1 = end if end is not None else (D, N0)
-            segments.append(([[d, n] for d, n in zip(D, N0)],
-                             [[d1 - d, n1 - n] for d, n, d1, n1 in zip(D, N0, D1, N1)]))
-            names.append(name)
-        r = segment_parameter_range(segments, exact=exact)
-        for k, (lo, hi) in enumerate(r.intervals):
-            if (lo is None or lo < 0 or (lo == 0 and r.closed[k][0])) and (hi is None or hi > 0):
-                if hi is None:
-                    return BoxScaling(None, (), None)
-                limiting = tuple(names[i] for i in sorted(r.sources[k][1]))
-                return BoxScaling(hi, limiting, r.exact_intervals[k][1] if exact else None)
-        raise ArithmeticError("the centre is stable but no piece contains rho = 0")  # pragma: no cover
-    # Discrete time: bisection on rho (nested boxes: the stable rho form [0, rho*)), exact Schur tests.
-    lo, hi = Fraction(0), Fraction(1)
-    while _scaled_stable(scaled, hi, discrete):
-        lo, hi = hi, hi * 2
-        if hi > 2**40:
-            return BoxScaling(None, (), None)
-    while hi - lo > Fraction(1, 10**12) * hi:
-        mid = _dyadic(float((lo + hi) / 2), float(hi - lo) / 8)
-        if not lo < mid < hi:
-            mid = (lo + hi) / 2
-        if _scaled_stable(scaled, mid, discrete):
-            lo = mid
-        else:
-            hi = mid
-    return BoxScaling(float(lo), (), None)
+    if discrete:
+        from ..stability._regions import schur_to_hurwitz as to_continuous
+    else:
+        def to_continuous(p):
+            return p
+    names, segments = [], []
+    for name, D, N0, end in scaled:
+        D1, N1 = end if end is not None else (D, N0)
+        D, N0, D1, N1 = (to_continuous(list(p)) for p in (D, N0, D1, N1))
+        segments.append(([[d, n] for d, n in zip(D, N0)],
+                         [[d1 - d, n1 - n] for d, n, d1, n1 in zip(D, N0, D1, N1)]))
+        names.append(name)
+    r = segment_parameter_range(segments, exact=exact)
+    for k, (lo, hi) in enumerate(r.intervals):
+        if (lo is None or lo < 0 or (lo == 0 and r.closed[k][0])) and (hi is None or hi > 0):
+            if hi is None:
+                return BoxScaling(None, (), None)
+            limiting = tuple(names[i] for i in sorted(r.sources[k][1]))
+            return BoxScaling(hi, limiting, r.exact_intervals[k][1] if exact else None)
+    raise ArithmeticError("the centre is stable but no piece contains rho = 0")  # pragma: no cover
 
 
 def box_scaling(target) -> float | None:
@@ -531,8 +518,8 @@ def margins(target, exact: bool = False) -> Margins:
         the damping ratio by branch and bound on sub-box vertex polytopes, a
         certified lower bound within 1e-3 (:func:`~kharitonov_ude.analysis._parametric_check.mapping_damping`).
     exact : bool
-        Also give ``box_scaling`` as a sympy algebraic number (when the test
-        set holds points only).
+        Also give ``box_scaling`` as a sympy algebraic number (families affine
+        in their parameters, continuous or discrete time).
 
     Returns
     -------
@@ -555,22 +542,14 @@ def margins(target, exact: bool = False) -> Margins:
         raise SpecError("exact", f"expected True or False, got {exact!r}")
     from dataclasses import replace
 
-    from ..families._parametric_family import ParametricFamily
-    from ..families._parametric_models import ParametricUDEDesign
-
-    target = design_or_family("design", target)
-    ude = isinstance(target, (UDEDesign, ParametricUDEDesign))  # canonical or in named parameters
-    T = target.T if ude else None
-    k = tuple(target.k) if ude else ()
-    if ude and T is None:
-        raise SpecError("controller.T", "missing required key (the margins need the filter time constant)")
-    family = family_of(target)
-    if isinstance(family, ParametricFamily):  # multilinear: bisection on exact mapping verdicts
+    family = family_of(target, purpose="the margins need", field="design")
+    T = filter_constant(target, "the margins need")  # None for a kind without a filter time constant
+    k = tuple(target.k) if is_ude_loop(target) else ()
+    if family.is_mapping:  # multilinear: bisection on exact mapping verdicts
         from ._parametric_check import mapping_margins
 
         zeta, where = _mapping_damping(family)
         return replace(mapping_margins(family), T=T, k=k, damping_ratio=zeta, damping_limit=where)
-    family = _margin_family(target)
     bs = _box_scaling(family, exact)
     if family.domain == "discrete":
         radius, where = _extreme(family, "spectral_radius")
@@ -647,7 +626,7 @@ def damping_ratio(target) -> float:
     0.9418
     """
     family = _margin_family(target, multilinear=True)
-    if not isinstance(family, PolynomialFamily):
+    if family.is_mapping:
         if family.dependence != "multilinear":
             raise SpecError("parameters", "the coefficients are polynomial in the parameters: the damping ratio "
                             "needs a family affine or multilinear in them (the hull of the vertex images)")

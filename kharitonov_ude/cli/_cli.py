@@ -4,7 +4,8 @@ Exit status: 0 robustly stable (or the requested answer was computed, as
 with ``--t-range`` and ``--margins``), 1 not robustly stable (with
 ``--synthesize``: no design found), 2 bad input or usage (one line on stderr),
 3 undecided (the mapping test of a spec in named parameters ran out of its
-budget of sub-boxes, ``--budget``).
+budget of sub-boxes, ``--budget``), 74 the output could not be written (stdout or
+a file), 130 interrupted (Ctrl-C), 141 stdout was a pipe closed early (quietly).
 """
 
 from __future__ import annotations
@@ -19,8 +20,10 @@ from pathlib import Path
 
 import numpy as np
 
-from .._errors import KharitonovError, KharitonovWarning, SpecError
-from ._format import STABLE_BECAUSE, segment_lines
+from .._errors import KharitonovError, KharitonovWarning, OutputError, SpecError
+from ..families._kinds import counted, family_of, kind_of, require_analysis
+from ._exit import run_guarded
+from ._format import segment_lines, stable_because
 from ._format import format_number as _fmt
 from ._format import format_poly as _poly
 from ._format import format_real_part as _fmt_re
@@ -28,9 +31,10 @@ from ._format import format_vector as _vec
 
 EXIT_STABLE, EXIT_UNSTABLE, EXIT_BAD_INPUT, EXIT_UNDECIDED = 0, 1, 2, 3
 PROG = "kharitonov-check"
-#: Sampled members in the root cloud of ``--plot`` unless ``--plot-samples N`` is given
-#: (independent of the Monte Carlo's ``--samples``: a million verdicts are quick, a
-#: million roots in a picture are neither quick nor readable).
+#: Sampled members in the root cloud of ``--plot`` when neither ``--samples N`` nor
+#: ``--plot-samples N`` is given (``--plot-samples`` sets the cloud alone, e.g. beside a Monte Carlo
+#: of a million members: a million verdicts are quick, a million roots in a picture are neither
+#: quick nor readable).
 PLOT_SAMPLES = 1000
 
 
@@ -48,25 +52,27 @@ def build_parser() -> argparse.ArgumentParser:
         prog=PROG,
         description="Robust stability of a UDE-controlled interval plant, or of an interval polynomial.",
         epilog="Exit status: 0 robustly stable, 1 not robustly stable, 2 bad input or usage, 3 undecided (the "
-               "mapping test ran out of its --budget of sub-boxes).",
+               "mapping test ran out of its --budget of sub-boxes), 74 the output could not be written, "
+               "130 interrupted, 141 stdout closed early (a pipe).",
     )
     parser.add_argument("spec", nargs="?", help="TOML spec file (see README: 'Spec format')")
     parser.add_argument("--version", action="store_true", help="print the version and exit")
     parser.add_argument("--example", metavar="NAME", help="check a built-in example instead of a file")
     parser.add_argument("--list-examples", action="store_true", help="list the built-in examples and exit")
     parser.add_argument("--json", action="store_true", help="print one JSON object on stdout")
-    parser.add_argument("--samples", type=_nonnegative_int, default=0, metavar="N",
+    parser.add_argument("--samples", type=_sample_count, default=0, metavar="N",
                         help="also test N random members of the box (Monte Carlo); 1e6 is read as 1000000")
     parser.add_argument("--seed", type=_nonnegative_int, default=0, metavar="S",
                         help="seed of the Monte-Carlo draws, >= 0 (default 0)")
     parser.add_argument("--dask", metavar="ADDRESS",
                         help="run the Monte Carlo on dask: 'local' (a LocalCluster of 2 workers) or a scheduler "
                              "address such as tcp://host:8786; same answer as without (needs dask[distributed])")
-    parser.add_argument("--plot", metavar="FILE.png",
-                        help="also write the check's figure (value sets and a root cloud of --plot-samples members)")
-    parser.add_argument("--plot-samples", type=_nonnegative_int, metavar="N",
-                        help=f"with --plot: members drawn in the root cloud (default {PLOT_SAMPLES}; "
-                             "independent of --samples)")
+    parser.add_argument("--plot", type=_file_name, metavar="FILE.png",
+                        help=f"also write the check's figure (value sets and a root cloud of --samples members, "
+                             f"default {PLOT_SAMPLES})")
+    parser.add_argument("--plot-samples", type=_plot_sample_count, metavar="N",
+                        help="with --plot: members drawn in the root cloud, overriding --samples (which also "
+                             "sets the Monte Carlo)")
     parser.add_argument("--force", action="store_true", help="let --plot or --write-spec overwrite an existing file")
     parser.add_argument("--synthesize", action="store_true",
                         help="choose the gains k and the largest admissible T (k and T in the spec are ignored)")
@@ -77,7 +83,7 @@ def build_parser() -> argparse.ArgumentParser:
                              "reference model's decay rate; 0 for robust stability only)")
     parser.add_argument("--zeta", type=_finite_float, metavar="Z",
                         help="with --synthesize: also require a damping ratio >= Z (0 <= Z < 1) for every root")
-    parser.add_argument("--write-spec", metavar="FILE.toml",
+    parser.add_argument("--write-spec", type=_file_name, metavar="FILE.toml",
                         help="with --synthesize: write the designed controller (k, T_design) as a spec file")
     parser.add_argument("--t-range", action="store_true",
                         help="the exact set of filter time constants T > 0 that keep the design robustly stable "
@@ -95,6 +101,37 @@ def build_parser() -> argparse.ArgumentParser:
                              "multilinear in its [parameters] (default 20000); when they run out the verdict is "
                              "undecided, exit 3")
     return parser
+
+
+def _file_name(text: str) -> str:
+    """An output file name: an empty one would be skipped or taken for the folder."""
+    if not text.strip():
+        raise argparse.ArgumentTypeError(f"expected a file name, got {text!r}")
+    return text
+
+
+def _count_at_most(limit: int):
+    def count(text: str) -> int:
+        from ..analysis._montecarlo import count_text
+
+        value = _nonnegative_int(text)
+        if value > limit:  # refused before any work (1e99 would run for ever)
+            raise argparse.ArgumentTypeError(f"{count_text(value)} members is above the limit of {count_text(limit)}")
+        return value
+
+    return count
+
+
+def _sample_count(text: str) -> int:
+    from ..analysis._montecarlo import MAX_SAMPLES
+
+    return _count_at_most(MAX_SAMPLES)(text)
+
+
+def _plot_sample_count(text: str) -> int:
+    from ..analysis._montecarlo import MAX_RETURNED_SAMPLES
+
+    return _count_at_most(MAX_RETURNED_SAMPLES)(text)
 
 
 def _positive_int(text: str) -> int:
@@ -212,11 +249,12 @@ def _header(spec) -> list[str]:
                 f"{loop.family().degree}"]
     time = " (discrete time: Schur stability, roots in |z| < 1)" if spec.polytope.domain == "discrete" else ""
     return [f"{spec.name}: affine polytope of degree {spec.polytope.family().degree} in "
-            f"{len(spec.polytope.names)} parameters ({', '.join(spec.polytope.names)}){time}"]
+            f"{counted(len(spec.polytope.names), 'parameter')} ({', '.join(spec.polytope.names)}){time}"]
 
 
 def _table(spec, verdict, mc) -> str:
     lines = _header(spec)
+    domain = family_of(spec.target).domain
     if verdict.vertices:
         if spec.kind == "ude" and verdict.method == "vertices":
             lines.append("the theorem's four polynomials Pm + Pk + T s P_pq:")
@@ -230,10 +268,10 @@ def _table(spec, verdict, mc) -> str:
             lines.append(f"  {v.name:<{width}}{'yes' if v.hurwitz else 'NO':<9}{_fmt_re(v.max_real_part):>14}   "
                          f"{_poly(v.coefficients)}")
     if verdict.segments:
-        lines += segment_lines(verdict.segments, lambda sg: f"{_poly(sg.start)} -- {_poly(sg.end)}")
+        lines += segment_lines(verdict.segments, lambda sg: f"{_poly(sg.start)} -- {_poly(sg.end)}", domain)
     lines.append(f"method: {verdict.method}: {verdict.reason}")
     if verdict.robustly_stable:
-        what = STABLE_BECAUSE[verdict.method]
+        what = stable_because(verdict.method, domain)
         if spec.kind in ("ude", "interval") and verdict.method == "vertices":
             what = "all four vertex polynomials are Hurwitz"
         lines.append(f"verdict: ROBUSTLY STABLE ({what})")
@@ -249,7 +287,8 @@ def _table(spec, verdict, mc) -> str:
         if verdict.counterexample_coefficients is not None and spec.kind != "interval":
             lines.append(f"  its characteristic polynomial: {_poly(verdict.counterexample_coefficients)}")
     if mc is not None:
-        line = f"monte carlo: {mc.samples} members tested ({mc.corners} corners, seed {mc.seed}), {mc.unstable} unstable"
+        line = (f"monte carlo: {mc.samples} members tested ({counted(mc.corners, 'corner')}, seed {mc.seed}), "
+                f"{mc.unstable} unstable")
         if mc.unstable_sample is not None:
             line += ", e.g. " + _vec(mc.unstable_sample)
         lines.append(line)
@@ -308,23 +347,36 @@ def _write_plot(target, args) -> int:
     """Write the figure of ``--plot``; return the number of members drawn."""
     from ..plotting._figure import check_figure, save_figure  # matplotlib only when a picture is asked for
 
-    samples = PLOT_SAMPLES if args.plot_samples is None else args.plot_samples
+    if args.plot_samples is not None:
+        samples = args.plot_samples
+    else:
+        from ..analysis._montecarlo import MAX_RETURNED_SAMPLES
+
+        # the documented --samples N (0, no Monte Carlo: the default), at most the members a picture can hold
+        samples = min(args.samples or PLOT_SAMPLES, MAX_RETURNED_SAMPLES)
     fig = check_figure(target, samples, args.seed)
     try:
         save_figure(fig, args.plot, force=args.force)
     except SpecError as exc:
         raise cli_spelling(exc, "--plot") from None
+    except OutputError:  # the file system refused it: exit 74, not bad input
+        raise
     except OSError as exc:
-        raise SpecError("--plot", f"cannot write {args.plot}: {exc.strerror or exc}") from None
+        raise OutputError(args.plot, f"cannot write: {exc.strerror or exc}", exc.errno) from None
     return samples
 
 
 def _check_spec_target(args) -> None:
     """Refuse a bad --write-spec file before the synthesis runs (it may take a while)."""
+    from .._io import output_path_problem
+
     path = args.write_spec
     folder = os.path.dirname(os.path.abspath(path))
     if os.path.isdir(path):
         raise SpecError("--write-spec", f"{path} is a directory, expected a file name")
+    problem = output_path_problem(path)
+    if problem is not None:
+        raise SpecError("--write-spec", f"{path} {problem.replace('force=True', '--force')}")
     if os.path.lexists(path) and not args.force:
         raise SpecError("--write-spec", f"{path} already exists; pass --force to overwrite it")
     if not os.path.isdir(folder):
@@ -342,19 +394,17 @@ def _write_spec(spec, result, args) -> None:
         f"Designed by {PROG} {__version__} --synthesize from {spec.name} (status {result.status}).\n"
         f"k and T = T_design are certified robustly stable; {ends}."
     )
-    try:
+    try:  # an OutputError (the file system refused it) goes on to exit 74
         write_spec(args.write_spec, result.design, comment=comment, force=args.force)
-    except OutputError as exc:
-        raise SpecError("--write-spec", f"cannot write {args.write_spec}: {exc.problem}") from None
+    except OutputError:
+        raise
     except SpecError as exc:
         raise cli_spelling(exc, "--write-spec") from None
 
 
 def _synthesis_target(design) -> str:
     """The first line's description of what is synthesised for."""
-    from ..families._parametric_models import ParametricUDEDesign
-
-    if isinstance(design, ParametricUDEDesign):
+    if kind_of(design).name == "parametric":  # a UDE loop in physical parameters
         ranges = ", ".join(f"{n} in [{lo:g}, {hi:g}]" for n, (lo, hi) in design.parameters.items())
         return f"controller order n = {design.n}, den = {design.den.to_text(6)} with {ranges}"
     return f"plant order n = {design.n}"
@@ -370,10 +420,8 @@ def _run_synthesis(spec, args) -> int:
         if args.write_spec:
             raise SpecError("--write-spec", "writes canonical UDE specs ([plant] a, f_lower, f_upper); a spec in "
                             "named parameters takes the designed k and T by hand")
-    elif spec.kind != "ude":
-        raise SpecError("--synthesize", "needs a UDE design ([plant] and [reference]), not an [interval_polynomial]")
-    else:
-        design = spec.design
+    else:  # the kind's own name when it is not a UDE design
+        design = require_analysis("--synthesize", spec.target, "synthesis")
     if args.write_spec:
         _check_spec_target(args)
     try:
@@ -416,7 +464,14 @@ def _run_synthesis(spec, args) -> int:
 
 
 def main(argv=None) -> int:
-    """Entry point of ``kharitonov-check``; returns the exit status."""
+    """Entry point of ``kharitonov-check``; returns the exit status.
+
+    A lost output (exit 74), a closed pipe (141) and Ctrl-C (130) end as :mod:`._exit` says.
+    """
+    return run_guarded(PROG, lambda: _main(argv))
+
+
+def _main(argv) -> int:
     parser = build_parser()
     try:
         args = parser.parse_args(argv)
@@ -479,6 +534,8 @@ def main(argv=None) -> int:
     except _UsageError as exc:
         print(f"{PROG}: usage error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except OutputError:  # a file that could not be written: run_guarded gives exit 74
+        raise
     except (SpecError, KharitonovError) as exc:
         print(f"{PROG}: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT

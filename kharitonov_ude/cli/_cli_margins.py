@@ -8,7 +8,7 @@ from __future__ import annotations
 import json
 import sys
 
-from .._errors import SpecError
+from ..families._kinds import filter_constant, is_ude_loop, require_analysis
 from ._format import format_vector as _vec
 
 
@@ -77,9 +77,7 @@ def format_exact_intervals(intervals) -> str:
 
 
 def _require_design(spec, option: str):
-    if spec.kind != "ude":
-        raise SpecError(option, "needs a UDE design ([plant], [reference], [controller]); this spec holds an interval polynomial")
-    return spec.design
+    return require_analysis(option, spec.target, "t_range")  # the kind's own name when it has no T
 
 
 def t_range_report(spec, exact: bool):
@@ -123,10 +121,9 @@ def margins_report(spec, exact: bool):
     from ..analysis._margins import margins
 
     target = spec.target
-    if spec.kind == "ude":
+    if is_ude_loop(target):
         design = spec.design
-        if design.T is None:
-            raise SpecError("controller.T", "missing required key (--margins needs the filter time constant)")
+        filter_constant(design, "--margins needs")
         lines = [f"{spec.name}: robustness margins at T = {design.T:g}, k = {list(design.k)}"]
         what = "f = "
     else:
@@ -134,8 +131,8 @@ def margins_report(spec, exact: bool):
         what = "parameters "
     result = margins(target, exact=exact)
     out = result.to_dict()
-    if exact and result.box_scaling_exact is not None:
-        out["box_scaling_exact"] = str(result.box_scaling_exact)
+    if exact:  # null where no exact value exists (unbounded, or a multilinear family's bisection)
+        out["box_scaling_exact"] = None if result.box_scaling_exact is None else str(result.box_scaling_exact)
     if result.decay_rate is not None:
         if result.decay_limit_kind == "vertex":
             where = f"the corner {what}" + " and ".join(_vec(f) for f in result.decay_limits)
@@ -159,7 +156,10 @@ def margins_report(spec, exact: bool):
     elif result.box_scaling == 0.0:
         lines.append("  box scaling  0: the centre of the box is not stable")
     else:
-        exact_text = f" = {readable_exact(result.box_scaling_exact)}" if exact else ""
+        exact_text = ""
+        if exact:
+            exact_text = (" (no exact value: bisection on exact verdicts)" if result.box_scaling_exact is None
+                          else f" = {readable_exact(result.box_scaling_exact)}")
         lines.append(
             f"  box scaling  {result.box_scaling:.10g}{exact_text}: the box scaled about its centre by "
             f"rho < {result.box_scaling:.6g} stays robustly stable"
@@ -183,8 +183,8 @@ def _where(limit: dict) -> str:
 
 def run(spec, args, prog: str) -> int:
     """Run ``--t-range`` and/or ``--margins``; 0 when computed."""
-    if spec.kind == "ude":
-        for message in spec.design.design_warnings():
+    if is_ude_loop(spec.target):
+        for message in spec.target.design_warnings():
             print(f"{prog}: warning: {message}", file=sys.stderr)
     outs, texts = {}, []
     if args.t_range:

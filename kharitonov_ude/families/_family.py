@@ -33,8 +33,10 @@ from fractions import Fraction
 import numpy as np
 
 from .._errors import SpecError
+from .._validate import exact_number
 from ..exact import _exactpoly as xp
 from ..stability._routh import root_counts_exact
+from ._kinds import FAMILY_KIND, register_kind
 
 __all__ = [
     "KHARITONOV_SEGMENTS",
@@ -51,6 +53,7 @@ __all__ = [
     "check_degree_invariance",
     "MAX_EDGE_PARAMETERS",
     "pad",
+    "clamp_member",
 ]
 
 #: The four Kharitonov segments: pairs of Kharitonov polynomials sharing their
@@ -79,7 +82,7 @@ def exact_poly(coeffs) -> Poly:
     >>> exact_poly([1, 0.5])
     (Fraction(1, 1), Fraction(1, 2))
     """
-    return tuple(c if isinstance(c, Fraction) else Fraction(c) for c in coeffs)
+    return tuple(c if isinstance(c, Fraction) else exact_number("coefficients", c) for c in coeffs)
 
 
 def poly_add(*polys) -> Poly:
@@ -135,6 +138,20 @@ def _trim(p) -> list:
     return p
 
 
+def clamp_member(q, lower, upper) -> tuple[float, ...]:
+    """``q`` with each entry clamped into ``[lower_j, upper_j]`` (floats, compared exactly).
+
+    A member computed by a division (``b = b0 / r``) or an interpolation in floats may
+    land an ulp outside its interval; a reported member must lie in the closed box.
+
+    Examples
+    --------
+    >>> clamp_member([1.5739999999999998, 0.5], [1.574, 0.0], [2.071, 1.0])
+    (1.574, 0.5)
+    """
+    return tuple(min(max(float(x), float(lo)), float(hi)) for x, lo, hi in zip(q, lower, upper))
+
+
 def is_special_multiplier(F) -> bool:
     """Whether ``F`` has the form ``s^t (a s + b) U(s) R(s)`` of the generalized Kharitonov theorem.
 
@@ -155,7 +172,9 @@ def is_special_multiplier(F) -> bool:
     >>> is_special_multiplier([0, 3, 3, 1])     # s (s^2 + 3 s + 3), for Gf = 1/(Ts+1)^3
     False
     """
-    F = xp.trim([Fraction(c) for c in F])
+    from .._validate import coefficients
+
+    F = xp.trim([Fraction(c) for c in coefficients("multiplier", F, exact=True)])  # no str, dict, set, inf
     if not F:
         raise SpecError("multiplier", "the zero polynomial")
     if len(F) == 1:
@@ -334,6 +353,9 @@ class PolynomialFamily:
     tests: tuple[TestElement, ...]
     domain: str = "continuous"
 
+    #: Decided by its finite test set (a :class:`ParametricFamily` by the mapping theorem).
+    is_mapping = False
+
     # -- members ---------------------------------------------------------------
     @property
     def dimension(self) -> int:
@@ -432,40 +454,34 @@ class PolynomialFamily:
         """The parameters of the member at ``lam`` along a test element (or polytope edge).
 
         Along a segment ``(r, r f)`` is affine (the family is affine in them),
-        so ``r`` and ``r f`` are interpolated and ``f = (r f) / r``.
+        so ``r`` and ``r f`` are interpolated and ``f = (r f) / r``.  The result lies in the
+        closed box, exactly: the rounding of the division is clamped back.
         """
         a = element.start_member
         if element.end_member is None:
-            return tuple(a)
+            return clamp_member(a, self.lower, self.upper)
         b = element.end_member
         lam = float(lam)
         if self.gain_index is None:
-            return tuple(x + lam * (y - x) for x, y in zip(a, b))
-        g = self.gain_index
-        ra, rb = self.gain_ratio(a), self.gain_ratio(b)
-        r = ra + lam * (rb - ra)
-        out = []
-        for j, (x, y) in enumerate(zip(a, b)):
-            out.append(float(self.gain_nominal) / r if j == g else ((1 - lam) * ra * x + lam * rb * y) / r)
-        return tuple(out)
+            out = [x + lam * (y - x) for x, y in zip(a, b)]
+        else:
+            g = self.gain_index
+            ra, rb = self.gain_ratio(a), self.gain_ratio(b)
+            r = ra + lam * (rb - ra)
+            out = [float(self.gain_nominal) / r if j == g else ((1 - lam) * ra * x + lam * rb * y) / r
+                   for j, (x, y) in enumerate(zip(a, b))]
+        # Each entry is a convex combination of its ends (f with weights (1 - lam) ra / r and
+        # lam rb / r, b = b0 / r with r between ra and rb): clamp the rounding back between them.
+        lo = [min(x, y) for x, y in zip(a, b)]
+        hi = [max(x, y) for x, y in zip(a, b)]
+        return clamp_member(clamp_member(out, lo, hi), self.lower, self.upper)
 
     def describe_member(self, q) -> dict:
-        """The member as the JSON counterexample shows it (besides ``coefficients``)."""
-        q = [float(x) for x in q]
-        if self.kind == "ude":
-            n = self.dimension - (self.gain_index is not None)
-            out = {"f": q[:n]}
-            if self.gain_index is not None:
-                out["b"] = q[self.gain_index]
-            return out
-        if self.kind == "interval_plant":
-            k = sum(1 for nm in self.names if nm.startswith("num"))
-            return {"num": q[:k], "den": q[k:]}
-        if self.kind == "affine_polynomial":
-            return {"q": dict(zip(self.names, q))}
-        if self.kind == "parametric":
-            return {"parameters": dict(zip(self.names, q))}
-        return {}
+        """The member as the JSON counterexample shows it (besides ``coefficients``), in the closed box: each
+        kind says how (:attr:`ModelKind.member_json <kharitonov_ude.families._kinds.ModelKind>`)."""
+        from ._kinds import describe_member
+
+        return describe_member(self, list(clamp_member(q, self.lower, self.upper)))
 
     # -- the polytope ------------------------------------------------------------
     def free_parameters(self) -> list[int]:
@@ -541,6 +557,9 @@ class PolynomialFamily:
             "reason": self.reason,
             "tests": [t.name for t in self.tests],
         }
+
+
+register_kind(PolynomialFamily, FAMILY_KIND)
 
 
 def check_degree_invariance(field_name: str, constant, directions, lower, upper, what: str) -> int:

@@ -32,6 +32,7 @@ from ._family import (
     poly_mul,
 )
 from ._interval import KHARITONOV_PATTERN
+from ._kinds import COMMON, ModelKind, register_kind
 
 __all__ = ["IntervalPlantLoop"]
 
@@ -207,3 +208,13 @@ class IntervalPlantLoop:
         C = control.TransferFunction(list(self.controller_num[::-1]), list(self.controller_den[::-1]))
         G = control.TransferFunction(list(num[::-1]), list(den[::-1]))
         return C * G
+
+
+def _plant_member(family, q) -> dict:
+    k = sum(1 for nm in family.names if nm.startswith("num"))
+    return {"num": list(q[:k]), "den": list(q[k:])}
+
+
+register_kind(IntervalPlantLoop, ModelKind("interval_plant", "interval_plant", "a fixed-controller loop", "loop",
+                                           ("fixed_controller", "interval_plant"), analyses=COMMON | {"worst_case"},
+                                           member_json=_plant_member))

@@ -36,6 +36,7 @@ from ._family import (
     kharitonov_choice,
 )
 from ._interval import KHARITONOV_PATTERN, IntervalPolynomial
+from ._kinds import COMMON, ModelKind, register_kind
 
 __all__ = ["IntervalPlant", "ReferenceModel", "UDEDesign", "TransferFunction", "VERTEX_NAMES"]
 
@@ -114,7 +115,7 @@ def _check_filter(num, den) -> tuple[tuple[float, ...], tuple[float, ...]]:
     if len(num) >= len(den):
         raise SpecError("controller.filter_num", f"the filter must be strictly proper: numerator degree "
                         f"{len(num) - 1} >= denominator degree {len(den) - 1}")
-    if num[0] != den[0] or den[0] == 0:
+    if Fraction(num[0]) != Fraction(den[0]) or den[0] == 0:  # exactly: decimals that one float holds differ
         raise SpecError("controller.filter_num", f"the filter must have unity DC gain: filter_num[0] = {num[0]!r} "
                         f"differs from filter_den[0] = {den[0]!r}")
     if not is_hurwitz(den):
@@ -326,7 +327,7 @@ class UDEDesign:
         object.__setattr__(self, "filter_den", den)
         lo, hi = self.plant.b_interval
         if self.b_nominal is None:
-            b0 = lo if lo == hi else (lo + hi) / 2
+            b0 = lo if lo == hi else real_number("controller.b_nominal", (Fraction(lo) + Fraction(hi)) / 2)  # exact
         else:
             b0 = real_number("controller.b_nominal", self.b_nominal)
             if b0 == 0 or (b0 > 0) != (lo > 0):
@@ -418,6 +419,39 @@ class UDEDesign:
         m = len(A)
         return _pad2(A, m), _pad2(B, m), tuple(_pad2(c, m) for c in C)
 
+    def has_finite_T_test_set(self) -> bool:
+        """True: the canonical box has one finite test set valid for every ``T > 0`` (the UDE loop protocol)."""
+        return True
+
+    def element_polynomials_in_T(self) -> list[tuple[str, tuple, tuple | None]]:
+        """Each element of the test set as polynomials in ``s`` and ``T``, exactly: ``(name, start, end)``
+        with ``start[i][k]`` the coefficient of ``s^i T^k`` (``end`` None for a point).
+
+        The test set's structure (which vertices or segments) does not depend on ``T``; only the
+        polynomials do.
+
+        Examples
+        --------
+        >>> from kharitonov_ude import example
+        >>> name, start, end = example("first-order").element_polynomials_in_T()[0]
+        >>> name, [[float(c) for c in row] for row in start], end       # 1 + (1 - T) s + T s^2: T < 1
+        ('P11', [[1.0, 0.0], [1.0, -1.0], [0.0, 1.0]], None)
+        """
+        A, B, C = self.pc_parts_in_T()
+        fam = self.family(1.0)
+        g = fam.gain_index
+
+        def at(member):
+            r = self.gain_ratio(member[g] if g is not None else None)
+            out = [[a + (r - 1) * b for a, b in zip(ra, rb)] for ra, rb in zip(A, B)]
+            for j, c in enumerate(C):
+                fj = Fraction(member[j])
+                if fj:
+                    out = [[x + r * fj * y for x, y in zip(ro, rc)] for ro, rc in zip(out, c)]
+            return tuple(tuple(row) for row in out)
+
+        return [(t.name, at(t.start_member), None if t.end_member is None else at(t.end_member)) for t in fam.tests]
+
     def multiplier_is_special(self) -> bool:
         """Whether ``Df - Nf`` has the generalized Kharitonov theorem's special form (vertices suffice)."""
         n = len(self.filter_den)
@@ -444,10 +478,11 @@ class UDEDesign:
         >>> fam.method, [t.name for t in fam.tests]
         ('vertices', ['P11', 'P12', 'P21', 'P22'])
         """
-        key = self._require_T(T)
+        T = self._require_T(T)
+        key = Fraction(T)  # the exact value: the float 0.1 and the decimal 0.1 are equal floats, not equal T
         cache = self.__dict__.setdefault("_family_cache", {})  # frozen: the family of a T is built once
         if key not in cache:
-            cache[key] = self._build_family(key)
+            cache[key] = self._build_family(T)
         return cache[key]
 
     def _build_family(self, T: float) -> PolynomialFamily:
@@ -618,3 +653,17 @@ class UDEDesign:
         for message in messages:
             warnings.warn(message, KharitonovWarning, stacklevel=3)
         return messages
+
+
+def ude_member(family, q) -> dict:
+    """A member of a UDE loop's family in the JSON: its ``f`` (and ``b`` when the gain is uncertain)."""
+    n = family.dimension - (family.gain_index is not None)
+    out = {"f": list(q[:n])}
+    if family.gain_index is not None:
+        out["b"] = q[family.gain_index]
+    return out
+
+
+register_kind(UDEDesign, ModelKind(
+    "ude", "ude", "a UDE design", "design", ("plant", "reference", "controller"), has_T=True, has_gains=True,
+    analyses=COMMON | {"t_range", "synthesis", "worst_case"}, checker="check_design", member_json=ude_member))

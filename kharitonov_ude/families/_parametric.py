@@ -14,16 +14,19 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
+from collections.abc import Set as AbstractSet
 from dataclasses import dataclass
+from decimal import Decimal
 from fractions import Fraction
 from numbers import Rational, Real
 
 import numpy as np
 
 from .._errors import SpecError
-from .._validate import describe
+from .._validate import describe, exact_number
 
-__all__ = ["ParametricPolynomial", "format_polynomial", "format_number", "check_names", "from_terms", "multiply_terms"]
+__all__ = ["ParametricPolynomial", "format_polynomial", "format_number", "check_names", "from_terms", "multiply_terms",
+           "parametric_polynomial"]
 
 
 #: Significant digits of the numbers in :meth:`ParametricPolynomial.to_text` and :func:`format_polynomial`.
@@ -55,24 +58,10 @@ def check_names(field: str, names) -> tuple[str, ...]:
     return out
 
 
-def _number(field: str, value) -> Fraction:
-    """A finite real as the exact rational it represents (a float exactly, not rounded)."""
-    if isinstance(value, bool) or not isinstance(value, Real):
-        raise SpecError(field, f"expected a number, got {describe(value)}")
-    if isinstance(value, Fraction):
-        return value
-    if isinstance(value, Rational):
-        return Fraction(int(value.numerator), int(value.denominator))
-    x = float(value)
-    if not math.isfinite(x):
-        raise SpecError(field, f"expected a finite number, got {x!r}")
-    return Fraction(x)
-
-
 def _normal_coefficient(field: str, value, d: int) -> Coefficient:
     """One coefficient (a number, a mapping or pairs ``exponents -> value``) as sorted non-zero terms."""
-    if isinstance(value, Real) and not isinstance(value, bool):
-        c = _number(field, value)
+    if isinstance(value, (Real, Decimal, str)) and not isinstance(value, bool):
+        c = exact_number(field, value)
         return (((0,) * d, c),) if c else ()
     items = value.items() if isinstance(value, Mapping) else value
     acc: dict[tuple[int, ...], Fraction] = {}
@@ -81,7 +70,7 @@ def _normal_coefficient(field: str, value, d: int) -> Coefficient:
             exps = tuple(exps)
             if len(exps) != d or not all(isinstance(e, int) and not isinstance(e, bool) and e >= 0 for e in exps):
                 raise SpecError(field, f"expected {d} non-negative integer exponents per term, got {exps!r}")
-            acc[exps] = acc.get(exps, Fraction(0)) + _number(field, c)
+            acc[exps] = acc.get(exps, Fraction(0)) + exact_number(field, c)
     except (TypeError, ValueError) as exc:
         if isinstance(exc, SpecError):
             raise
@@ -158,7 +147,7 @@ class ParametricPolynomial:
     def __post_init__(self) -> None:
         names = check_names("names", self.names)
         coeffs = self.coefficients
-        if isinstance(coeffs, (str, bytes, Mapping)) or not hasattr(coeffs, "__iter__"):
+        if isinstance(coeffs, (str, bytes, Mapping, AbstractSet)) or not hasattr(coeffs, "__iter__"):  # a set has no order
             raise SpecError("coefficients", f"expected a list of coefficients (lowest power first), got {describe(coeffs)}")
         normal = [_normal_coefficient(f"coefficients[{k}]", c, len(names)) for k, c in enumerate(coeffs)]
         while len(normal) > 1 and not normal[-1]:
@@ -179,7 +168,7 @@ class ParametricPolynomial:
         >>> ParametricPolynomial.from_coefficients([25, 12.25, 1.175, 0.005]).to_text()
         '0.005 s^3 + 1.175 s^2 + 12.25 s + 25'
         """
-        if isinstance(coeffs, (str, bytes, Mapping)) or not hasattr(coeffs, "__iter__"):
+        if isinstance(coeffs, (str, bytes, Mapping, AbstractSet)) or not hasattr(coeffs, "__iter__"):  # a set has no order
             raise SpecError("coefficients", f"expected a list of numbers (lowest power first), got {describe(coeffs)}")
         values = list(coeffs)
         for i, c in enumerate(values):
@@ -246,7 +235,7 @@ class ParametricPolynomial:
         if s in params:
             raise SpecError("parameters", f"{s.name!r} is the Laplace variable and cannot be a parameter")
         if isinstance(expr, Real) and not isinstance(expr, bool):
-            expr = sp.Rational(*_number("expression", expr).as_integer_ratio())
+            expr = sp.Rational(*exact_number("expression", expr).as_integer_ratio())
         elif not isinstance(expr, sp.Basic):
             raise SpecError("expression", f"expected a sympy expression, got {describe(expr)}")
         extra = expr.free_symbols - set(params) - {s}
@@ -385,12 +374,12 @@ class ParametricPolynomial:
             missing = [n for n in self.names if n not in q]
             if missing:
                 raise SpecError("q", f"missing a value for {missing[0]!r}")
-            return [_number(f"q.{n}", q[n]) for n in self.names]
+            return [exact_number(f"q.{n}", q[n]) for n in self.names]
         if isinstance(q, (str, bytes)) or not hasattr(q, "__len__"):
             raise SpecError("q", f"expected a mapping name -> value or a list of {d} numbers, got {describe(q)}")
         if len(q) != d:
             raise SpecError("q", f"expected {d} parameter values ({', '.join(self.names)}), got {len(q)}")
-        return [_number(f"q[{j}]", v) for j, v in enumerate(q)]
+        return [exact_number(f"q[{j}]", v) for j, v in enumerate(q)]
 
     def evaluate(self, q) -> tuple[Fraction, ...]:
         """The coefficients at one parameter point, exactly (lowest power first).
@@ -470,7 +459,7 @@ class ParametricPolynomial:
             names = self.names + tuple(n for n in other.names if n not in self.names)
             return names, _widen(self, names), _widen(other, names)
         if isinstance(other, Real) and not isinstance(other, bool):
-            c = _number("operand", other)
+            c = exact_number("operand", other)
             zero = (0,) * len(self.names)
             return self.names, self.terms(), ({(0, zero): c} if c else {})
         return None
@@ -518,7 +507,7 @@ class ParametricPolynomial:
     def __truediv__(self, other):
         if isinstance(other, ParametricPolynomial) or isinstance(other, bool) or not isinstance(other, Real):
             return NotImplemented
-        c = _number("divisor", other)
+        c = exact_number("divisor", other)
         if c == 0:
             raise ZeroDivisionError("division of a polynomial by zero")
         return from_terms(self.names, {key: v / c for key, v in self.terms().items()})
@@ -593,6 +582,21 @@ class ParametricPolynomial:
         }
 
 
+def parametric_polynomial(field: str, value) -> "ParametricPolynomial":
+    """``value`` if it is a :class:`ParametricPolynomial`, else a one-line SpecError naming ``field``.
+
+    Examples
+    --------
+    >>> parametric_polynomial("polynomial", "s + a")
+    Traceback (most recent call last):
+    ...
+    kharitonov_ude._errors.SpecError: polynomial: expected a ParametricPolynomial, got the string 's + a'
+    """
+    if not isinstance(value, ParametricPolynomial):
+        raise SpecError(field, f"expected a ParametricPolynomial, got {describe(value)}")
+    return value
+
+
 def multiply_terms(a: Mapping, b: Mapping) -> dict:
     """Product of two term dictionaries ``{(power of s, exponents): value}`` over the same names."""
     out: dict = {}
@@ -623,12 +627,20 @@ def format_number(x, digits: int = TEXT_DIGITS) -> str:
     --------
     >>> format_number(Fraction(1, 8)), format_number(25.0), format_number(1e-7), format_number(2.0**70)
     ('0.125', '25', '1e-07', '1.18059162072e+21')
+    >>> format_number(-3 * 10**400)
+    '-3e+400'
     """
     if isinstance(x, Fraction) and x.denominator == 1 and abs(x.numerator) < 10**15:
         return str(x.numerator)
     if isinstance(x, int) and not isinstance(x, bool) and abs(x) < 10**15:
         return str(x)
-    f = float(x)
+    try:
+        f = float(x)
+    except OverflowError:  # an exact number beyond the float range (10**400): from its own digits
+        from decimal import Context, Decimal
+
+        q = Fraction(x)
+        return format(Context(prec=digits).divide(Decimal(q.numerator), Decimal(q.denominator)).normalize(), "g")
     if f.is_integer() and abs(f) < 1e15:
         return str(int(f))
     return format(f, f".{digits}g")
@@ -671,7 +683,7 @@ def format_polynomial(coeffs, digits: int = TEXT_DIGITS, var: str = "s") -> str:
     >>> format_polynomial([0, 0])
     '0'
     """
-    if isinstance(coeffs, (str, bytes, Mapping)) or not hasattr(coeffs, "__iter__"):
+    if isinstance(coeffs, (str, bytes, Mapping, AbstractSet)) or not hasattr(coeffs, "__iter__"):  # a set has no order
         raise SpecError("coefficients", f"expected a list of numbers (lowest power first), got {describe(coeffs)}")
     values = list(coeffs)
     parts = []

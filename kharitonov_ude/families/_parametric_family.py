@@ -37,21 +37,22 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass, replace
 from fractions import Fraction
-from numbers import Real
 
 import numpy as np
 
 from .._errors import SpecError
-from .._validate import describe, quote, real_number
+from .._validate import describe, exact_number, quote, real_number
 from ._family import (
     KHARITONOV_SEGMENTS,
     PolynomialFamily,
     TestElement,
     check_degree_invariance,
+    clamp_member,
     is_special_multiplier,
     kharitonov_choice,
 )
 from ._interval import KHARITONOV_PATTERN
+from ._kinds import FAMILY_KIND, named_member, register_kind
 from ._parametric import ParametricPolynomial, check_names, from_terms
 
 __all__ = [
@@ -78,6 +79,10 @@ MAX_EDGE_PARAMETERS = 16
 # ----------------------------------------------------------------------------
 
 
+#: Most uncertain parameters whose box corners :func:`box_corners` lists (2^20, about a million).
+MAX_CORNER_PARAMETERS = 20
+
+
 def box_corners(box) -> list[list]:
     """The corners of a box of ``(lo, hi)`` pairs: each parameter with ``lo != hi`` at either end (a fixed
     one stays), the first free parameter varying slowest.
@@ -88,6 +93,9 @@ def box_corners(box) -> list[list]:
     [[0, 5, 2], [0, 5, 3], [1, 5, 2], [1, 5, 3]]
     """
     free = [j for j, (lo, hi) in enumerate(box) if lo != hi]
+    if len(free) > MAX_CORNER_PARAMETERS:  # a backstop: each analysis has its own, lower limit
+        raise SpecError("parameters", f"{len(free)} uncertain parameters make 2^{len(free)} box corners; "
+                        f"at most 2^{MAX_CORNER_PARAMETERS} are enumerated")
     out = []
     for bits in itertools.product((0, 1), repeat=len(free)):
         q = [lo for lo, _ in box]
@@ -120,7 +128,7 @@ def parameter_box(field: str, ranges) -> tuple[tuple[str, ...], tuple[float, ...
         if isinstance(r, (str, bytes, Mapping)) or not hasattr(r, "__len__") or len(r) != 2:
             raise SpecError(sub, f"expected a range [lo, hi], got {describe(r)}")
         lo, hi = real_number(f"{sub}[0]", r[0]), real_number(f"{sub}[1]", r[1])
-        if lo > hi:
+        if exact_number(sub, lo) > exact_number(sub, hi):
             raise SpecError(sub, f"reversed range: lower bound {lo!r} exceeds upper bound {hi!r}")
         names.append(name)
         lower.append(lo)
@@ -248,6 +256,8 @@ class ParametricFamily:
         return self.characteristic.degree
 
     gain_index = None
+    #: Decided by the mapping theorem, not by a finite test set.
+    is_mapping = True
 
     def polynomial(self, q) -> tuple[Fraction, ...]:
         """The member at ``q`` (floats taken exactly), lowest power first."""
@@ -266,8 +276,8 @@ class ParametricFamily:
         return self.characteristic.evaluate_batch(Q)
 
     def describe_member(self, q) -> dict:
-        """``{"parameters": {name: value}}``, as the JSON counterexample shows a member."""
-        return {"parameters": {n: float(x) for n, x in zip(self.names, q)}}
+        """``{"parameters": {name: value}}``, as the JSON counterexample shows a member (in the closed box)."""
+        return named_member(self, list(clamp_member(q, self.lower, self.upper)))
 
     def centre(self) -> tuple[float, ...]:
         return tuple((a + b) / 2 for a, b in zip(self.lower, self.upper))
@@ -289,6 +299,9 @@ class ParametricFamily:
             "reason": self.reason,
             "tests": [],
         }
+
+
+register_kind(ParametricFamily, FAMILY_KIND)
 
 
 # ----------------------------------------------------------------------------
@@ -415,8 +428,8 @@ def classify_family(characteristic: ParametricPolynomial, names, lower, upper, g
     'edges'
     """
     names = tuple(names)
-    lower = tuple(float(x) for x in lower)
-    upper = tuple(float(x) for x in upper)
+    lower = tuple(real_number("lower", x) for x in lower)  # floats that keep an exact bound exact
+    upper = tuple(real_number("upper", x) for x in upper)
     if groups is None:
         groups = [GKTGroup("p", (Fraction(1),), characteristic)]
     dependence = free_dependence(characteristic, lower, upper)
@@ -537,7 +550,7 @@ def _edges(fam: PolynomialFamily) -> PolynomialFamily:
     return replace(fam, method="edges", tests=tuple(tests), reason=(
         "the coefficients are affine in the parameters, some of which enter several coefficients: a polytope of "
         "polynomials, so by the edge theorem (Bartlett, Hollot & Lin 1988) its "
-        f"{len(poly.edges)} box edges decide"))
+        + ("one box edge decides" if len(poly.edges) == 1 else f"{len(poly.edges)} box edges decide")))
 
 
 def _lead_sign(field: str, poly: ParametricPolynomial, lower, upper, what: str) -> None:
@@ -561,16 +574,6 @@ def _lead_sign(field: str, poly: ParametricPolynomial, lower, upper, what: str) 
     if lo <= 0 <= hi:
         raise SpecError(field, f"the leading coefficient (of s^{m}) of {what} ranges over [{float(lo):.6g}, "
                         f"{float(hi):.6g}], which holds 0: the degree must be the same for every member")
-
-
-def exact_number(field: str, value) -> Fraction:
-    """A finite real number as the exact rational it is (floats exactly)."""
-    if isinstance(value, Fraction):
-        return value
-    if isinstance(value, bool) or not isinstance(value, Real):
-        raise SpecError(field, f"expected a number, got {describe(value)}")
-    x = real_number(field, value)
-    return Fraction(value) if isinstance(value, int) else Fraction(x)
 
 
 def lcm_denominator(values) -> int:

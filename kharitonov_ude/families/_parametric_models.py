@@ -38,20 +38,14 @@ from numbers import Real
 
 from .._errors import SpecError
 from .._validate import MAX_ORDER, describe, finite_coefficients, real_number, real_vector
+from ._kinds import COMMON, ModelKind, named_member, register_kind
 from ._model import IntervalPlant, ReferenceModel, UDEDesign
 from ._parametric import ParametricPolynomial, from_terms
-from ._parametric_family import (
-    GKTGroup,
-    ParametricFamily,
-    classify_family,
-    free_dependence,
-    over_names,
-    parameter_box,
-    substitute_fixed,
-)
+from ._parametric_family import (GKTGroup, ParametricFamily, classify_family, free_dependence, over_names,
+                                 parameter_box, substitute_fixed)
 
 __all__ = ["UncertainPolynomial", "ParametricPlantLoop", "ParametricUDEDesign", "polynomial_argument",
-           "is_parametric_model", "member_rows_in_T", "free_T_name"]
+           "member_rows_in_T", "free_T_name"]
 
 #: The paper's names of the four vertices of the UDE loop, by Kharitonov polynomial (in the paper's order).
 UDE_VERTEX_LABELS = {"K1": "P11", "K3": "P12", "K4": "P21", "K2": "P22"}
@@ -178,11 +172,6 @@ def member_rows_in_T(pc: ParametricPolynomial, q) -> tuple[tuple[Fraction, ...],
                 v *= x**e
         out[i][exps[-1]] += v
     return tuple(tuple(r) for r in out)
-
-
-def is_parametric_model(target) -> bool:
-    """Whether ``target`` is one of the models of this module."""
-    return isinstance(target, (UncertainPolynomial, ParametricPlantLoop, ParametricUDEDesign))
 
 
 # ----------------------------------------------------------------------------
@@ -323,8 +312,9 @@ class ParametricPlantLoop:
             if p.degree > MAX_ORDER + 1:
                 raise SpecError(field_name, f"degree {p.degree} is above the limit {MAX_ORDER + 1}")
         _check_used(names, [npl, dpl])
-        object.__setattr__(self, "controller_num", tuple(float(c) for c in nc.evaluate([])))
-        object.__setattr__(self, "controller_den", tuple(float(c) for c in dc.evaluate([])))
+        for key, p in (("num", nc), ("den", dc)):  # floats that keep the exact coefficients
+            object.__setattr__(self, f"controller_{key}", tuple(real_number(f"fixed_controller.{key}", c)
+                                                                for c in p.evaluate([])))
         object.__setattr__(self, "plant_num", npl)
         object.__setattr__(self, "plant_den", dpl)
         object.__setattr__(self, "parameters", {n: (lo, hi) for n, lo, hi in zip(names, lower, upper)})
@@ -467,7 +457,7 @@ class ParametricUDEDesign:
             if not exact_model:
                 raise SpecError("controller.b_nominal", f"the plant has degree {den.degree} in s, above the controller "
                                 f"order n = {n}: give the controller's model [controller] b_nominal and a")
-            b0 = float(num.evaluate(mid)[0] / den.evaluate(mid)[n])
+            b0 = real_number("controller.b_nominal", num.evaluate(mid)[0] / den.evaluate(mid)[n])
         else:
             b0 = real_number("controller.b_nominal", self.b_nominal)
             if b0 == 0 or (exact_model and (b0 > 0) != (lead_sign * num_sign > 0)):
@@ -492,14 +482,14 @@ class ParametricUDEDesign:
                 raise SpecError("controller.a", f"the plant has degree {den.degree} in s, above the controller order "
                                 f"n = {n}: give the controller's model [controller] a (and b_nominal)")
             c = den.evaluate(mid)
-            return tuple(float(x / c[n]) for x in c[:n])
+            return tuple(real_number("controller.a", x / c[n]) for x in c[:n])
         if isinstance(a, (str, ParametricPolynomial)):
             p = polynomial_argument("controller.a", a, ())
             c = p.evaluate([])
             if p.degree != n or c[-1] != 1:
                 raise SpecError("controller.a", f"expected the monic known part Pa(s) of degree n = {n} "
                                 f"(s^{n} + ...), got {p.to_text()}")
-            return tuple(float(x) for x in c[:n])
+            return tuple(real_number("controller.a", x) for x in c[:n])
         return real_vector("controller.a", a, n, "the controller order n = len(reference.am)")
 
     @classmethod
@@ -796,3 +786,13 @@ def _to_float(x: Fraction) -> float:
         return float(x)
     except OverflowError:
         return float("inf") if x > 0 else float("-inf")
+
+
+register_kind(UncertainPolynomial, ModelKind("parametric_polynomial", "parametric", "a polynomial in named parameters",
+              "parametric", ("polynomial", "parameters"), member_json=named_member))
+register_kind(ParametricPlantLoop, ModelKind("parametric_loop", "parametric", "a fixed controller around a plant in "
+              "named parameters", "parametric", ("fixed_controller", "interval_plant", "parameters"),
+              member_json=named_member))
+register_kind(ParametricUDEDesign, ModelKind("parametric_ude", "parametric", "a UDE design in physical parameters",
+              "parametric", ("plant", "reference", "controller", "parameters"), has_T=True, has_gains=True,
+              analyses=COMMON | {"t_range", "synthesis"}, member_json=named_member))

@@ -9,7 +9,7 @@ import warnings
 import numpy as np
 
 from .._errors import KharitonovWarning, SpecError
-from ..families._family import PolynomialFamily
+from ..families._kinds import counted
 from ._common import FAIL_COLOUR, legend_below, picture_family
 from ._rootcloud import plot_root_cloud
 from ._valuesets import plot_value_sets
@@ -44,7 +44,7 @@ def check_figure(target, samples: int = 1000, seed: int = 0, omegas=None, verdic
     from ..analysis._robust import check
 
     model, family = picture_family(target)
-    if not isinstance(family, PolynomialFamily):
+    if family.is_mapping:
         return _family_figure(model, samples, seed, verdict)
     if verdict is None:
         with warnings.catch_warnings():  # the verdict only titles the figure; callers report warnings themselves
@@ -79,9 +79,11 @@ def verdict_title(model, family, verdict) -> str:
     points = sum(1 for t in family.tests if not t.is_segment)
     segments = len(family.tests) - points
     edges = family.method == "edges"
-    parts = ([f"{points} test vertices"] if points else []) + (
-        [f"{segments} {'box edges' if edges else 'test segments'}"] if segments else [])
+    parts = ([counted(points, "test vertex", "test vertices")] if points else []) + (
+        [counted(segments, "box edge" if edges else "test segment")] if segments else [])
     if verdict.robustly_stable:
+        if points + segments == 1:  # "its one box edge is", not "all 1 box edges are"
+            return f"ROBUSTLY STABLE: its one {parts[0].split(' ', 1)[1]} is {stable}"
         return f"ROBUSTLY STABLE: all {' and '.join(parts)} are {stable}"
     bad_points = [v.name for v in verdict.vertices if not v.hurwitz]
     bad_segments = [s.name for s in verdict.segments if not s.hurwitz]
@@ -183,15 +185,21 @@ def check_plot_path(path, force: bool = False) -> str:
     Raises
     ------
     SpecError
-        ``path`` is a directory, exists and ``force`` is false, its folder does
-        not exist, or its extension is not an image type matplotlib writes.
+        ``path`` is empty, a directory, a FIFO, a device or a socket, exists
+        and ``force`` is false, its folder does not exist, or its extension is
+        not an image type matplotlib writes.
     """
     from matplotlib.backend_bases import FigureCanvasBase
+
+    from .._io import output_path_problem
 
     path = os.fspath(path)
     folder = os.path.dirname(os.path.abspath(path))
     if os.path.isdir(path):
         raise SpecError("path", f"{path} is a directory, expected an image file name")
+    problem = output_path_problem(path)  # empty, a FIFO, a device: refused even with force
+    if problem is not None:
+        raise SpecError("path", f"{path} {problem}" if path.strip() else problem)
     if os.path.lexists(path) and not force:
         raise SpecError("path", f"{path} already exists; pass force=True to overwrite it")
     if not os.path.isdir(folder):

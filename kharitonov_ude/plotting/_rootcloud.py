@@ -15,9 +15,7 @@ import numpy as np
 from .._errors import SpecError
 from .._validate import real_number
 from ..analysis._montecarlo import companion_roots, sample_members
-from ..families._family import PolynomialFamily
-from ..families._interval import IntervalPolynomial
-from ..families._model import UDEDesign
+from ..families._kinds import counted, is_kind
 from ..stability._regions import bilinear_matrix
 from ..stability._routh import is_hurwitz_rows  # the package's own arrays: an overflowed row is not Hurwitz
 from ._common import (
@@ -124,11 +122,9 @@ def _floats(p) -> tuple[float, ...]:
 
 def _test_polynomials(model, family):
     """The points drawn with markers and the segments drawn as root loci."""
-    if isinstance(model, UDEDesign):
+    if is_kind(model, "ude"):
         points = model.vertex_polynomials()  # P11 .. P22 (at b0 when the gain is uncertain)
-    elif isinstance(model, IntervalPolynomial) and family.domain == "continuous":
-        points = model.kharitonov()
-    else:
+    else:  # the test set's points (Kharitonov's K1..K4 for a continuous interval polynomial)
         points = {t.name: _floats(t.start) for t in family.tests if not t.is_segment}
     segments = {t.name: (_floats(t.start), _floats(t.end)) for t in family.tests if t.is_segment}
     return points, segments
@@ -220,7 +216,7 @@ def root_cloud_data(target, samples: int = 2000, seed: int = 0, *, alpha=None, T
 
     # the edge theorem's exact margins need a family affine in its parameters; a multilinear one
     # (the mapping theorem's) shows what its samples show
-    exact = isinstance(family, PolynomialFamily)
+    exact = not family.is_mapping
     for name, value in (("alpha", alpha), ("zeta", zeta)):
         if isinstance(value, str) and value == "exact" and not exact:
             raise SpecError(name, f"the exact value needs a family affine in its parameters (edge theorem), not "
@@ -261,9 +257,9 @@ def _what(data: RootCloud) -> tuple[str, str]:
         return "the 4 Kharitonov polynomials", "the interval polynomial"
     parts = []
     if n_points:
-        parts.append(f"{n_points} test vertices")
+        parts.append(counted(n_points, "test vertex", "test vertices"))
     if n_segments:
-        parts.append(f"{n_segments} {'box edges' if data.kind in ('interval', 'affine_polynomial') else 'test segments'}")
+        parts.append(counted(n_segments, "box edge" if data.kind in ("interval", "affine_polynomial") else "test segment"))
     tests = "the " + " and ".join(parts) if parts else "the test set"
     return tests, {"interval": "the interval polynomial", "interval_plant": r"$\delta = N_c N_p + D_c D_p$",
                    "affine_polynomial": "the polytope", "parametric": "the family in named parameters"}.get(

@@ -6,8 +6,11 @@ field by field; nothing in a file is evaluated.
 
 from __future__ import annotations
 
+import math
 import tomllib
 from dataclasses import dataclass
+from decimal import Decimal, localcontext
+from fractions import Fraction
 from importlib import resources
 from pathlib import Path
 
@@ -16,9 +19,10 @@ import os
 from .._errors import SpecError, SpecTypeError
 from ..families._affine import AffinePolynomial
 from ..families._interval import IntervalPolynomial
+from ..families._kinds import kind_of
 from ..families._loop import IntervalPlantLoop
 from ..families._model import IntervalPlant, UDEDesign
-from .._validate import describe, quote
+from .._validate import ExactFloat, describe, exact_float, quote
 
 __all__ = ["Spec", "parse_spec", "load_spec", "example", "example_names", "example_spec", "spec_text", "write_spec"]
 
@@ -93,14 +97,9 @@ class Spec:
 
     @property
     def kind(self) -> str:
-        """``"ude"``, ``"interval"``, ``"interval_plant"``, ``"affine_polynomial"`` or ``"parametric"``."""
-        if self.design is not None:
-            return "ude"
-        if self.family is not None:
-            return "interval"
-        if self.parametric is not None:
-            return "parametric"
-        return "interval_plant" if self.loop is not None else "affine_polynomial"
+        """``"ude"``, ``"interval"``, ``"interval_plant"``, ``"affine_polynomial"`` or ``"parametric"``: the
+        registered name of the kind of model it holds."""
+        return kind_of(self.target).name
 
     @property
     def target(self):
@@ -279,12 +278,34 @@ def parse_spec(text: str, name: str = "spec") -> Spec:
     if text.startswith("\ufeff"):  # a byte-order mark written by some editors
         text = text[1:]
     try:
-        data = tomllib.loads(text)
+        data = tomllib.loads(text, parse_float=spec_float)
     except tomllib.TOMLDecodeError as exc:  # its message ends with "(at line L, column C)"
         raise SpecError(name, f"malformed TOML: {exc}") from None
     except RecursionError:  # tomllib recurses once per nesting level of arrays and inline tables
         raise SpecError(name, "malformed TOML: arrays or inline tables nested too deeply") from None
+    except ValueError as exc:  # an integer of over 4300 digits (int()'s limit): not a number a spec means
+        raise SpecError(name, f"a number that cannot be read: {str(exc).split(';')[0]}") from None
     return spec_from_dict(data, name)
+
+
+def spec_float(text: str) -> float:
+    """A TOML float as the decimal it spells (``tomllib``'s ``parse_float``): ``0.1`` is ``1/10``.
+
+    The value is a float (numpy and the numeric paths see the nearest binary
+    one) that keeps the decimal for the exact paths (:func:`exact_float`).
+
+    Examples
+    --------
+    >>> from fractions import Fraction
+    >>> x = spec_float("0.1")
+    >>> x, Fraction(x), Fraction(float("0.1")) == Fraction(1, 10)
+    (0.1, Fraction(1, 10), False)
+    """
+    number = Decimal(text)  # tomllib has removed the underscores
+    x = float(number)
+    if not math.isfinite(x) or not number or number.adjusted() < -4000:  # nan, inf, beyond the float range
+        return x  # refused by the field's validator; -0.0 keeps its sign; a decimal far below the range is 0.0
+    return exact_float(Fraction(number))
 
 
 def load_spec(path) -> Spec:
@@ -317,8 +338,10 @@ def load_spec(path) -> Spec:
         raise SpecTypeError("path", f"expected a file name (str or os.PathLike), got {type(path).__name__}")
     path = Path(path)
     shown = quote_path(path)
+    from .._io import read_bounded
+
     try:
-        raw = path.read_bytes()
+        raw = read_bounded(path)  # refuses a device (/dev/zero) or a file over 1 MiB before reading it
     except FileNotFoundError:
         stem = path.name[:-5] if path.name.endswith(".toml") else path.name
         hint = f"; a built-in example of that name is example({stem!r})" if stem in example_names() else ""
@@ -385,7 +408,41 @@ def example(name: str):
 
 
 def _toml_list(values) -> str:
-    return "[" + ", ".join(repr(float(v)) for v in values) + "]"  # repr: the shortest text that reads back exactly
+    return "[" + ", ".join(toml_number(v) for v in values) + "]"
+
+
+def toml_number(value) -> str:
+    """A number as TOML text that :func:`parse_spec` reads back as the same float, and exactly when it can.
+
+    A float is written as the shortest decimal that gives it back (``repr``); an
+    :class:`~kharitonov_ude._validate.ExactFloat` whose value is a decimal of at most 40 digits as that decimal.
+
+    Examples
+    --------
+    >>> from kharitonov_ude._validate import real_number
+    >>> toml_number(0.1), toml_number(real_number("x", "0.10000000000000000001")), toml_number(2)
+    ('0.1', '0.10000000000000000001', '2.0')
+    """
+    if not isinstance(value, ExactFloat):
+        return repr(float(value))
+    exact, twos, fives = value.exact, 0, 0
+    den = exact.denominator
+    while den % 2 == 0:
+        den, twos = den // 2, twos + 1
+    while den % 5 == 0:
+        den, fives = den // 5, fives + 1
+    digits = max(twos, fives)
+    scaled = exact.numerator * 10**digits // exact.denominator
+    if den != 1 or len(str(abs(scaled))) > 40:  # not a finite decimal, or a long one: the nearest float
+        return repr(float(value))
+    with localcontext() as context:
+        context.prec = 50
+        return str(Decimal(scaled).scaleb(-digits))
+
+
+#: The kinds (registry keys) whose spec tables :func:`spec_text` writes.
+SPEC_WRITTEN = ("ude", "interval", "interval_plant", "affine_polynomial")
+SPEC_WRITTEN_TEXT = "a UDE design, an interval polynomial, a fixed-controller loop or an affine polytope"
 
 
 def spec_text(target, comment: str | None = None) -> str:
@@ -420,22 +477,25 @@ def spec_text(target, comment: str | None = None) -> str:
     """
     from .._validate import design_or_family
 
-    target = design_or_family("target", target)
+    kind = kind_of(design_or_family("target", target))  # the registry: which spec tables the kind writes
+    if kind.key not in SPEC_WRITTEN:
+        raise SpecTypeError("target", f"spec_text writes {SPEC_WRITTEN_TEXT}; {kind.display} is not written as a spec "
+                            "(write its tables by hand, as in docs/spec-format.md)")
     if comment is not None and not isinstance(comment, str):
         raise SpecTypeError("comment", f"expected a str or None, got {type(comment).__name__}")
     lines = [f"# {line}".rstrip() for line in comment.splitlines()] + [""] if comment else []
-    if isinstance(target, IntervalPolynomial):
+    if kind.key == "interval":
         lines += ["[interval_polynomial]", f"lower = {_toml_list(target.lower)}", f"upper = {_toml_list(target.upper)}"]
         if target.domain != "continuous":
             lines.append(f'domain = "{target.domain}"')
         return "\n".join(lines) + "\n"
-    if isinstance(target, IntervalPlantLoop):
+    if kind.key == "interval_plant":
         lines += ["[fixed_controller]", f"num = {_toml_list(target.controller_num)}",
                   f"den = {_toml_list(target.controller_den)}", "", "[interval_plant]",
                   f"num_lower = {_toml_list(target.num_lower)}", f"num_upper = {_toml_list(target.num_upper)}",
                   f"den_lower = {_toml_list(target.den_lower)}", f"den_upper = {_toml_list(target.den_upper)}"]
         return "\n".join(lines) + "\n"
-    if isinstance(target, AffinePolynomial):
+    if kind.key == "affine_polynomial":
         lines += ["[affine_polynomial]", f"constant = {_toml_list(target.constant)}"]
         if target.domain != "continuous":
             lines.append(f'domain = "{target.domain}"')
@@ -444,10 +504,8 @@ def spec_text(target, comment: str | None = None) -> str:
             lines += ["", f"[affine_polynomial.parameters.{key}]", f"range = {_toml_list((lo, hi))}",
                       f"coefficients = {_toml_list(coeffs)}"]
         return "\n".join(lines) + "\n"
-    if not isinstance(target, UDEDesign):
-        raise SpecTypeError("target", f"expected a model, got {type(target).__name__}")
-    plant, reference = target.plant, target.reference
-    b = _toml_list(plant.b) if isinstance(plant.b, tuple) else repr(plant.b)
+    plant, reference = target.plant, target.reference  # a UDE design
+    b = _toml_list(plant.b) if isinstance(plant.b, tuple) else toml_number(plant.b)
     lines += [
         "[plant]",
         f"a = {_toml_list(plant.a)}",
@@ -457,17 +515,17 @@ def spec_text(target, comment: str | None = None) -> str:
         "",
         "[reference]",
         f"am = {_toml_list(reference.am)}",
-        f"bm = {reference.bm!r}",
+        f"bm = {toml_number(reference.bm)}",
         "",
         "[controller]",
         f"k = {_toml_list(target.k)}",
     ]
     if target.T is not None:
-        lines.append(f"T = {target.T!r}")
+        lines.append(f"T = {toml_number(target.T)}")
     if not target.default_filter:
         lines += [f"filter_num = {_toml_list(target.filter_num)}", f"filter_den = {_toml_list(target.filter_den)}"]
     if plant.b_uncertain or target.b_nominal != plant.b_interval[0]:
-        lines.append(f"b_nominal = {target.b_nominal!r}")
+        lines.append(f"b_nominal = {toml_number(target.b_nominal)}")
     return "\n".join(lines) + "\n"
 
 

@@ -24,11 +24,13 @@ grid and no assumption that the set is one interval.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
+from collections.abc import Set as AbstractSet
 from dataclasses import dataclass, field
 from fractions import Fraction
-from numbers import Rational, Real
 
 from .._errors import SpecError
+from .._validate import exact_number  # the one number-to-Fraction conversion, re-exported
 from ..exact import _realroots as rr
 from ._routh import hurwitz_exact
 
@@ -54,28 +56,6 @@ __all__ = [
 # ----------------------------------------------------------------------------
 
 
-def exact_number(field_name: str, value) -> Fraction:
-    """A finite real number as the exact rational it represents (floats exactly, not rounded).
-
-    Examples
-    --------
-    >>> exact_number("T", 0.5), exact_number("T", 3)
-    (Fraction(1, 2), Fraction(3, 1))
-    """
-    if isinstance(value, bool):
-        raise SpecError(field_name, f"expected a number, got the boolean {str(value).lower()}")
-    if isinstance(value, Fraction):
-        return value
-    if isinstance(value, Rational):
-        return Fraction(int(value.numerator), int(value.denominator))
-    if isinstance(value, Real):
-        x = float(value)
-        if not math.isfinite(x):
-            raise SpecError(field_name, f"expected a finite number, got {x!r}")
-        return Fraction(x)
-    raise SpecError(field_name, f"expected a number, got {type(value).__name__} {value!r}")
-
-
 def exact_coefficients(field_name: str, values) -> list[Fraction]:
     """A non-empty list of finite numbers as exact rationals (lowest power first).
 
@@ -84,7 +64,7 @@ def exact_coefficients(field_name: str, values) -> list[Fraction]:
     >>> exact_coefficients("p", [1, 0.25])
     [Fraction(1, 1), Fraction(1, 4)]
     """
-    if isinstance(values, (str, bytes)) or not hasattr(values, "__len__"):
+    if isinstance(values, (str, bytes, Mapping, AbstractSet)) or not hasattr(values, "__len__"):  # keys, no order
         raise SpecError(field_name, f"expected a list of numbers (lowest power first), got {type(values).__name__}")
     out = [exact_number(f"{field_name}[{i}]", v) for i, v in enumerate(values)]
     if not out:
