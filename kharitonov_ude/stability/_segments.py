@@ -6,6 +6,11 @@ has no real eigenvalue in ``(-inf, 0]``, equivalently iff
 ``det H(p_l) = c_0(l) Delta_(m-1)(l)`` has no root in ``(0, 1)`` (the exact form
 used here, by root isolation).  Every edge, Kharitonov segment and GKT
 extremal segment of the package is decided by these two functions.
+
+:func:`point_verdicts` and :func:`segment_verdicts` are the one float-then-exact
+decision of the package for batches of exact points and segments (Hurwitz, or
+Schur through the bilinear map): the float Routh / Bialas test decides where it
+is sure, the exact test everywhere else.
 """
 
 from __future__ import annotations
@@ -15,23 +20,27 @@ from fractions import Fraction
 import numpy as np
 
 from ..exact import _realroots as rr
+from ..exact._poly import bilinear_image, pad, to_floats, trim
 from ._oneparam import affine_family, exact_coefficients, stable_pieces
-from ._routh import hurwitz_exact
+from ._routh import hurwitz_exact, hurwitz_float_verdicts
 
-__all__ = ["segment_is_stable", "segment_is_stable_exact", "bialas_float", "hurwitz_matrices"]
+__all__ = [
+    "segment_is_stable",
+    "segment_is_stable_exact",
+    "bialas_float",
+    "hurwitz_matrices",
+    "point_verdicts",
+    "segment_verdicts",
+]
 
 #: Margin by which the float Bialas test must be clear to be trusted.
 BIALAS_TOL = 1e-7
 
 
-def _pad(a: list, b: list) -> tuple[list, list]:
-    n = max(len(a), len(b))
-    return a + [Fraction(0)] * (n - len(a)), b + [Fraction(0)] * (n - len(b))
-
-
 def segment_is_stable_exact(p0: list[Fraction], p1: list[Fraction]) -> bool:
     """Exact segment test on rational coefficients (lowest power first)."""
-    p0, p1 = _pad(list(p0), list(p1))
+    n = max(len(p0), len(p1))
+    p0, p1 = pad(list(p0), n), pad(list(p1), n)
     if not (hurwitz_exact(p0) and hurwitz_exact(p1)):
         return False
     m = max(i for i, (a, b) in enumerate(zip(p0, p1)) if a != 0 or b != 0)
@@ -142,3 +151,137 @@ def bialas_float(P0: np.ndarray, P1: np.ndarray):
     return stable, stable | unstable
 
 
+
+
+def _float_rows(polys, m: int) -> tuple[np.ndarray, np.ndarray]:
+    """Float rows (padded to length ``m``, overflow to inf) and which rows are finite."""
+    rows = np.array([to_floats(p) + (0.0,) * (m - len(p)) for p in polys], dtype=float).reshape(len(polys), m)
+    with np.errstate(all="ignore"):
+        finite = np.all(np.isfinite(rows), axis=1)
+    return rows, finite
+
+
+def _schur_images(polys) -> list:
+    """The bilinear images, each of its own nominal degree; ``None`` where the degree drops (a root at -1)."""
+    out = []
+    for p in polys:
+        p = trim(tuple(p))
+        g = bilinear_image(p) if p else ()
+        out.append(g if g and g[-1] != 0 else None)
+    return out
+
+
+def point_verdicts(polys, discrete: bool = False) -> np.ndarray:
+    """Exact Hurwitz (``discrete``: Schur) verdicts of exact polynomials, float test first.
+
+    The float Routh test (:func:`hurwitz_float_verdicts`) decides where it is
+    sure; every row it leaves in doubt (near the boundary, overflowing to inf)
+    is decided exactly (:func:`hurwitz_exact`), so the answers are exact for the
+    rationals given.  A polynomial is Schur when the bilinear image of its own
+    degree (:func:`~kharitonov_ude.exact._poly.bilinear_image`) is Hurwitz of
+    that degree.
+
+    Parameters
+    ----------
+    polys : sequence of sequence of Fraction or int
+        Coefficients, lowest power first (lengths may differ).
+    discrete : bool
+        Roots in the open unit disc instead of the open left half plane.
+
+    Examples
+    --------
+    >>> point_verdicts([(6, 11, 6, 1), (1, 1, 1, 1), (1, 2, 1)]).tolist()  # (s+1)(s^2+1) is on the boundary
+    [True, False, True]
+    >>> from fractions import Fraction
+    >>> point_verdicts([(Fraction(1, 4), 0, 1), (1, 0, 1)], discrete=True).tolist()
+    [True, False]
+    """
+    polys = list(polys)
+    if not polys:
+        return np.zeros(0, dtype=bool)
+    if discrete:
+        images = _schur_images(polys)
+        out = np.zeros(len(polys), dtype=bool)
+        idx = [i for i, g in enumerate(images) if g is not None]
+        if idx:
+            out[idx] = point_verdicts([images[i] for i in idx])
+        return out
+    rows, finite = _float_rows(polys, max(len(p) for p in polys))
+    with np.errstate(all="ignore"):
+        verdict, confident = hurwitz_float_verdicts(np.where(finite[:, None], rows, 1.0))
+    confident &= finite
+    for i in np.flatnonzero(~confident):
+        verdict[i] = hurwitz_exact(list(polys[i]))
+    return verdict
+
+
+def segment_verdicts(pairs, discrete: bool = False, ends_stable: bool = False) -> np.ndarray:
+    """Exact verdicts of segments ``(1 - l) p0 + l p1``, ``0 <= l <= 1``, float test first.
+
+    Every member must be Hurwitz (``discrete``: Schur).  The float Bialas test
+    (:func:`bialas_float`) decides the pairs of one full degree where it is
+    sure; the rest go to :func:`segment_is_stable_exact`.  For Schur both ends
+    are mapped by the bilinear map of their common nominal degree (linear, so
+    the segment stays a segment); a sign change of its leading coefficient
+    ``(-1)^n p_l(-1)`` along the segment puts a root at ``z = -1``.
+
+    Parameters
+    ----------
+    pairs : sequence of (p0, p1)
+        Exact coefficients, lowest power first.
+    discrete : bool
+        Roots in the open unit disc instead of the open left half plane.
+    ends_stable : bool
+        The caller has checked that both ends are stable (skips that test).
+
+    Examples
+    --------
+    Both ends are Hurwitz, the midpoint ``s^2 + 1`` is not:
+
+    >>> segment_verdicts([((1, 2, 1), (1, -2, 1)), ((1, 2, 1), (2, 3, 1))]).tolist()
+    [False, True]
+    >>> segment_verdicts([((Fraction(1, 4), 0, 1), (Fraction(-1, 4), 0, 1))], discrete=True).tolist()
+    [True]
+    """
+    pairs = [(tuple(a), tuple(b)) for a, b in pairs]
+    out = np.zeros(len(pairs), dtype=bool)
+    if not pairs:
+        return out
+    if discrete:
+        mapped, idx = [], []
+        for i, (a, b) in enumerate(pairs):
+            a, b = trim(a), trim(b)
+            n = max(len(a), len(b)) - 1
+            if n < 0:
+                continue
+            g0, g1 = bilinear_image(a, n), bilinear_image(b, n)
+            if g0[-1] != 0 and g1[-1] != 0 and (g0[-1] > 0) == (g1[-1] > 0):
+                mapped.append((g0, g1))
+                idx.append(i)
+        if idx:
+            out[idx] = segment_verdicts(mapped, ends_stable=ends_stable)
+        return out
+    if not ends_stable:
+        ends = point_verdicts([p for pair in pairs for p in pair])
+        keep = [i for i in range(len(pairs)) if ends[2 * i] and ends[2 * i + 1]]
+        if len(keep) < len(pairs):
+            if keep:
+                out[keep] = segment_verdicts([pairs[i] for i in keep], ends_stable=True)
+            return out
+    m = max(max(len(a), len(b)) for a, b in pairs)
+    idx = [i for i, (a, b) in enumerate(pairs) if len(a) == len(b) == m and a[-1] != 0 and b[-1] != 0]
+    sure = np.zeros(len(pairs), dtype=bool)
+    if idx and m >= 2:
+        P0, f0 = _float_rows([pairs[i][0] for i in idx], m)
+        P1, f1 = _float_rows([pairs[i][1] for i in idx], m)
+        finite = f0 & f1
+        sign = np.sign(P0[:, -1:])
+        with np.errstate(all="ignore"):
+            stable, confident = bialas_float(np.where(finite[:, None], P0 * sign, 1.0),
+                                             np.where(finite[:, None], P1 * sign, 1.0))
+        for k, i in enumerate(idx):
+            if confident[k] and finite[k]:
+                out[i], sure[i] = stable[k], True
+    for i in np.flatnonzero(~sure):
+        out[i] = segment_is_stable_exact(list(pairs[i][0]), list(pairs[i][1]))
+    return out
