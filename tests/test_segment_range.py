@@ -497,14 +497,15 @@ def test_squarefree_part_in_l():
 def test_modular_gcd_and_sign_at_root():
     import sympy as sp
 
+    from kharitonov_ude.exact import _poly as kp
     from kharitonov_ude.exact import _realroots as rr
 
     x = sp.Symbol("x")
     rng = np.random.default_rng(9)
     for _ in range(25):
         g = [int(c) for c in rng.integers(-9, 10, size=int(rng.integers(2, 5)))] + [1]
-        a = rr._mul_int(g, [int(c) for c in rng.integers(-10**6, 10**6, size=int(rng.integers(2, 9)))])
-        b = rr._mul_int(g, [int(c) for c in rng.integers(-10**6, 10**6, size=int(rng.integers(2, 9)))])
+        a = kp.poly_mul(g, [int(c) for c in rng.integers(-10**6, 10**6, size=int(rng.integers(2, 9)))])
+        b = kp.poly_mul(g, [int(c) for c in rng.integers(-10**6, 10**6, size=int(rng.integers(2, 9)))])
         expected = sp.Poly(sp.gcd(sp.Poly(a[::-1], x), sp.Poly(b[::-1], x)), x).all_coeffs()[::-1]
         assert rr.gcd_int(a, b) == rr.int_primitive([int(c) for c in expected])
     # the sign of an integer polynomial at every real root of another, against floats and exact zeros

@@ -16,6 +16,7 @@ import math
 from fractions import Fraction
 
 from . import _exactpoly as xp
+from . import _poly as kp
 from . import _realroots as rr
 
 __all__ = [
@@ -40,35 +41,20 @@ __all__ = [
 # ----------------------------------------------------------------------------
 
 
-def _trim1(p: list[int]) -> list[int]:
-    p = list(p)
-    while p and p[-1] == 0:
-        p.pop()
-    return p
+def _trim1(p) -> list[int]:
+    return kp.trim(list(p))
 
 
 def _add(a: list[int], b: list[int]) -> list[int]:
-    if len(a) < len(b):
-        a, b = b, a
-    out = list(a)
-    for i, c in enumerate(b):
-        out[i] += c
-    return _trim1(out)
+    return kp.trim(list(kp.poly_add(a, b)))
 
 
 def _sub(a: list[int], b: list[int]) -> list[int]:
-    return _add(a, [-c for c in b])
+    return kp.trim(list(kp.poly_sub(a, b)))
 
 
 def _mul(a: list[int], b: list[int]) -> list[int]:
-    if not a or not b:
-        return []
-    out = [0] * (len(a) + len(b) - 1)
-    for i, x in enumerate(a):
-        if x:
-            for j, y in enumerate(b):
-                out[i + j] += x * y
-    return out
+    return list(kp.poly_mul(a, b))
 
 
 def _divexact(a: list[int], b: list[int]) -> list[int]:
@@ -80,10 +66,7 @@ def _divexact(a: list[int], b: list[int]) -> list[int]:
 
 
 def _eval(p: list[int], x: int) -> int:
-    v = 0
-    for c in reversed(p):
-        v = v * x + c
-    return v
+    return kp.poly_eval(p, x)
 
 
 # ----------------------------------------------------------------------------
@@ -179,10 +162,7 @@ def primitive_k(P: list[list[int]]) -> list[list[int]]:
                 break
     if len(g) > 1:
         P = [_divexact(row, g) if row else [] for row in P]
-    c = 0
-    for row in P:
-        for x in row:
-            c = math.gcd(c, x)
+    c = kp.integer_content([x for row in P for x in row])
     sign = -1 if P[-1][-1] < 0 else 1
     return [[sign * x // c for x in row] for row in P]
 
@@ -350,10 +330,7 @@ def unit_transform_l(P: list[list[int]], a: Fraction, w: Fraction) -> list[list[
             if c:
                 Q[t] = _addf(Q[t], [c * x for x in row])
     # ... reversed (y -> 1/y, times y^n) and shifted by 1 (y -> x + 1), Taylor shift in integers
-    den = 1
-    for row in Q:
-        for c in row:
-            den = den * Fraction(c).denominator // math.gcd(den, Fraction(c).denominator)
+    den = kp.denominator_lcm(c for row in Q for c in row)
     T = [[int(c * den) for c in row] for row in reversed(Q)]
     for i in range(n):
         for j in range(n - 1, i - 1, -1):
@@ -362,9 +339,4 @@ def unit_transform_l(P: list[list[int]], a: Fraction, w: Fraction) -> list[list[
 
 
 def _addf(a: list, b: list) -> list:
-    if len(a) < len(b):
-        a, b = b, a
-    out = list(a)
-    for i, c in enumerate(b):
-        out[i] += c
-    return out
+    return list(kp.poly_add(a, b))

@@ -1,40 +1,22 @@
-"""Exact polynomial arithmetic over the rationals.
+"""Euclidean algorithms on exact polynomials over the rationals: division, gcd, Sturm chains.
 
-Polynomials are lists of :class:`fractions.Fraction`, lowest power first
-(``p[i]`` multiplies ``s**i``), trimmed so that the last entry is non-zero;
-the zero polynomial is ``[]``.
+Polynomials are those of the kernel (:mod:`kharitonov_ude.exact._poly`),
+lowest power first (``p[i]`` multiplies ``s**i``), held here as lists because
+the algorithms below work in place, trimmed so that the last entry is
+non-zero; the zero polynomial is ``[]``.
 """
 
 from __future__ import annotations
 
-import math
 from fractions import Fraction
-from numbers import Rational, Real
 
-Poly = list[Fraction]
-
-
-def to_fraction(value) -> Fraction:
-    """Convert an int, float, Fraction or numpy scalar to a Fraction exactly.
-
-    A float converts to the rational it represents (no rounding to decimals).
-    """
-    if isinstance(value, Fraction):
-        return value
-    if isinstance(value, Rational):
-        return Fraction(int(value.numerator), int(value.denominator))
-    if isinstance(value, Real):
-        return Fraction(float(value))
-    # numpy scalars register as numbers.Real; anything else is refused.
-    raise TypeError(f"expected a real number, got {type(value).__name__}")
+from . import _poly as kp
+from ._poly import Poly, to_fraction  # noqa: F401  (to_fraction: the kernel's, kept here for old callers)
 
 
-def trim(p: Poly) -> Poly:
-    """Drop trailing (highest-power) zeros."""
-    p = list(p)
-    while p and p[-1] == 0:
-        p.pop()
-    return p
+def trim(p: Poly) -> list:
+    """Drop trailing (highest-power) zeros, as a new list."""
+    return kp.trim(list(p))
 
 
 def degree(p: Poly) -> int:
@@ -78,11 +60,7 @@ _GCD_PRIMES = (2**61 - 1, 2**31 - 1, 1_000_000_007)
 
 
 def _integer_multiple(p: Poly) -> list[int]:
-    den = 1
-    for c in p:
-        d = c.denominator
-        den = den * d // math.gcd(den, d)
-    return [int(c * den) for c in p]
+    return list(kp.scaled_integers(p)[0])
 
 
 def coprime_mod_p(a: Poly, b: Poly) -> bool:
@@ -194,7 +172,7 @@ def squarefree_factors(p: Poly) -> list[tuple[Poly, int]]:
 
 def zip_longest0(a: Poly, b: Poly):
     n = max(len(a), len(b))
-    return zip(list(a) + [Fraction(0)] * (n - len(a)), list(b) + [Fraction(0)] * (n - len(b)))
+    return zip(kp.pad(list(a), n), kp.pad(list(b), n))
 
 
 def count_real_roots_below_zero(p: Poly) -> int:

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 from fractions import Fraction
 
 from . import _exactpoly as xp
+from . import _poly as kp
 
 __all__ = [
     "RealRoot",
@@ -43,31 +44,19 @@ REFINE_RELATIVE = Fraction(1, 2**60)
 # ----------------------------------------------------------------------------
 
 
-def _trim(p):
-    p = list(p)
-    while p and p[-1] == 0:
-        p.pop()
-    return p
-
-
 def int_primitive(p) -> list[int]:
     """Integer polynomial with the same roots: denominators cleared, content
     removed, leading coefficient positive.  ``p`` may hold ints or Fractions."""
     if all(type(c) is int for c in p):  # the common case: no Fractions needed
-        ints = _trim(p)
+        ints = kp.trim(list(p))
         if not ints:
             return []
     else:
-        p = _trim([Fraction(c) for c in p])
+        p = kp.trim([Fraction(c) for c in p])
         if not p:
             return []
-        den = 1
-        for c in p:
-            den = den * c.denominator // math.gcd(den, c.denominator)
-        ints = [int(c * den) for c in p]
-    g = 0
-    for c in ints:
-        g = math.gcd(g, c)
+        ints = list(kp.scaled_integers(p)[0])
+    g = kp.integer_content(ints)
     ints = [c // g for c in ints]
     return [-c for c in ints] if ints[-1] < 0 else ints
 
@@ -80,10 +69,7 @@ def _coprime(a: list[int], b: list[int]) -> bool:
 
 
 def _content(p: list[int]) -> int:
-    g = 0
-    for c in p:
-        g = math.gcd(g, c)
-    return g
+    return kp.integer_content(p)
 
 
 def gcd_int(a, b) -> list[int]:
@@ -113,7 +99,7 @@ def gcd_int(a, b) -> list[int]:
             r = [c * lead for c in r]
             for i, bi in enumerate(b):
                 r[shift + i] -= coef * bi
-            r = _trim(r)
+            r = kp.trim(r)
         if not r:
             return int_primitive(b)
         g = _content(r)
@@ -164,8 +150,8 @@ def _primes():
 
 def _gcd_mod(x: list[int], y: list[int], p: int) -> list[int]:
     """Monic gcd of two polynomials modulo the prime ``p`` (``y`` non-zero mod ``p``)."""
-    x = _trim([c % p for c in x])
-    y = _trim([c % p for c in y])
+    x = kp.trim([c % p for c in x])
+    y = kp.trim([c % p for c in y])
     while y:
         inv = pow(y[-1], -1, p)
         dy = len(y) - 1
@@ -174,7 +160,7 @@ def _gcd_mod(x: list[int], y: list[int], p: int) -> list[int]:
             shift = len(x) - 1 - dy
             for i, c in enumerate(y):
                 x[shift + i] = (x[shift + i] - q * c) % p
-            x = _trim(x)
+            x = kp.trim(x)
         x, y = y, x
     inv = pow(x[-1], -1, p)
     return [c * inv % p for c in x]
@@ -192,7 +178,7 @@ def _divides(b: list[int], a: list[int]) -> bool:
         shift = len(r) - 1 - db
         for i, c in enumerate(b):
             r[shift + i] -= coef * c
-        r = _trim(r)
+        r = kp.trim(r)
         if not r:
             return True
     return not r
@@ -251,7 +237,7 @@ def divexact_int(a: list[int], b: list[int]) -> list[int]:
             q[shift] = coef
             for i, c in enumerate(b):
                 r[shift + i] -= coef * c
-            r = _trim(r)
+            r = kp.trim(r)
             if not r:
                 return int_primitive(q)
         # a remainder (b not primitive, or not a divisor): the rational path decides
@@ -276,15 +262,6 @@ def squarefree_int(p) -> list[int]:
     return divexact_int(p, g)
 
 
-def _mul_int(a: list[int], b: list[int]) -> list[int]:
-    out = [0] * (len(a) + len(b) - 1)
-    for i, x in enumerate(a):
-        if x:
-            for j, y in enumerate(b):
-                out[i + j] += x * y
-    return out
-
-
 def lcm_int(a, b) -> list[int]:
     """Least common multiple of two non-zero integer polynomials (primitive)."""
     a, b = int_primitive(a), int_primitive(b)
@@ -293,9 +270,9 @@ def lcm_int(a, b) -> list[int]:
     if len(b) <= 1:
         return a
     if _coprime(a, b):
-        return int_primitive(_mul_int(a, b))
+        return int_primitive(kp.poly_mul(a, b))
     g = gcd_int(a, b)
-    return int_primitive(_mul_int(a, divexact_int(b, g)))
+    return int_primitive(kp.poly_mul(a, divexact_int(b, g)))
 
 
 def sign_at(p, x: Fraction) -> int:
@@ -488,11 +465,7 @@ class RealRoot:
             if max(abs(self.lo), abs(self.hi)) > 2**1030:  # no float: do not refine for nothing
                 return math.inf if self.lo > 0 else -math.inf
             self.refine()
-        x = self.lo if self.lo == self.hi else (self.lo + self.hi) / 2
-        try:
-            return float(x)
-        except OverflowError:
-            return math.inf if x > 0 else -math.inf
+        return kp.to_float(self.lo if self.lo == self.hi else (self.lo + self.hi) / 2)
 
 
 def compare(root: RealRoot, x) -> int:
@@ -542,7 +515,7 @@ def sign_at_root(p, root: RealRoot) -> int:
     >>> sign_at_root([-141, 100], r), sign_at_root([-142, 100], r), sign_at_root([-4, 0, 2], r)
     (1, -1, 0)
     """
-    p = _trim([int(c) for c in p])
+    p = kp.trim([int(c) for c in p])
     if not p:
         return 0
     if len(p) == 1:
@@ -573,7 +546,7 @@ def may_have_roots_in(p, lower: Fraction | None, upper: Fraction | None) -> bool
     >>> may_have_roots_in([-2, 0, 1], Fraction(-1), Fraction(1))
     False
     """
-    p = _trim([int(c) for c in p])
+    p = kp.trim([int(c) for c in p])
     if len(p) <= 1:
         return False
     if lower is None and upper is None:
