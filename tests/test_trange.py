@@ -26,6 +26,7 @@ from kharitonov_ude import (
     is_hurwitz,
     parameter_range,
 )
+from kharitonov_ude.exact import _poly as kp
 from kharitonov_ude.exact import _realroots as rr
 from kharitonov_ude.cli._cli import main
 from kharitonov_ude.symbolic._symbolic_trange import solve_T_conditions, vertex_conditions
@@ -175,8 +176,10 @@ def test_input_errors():
         parameter_range([0, 0], [0])
     with pytest.raises(SpecError, match=r"N\[1\]"):
         parameter_range([1, 1], [0, float("nan")])
-    with pytest.raises(SpecError, match=r"D\[0\]"):
-        parameter_range(["1"], [1])
+    with pytest.raises(SpecError, match=r"D\[0\]: expected a number, got the string 'x'"):
+        parameter_range(["x"], [1])
+    # a decimal string is the decimal it spells (issue 18, item 4), like the number
+    assert parameter_range(["0.1", 1], [1]) == parameter_range([Fraction(1, 10), 1], [1])
     with pytest.raises(SpecError, match="upper"):
         parameter_range([1, 1], [1], lower=2, upper=1)
     with pytest.raises(SpecError, match="design"):
@@ -352,7 +355,7 @@ def test_coprime_basis_splits_shared_factors():
     def mul(*ps):
         out = [1]
         for p in ps:
-            out = rr._mul_int(out, p)
+            out = list(kp.poly_mul(out, p))
         return out
 
     a, b, c = [-1, 1], [-2, 1], [-3, 0, 1]  # q - 1, q - 2, q^2 - 3

@@ -26,10 +26,10 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from fractions import Fraction
-from numbers import Rational, Real
 
 from .._errors import SpecError
 from ..exact import _realroots as rr
+from ..exact._poly import denominator_lcm, pad, poly_eval, to_fraction
 from ._routh import hurwitz_exact
 
 __all__ = [
@@ -57,23 +57,15 @@ __all__ = [
 def exact_number(field_name: str, value) -> Fraction:
     """A finite real number as the exact rational it represents (floats exactly, not rounded).
 
+    The kernel's :func:`~kharitonov_ude.exact._poly.to_fraction` with the field
+    name first; Fractions, Decimals and decimal strings are read exactly too.
+
     Examples
     --------
-    >>> exact_number("T", 0.5), exact_number("T", 3)
-    (Fraction(1, 2), Fraction(3, 1))
+    >>> exact_number("T", 0.5), exact_number("T", 3), exact_number("T", "0.1")
+    (Fraction(1, 2), Fraction(3, 1), Fraction(1, 10))
     """
-    if isinstance(value, bool):
-        raise SpecError(field_name, f"expected a number, got the boolean {str(value).lower()}")
-    if isinstance(value, Fraction):
-        return value
-    if isinstance(value, Rational):
-        return Fraction(int(value.numerator), int(value.denominator))
-    if isinstance(value, Real):
-        x = float(value)
-        if not math.isfinite(x):
-            raise SpecError(field_name, f"expected a finite number, got {x!r}")
-        return Fraction(x)
-    raise SpecError(field_name, f"expected a number, got {type(value).__name__} {value!r}")
+    return to_fraction(value, field_name)
 
 
 def exact_coefficients(field_name: str, values) -> list[Fraction]:
@@ -90,13 +82,6 @@ def exact_coefficients(field_name: str, values) -> list[Fraction]:
     if not out:
         raise SpecError(field_name, "expected at least one coefficient, got an empty list")
     return out
-
-
-def _lcm_denominator(values) -> int:
-    den = 1
-    for x in values:
-        den = den * x.denominator // math.gcd(den, x.denominator)
-    return den
 
 
 @dataclass
@@ -127,13 +112,7 @@ class OneParameterFamily:
 
     def at(self, q: Fraction) -> list[Fraction]:
         """The member at ``q`` (exact coefficients, lowest power first)."""
-        out = []
-        for row in self.C:
-            v = Fraction(0)
-            for c in reversed(row):
-                v = v * q + c
-            out.append(v)
-        return out
+        return [poly_eval(row, q) for row in self.C]
 
     def stable_at(self, q: Fraction) -> bool:
         """Whether the member at the rational ``q`` is Hurwitz (exact)."""
@@ -150,7 +129,7 @@ def _delta_poly(Ci: list[list[int]], m: int, K: int) -> list[Fraction]:
     xs = list(range((m - 1) * K + 1))
     ys = []
     for q in xs:
-        c = [sum(a * q**k for k, a in enumerate(row)) for row in Ci]
+        c = [poly_eval(row, q) for row in Ci]
         H = [[(c[m - 2 * (j + 1) + (i + 1)] if 0 <= m - 2 * (j + 1) + (i + 1) <= m else 0) for j in range(m - 1)]
              for i in range(m - 1)]
         ys.append(rr.bareiss_det(H))
@@ -180,7 +159,7 @@ def polynomial_family(C, name: str = "") -> OneParameterFamily:
         raise SpecError(f"{prefix}C", "expected a non-empty list of coefficient rows")
     rows = [exact_coefficients(f"{prefix}C[{i}]", row) for i, row in enumerate(C)]
     K = max(len(r) for r in rows) - 1
-    rows = [r + [Fraction(0)] * (K + 1 - len(r)) for r in rows]
+    rows = [pad(r, K + 1) for r in rows]
     m = max((i for i, r in enumerate(rows) if any(r)), default=-1)
     if m < 0:
         raise SpecError(f"{prefix}C", "the zero polynomial for every q; nothing to decide")
@@ -196,7 +175,7 @@ def polynomial_family(C, name: str = "") -> OneParameterFamily:
     elif lead_deg > 1 and lead[0] == 0:
         fam.drops = frozenset({Fraction(0)})
     # Scale to integers (the roots in q do not change).
-    den = _lcm_denominator(x for r in rows for x in r)
+    den = denominator_lcm(x for r in rows for x in r)
     Ci = [[int(x * den) for x in r] for r in rows]
     candidates = [Ci[0], Ci[m]]
     if m >= 2:
@@ -220,8 +199,7 @@ def affine_family(D, N, name: str = "") -> OneParameterFamily:
     D = exact_coefficients(f"{prefix}D", D)
     N = exact_coefficients(f"{prefix}N", N)
     L = max(len(D), len(N))
-    D = D + [Fraction(0)] * (L - len(D))
-    N = N + [Fraction(0)] * (L - len(N))
+    D, N = pad(D, L), pad(N, L)
     if not any(D) and not any(N):
         raise SpecError(f"{prefix}D", "D + q N is the zero polynomial for every q; nothing to decide")
     return polynomial_family([[d, n] for d, n in zip(D, N)], name)

@@ -45,12 +45,12 @@ multiplicity above two (never met in the tests); both leave out one point.
 from __future__ import annotations
 
 import dataclasses
-import math
 from dataclasses import dataclass, field
 from fractions import Fraction
 
 from .._errors import SpecError
 from ..exact import _bivariate as bv
+from ..exact import _poly as kp
 from ..exact import _realroots as rr
 from ._oneparam import (
     ParameterRange,
@@ -70,29 +70,8 @@ __all__ = ["SegmentFamily", "segment_family", "segment_parameter_range"]
 DESCARTES_DEPTH = 12
 
 
-def _lcm(values) -> int:
-    den = 1
-    for x in values:
-        den = den * x.denominator // math.gcd(den, x.denominator)
-    return den
-
-
 def _add(a: list[int], b: list[int]) -> list[int]:
-    if len(a) < len(b):
-        a, b = b, a
-    out = list(a)
-    for i, c in enumerate(b):
-        out[i] += c
-    while out and out[-1] == 0:
-        out.pop()
-    return out
-
-
-def _horner(row, k: Fraction) -> Fraction:
-    v = Fraction(0)
-    for c in reversed(row):
-        v = v * k + c
-    return v
+    return kp.trim(list(kp.poly_add(a, b)))
 
 
 @dataclass(frozen=True)
@@ -149,8 +128,8 @@ class SegmentFamily:
     def ends_at(self, k: Fraction) -> tuple[list[Fraction], list[Fraction]]:
         """The two ends ``A(s, k)`` and ``A(s, k) + B(s, k)`` at a rational ``k`` (lowest power first)."""
         k = Fraction(k)
-        a = [_horner(row, k) for row in self.A]
-        b = [_horner(row, k) for row in self.B]
+        a = [kp.poly_eval(row, k) for row in self.A]
+        b = [kp.poly_eval(row, k) for row in self.B]
         return a, [x + y for x, y in zip(a, b)]
 
     def stable_at(self, k: Fraction, cache: dict | None = None) -> bool:
@@ -318,7 +297,7 @@ def segment_family(A, B, name: str = "") -> SegmentFamily:
     B_rows = [r[: K + 1] for r in B_rows[: m + 1]]
 
     # Integers (the roots in k do not change).
-    den = _lcm(x for r in A_rows + B_rows for x in r)
+    den = kp.denominator_lcm(x for r in A_rows + B_rows for x in r)
     Ai = [[int(x * den) for x in r] for r in A_rows]
     Bi = [[int(x * den) for x in r] for r in B_rows]
 
