@@ -12,6 +12,7 @@ from dataclasses import dataclass, replace
 from fractions import Fraction
 
 from .._errors import SpecError
+from ..exact._poly import exact_poly
 from .._validate import MAX_ORDER, quote, real_number, real_vector
 from ._family import MAX_EDGE_PARAMETERS, PolynomialFamily, TestElement, check_degree_invariance
 
@@ -124,11 +125,11 @@ class AffinePolynomial:
         return self._family if self._family is not None else self._build_family()
 
     def _build_family(self) -> PolynomialFamily:
-        A = tuple(Fraction(x) for x in self.constant)
+        A = exact_poly(self.constant, "constant")
         names = self.names
         lower = tuple(r[0] for r, _ in self.parameters.values())
         upper = tuple(r[1] for r, _ in self.parameters.values())
-        directions = tuple(tuple(Fraction(x) for x in cf) for _, cf in self.parameters.values())
+        directions = tuple(exact_poly(cf, f"parameters.{n}") for n, (_, cf) in self.parameters.items())
         top = check_degree_invariance("affine_polynomial", A, directions, lower, upper, "the polytope's polynomial")
         A = A[: top + 1]
         directions = tuple(d[: top + 1] for d in directions)

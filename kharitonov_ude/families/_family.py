@@ -26,7 +26,6 @@ decides it.  Coefficients are lowest power first and exact (``Fraction``).
 from __future__ import annotations
 
 import itertools
-import math
 from dataclasses import dataclass, field
 from fractions import Fraction
 
@@ -34,6 +33,7 @@ import numpy as np
 
 from .._errors import SpecError
 from ..exact import _exactpoly as xp
+from ..exact._poly import Poly, denominator_lcm, exact_poly, pad, poly_add, poly_mul, poly_scale  # noqa: F401
 from ..stability._routh import root_counts_exact
 
 __all__ = [
@@ -60,79 +60,9 @@ __all__ = [
 #: K1/K2 and K3/K4 are never needed (shared/notes/families-math.md, 1.1).
 KHARITONOV_SEGMENTS = (("K1", "K3"), ("K1", "K4"), ("K2", "K3"), ("K2", "K4"))
 
-Poly = tuple  # of Fraction, lowest power first
 
 #: Uncertain parameters above which the ``d 2^(d-1)`` edges of a box are too many to test one by one.
 MAX_EDGE_PARAMETERS = 16
-
-
-# ----------------------------------------------------------------------------
-# exact polynomial arithmetic on tuples of Fractions (the one exact representation)
-# ----------------------------------------------------------------------------
-
-
-def exact_poly(coeffs) -> Poly:
-    """Coefficients (numbers) as an exact tuple of Fractions, lowest power first.
-
-    Examples
-    --------
-    >>> exact_poly([1, 0.5])
-    (Fraction(1, 1), Fraction(1, 2))
-    """
-    return tuple(c if isinstance(c, Fraction) else Fraction(c) for c in coeffs)
-
-
-def poly_add(*polys) -> Poly:
-    """Exact sum of polynomials (lowest power first).
-
-    Examples
-    --------
-    >>> poly_add((1, 2), (0, 0, 3))
-    (Fraction(1, 1), Fraction(2, 1), Fraction(3, 1))
-    """
-    n = max((len(p) for p in polys), default=0)
-    out = [Fraction(0)] * n
-    for p in polys:
-        for i, c in enumerate(p):
-            out[i] += c
-    return tuple(out)
-
-
-def poly_mul(a, b) -> Poly:
-    """Exact product of two polynomials (lowest power first).
-
-    Examples
-    --------
-    >>> poly_mul((1, 1), (1, 1))
-    (Fraction(1, 1), Fraction(2, 1), Fraction(1, 1))
-    """
-    if not a or not b:
-        return ()
-    out = [Fraction(0)] * (len(a) + len(b) - 1)
-    for i, x in enumerate(a):
-        if x:
-            for j, y in enumerate(b):
-                out[i + j] += x * y
-    return tuple(out)
-
-
-def poly_scale(c, p) -> Poly:
-    """``c p`` exactly.
-
-    Examples
-    --------
-    >>> poly_scale(2, (1, 3))
-    (Fraction(2, 1), Fraction(6, 1))
-    """
-    c = Fraction(c)
-    return tuple(c * x for x in p)
-
-
-def _trim(p) -> list:
-    p = list(p)
-    while p and p[-1] == 0:
-        p.pop()
-    return p
 
 
 def is_special_multiplier(F) -> bool:
@@ -155,7 +85,7 @@ def is_special_multiplier(F) -> bool:
     >>> is_special_multiplier([0, 3, 3, 1])     # s (s^2 + 3 s + 3), for Gf = 1/(Ts+1)^3
     False
     """
-    F = xp.trim([Fraction(c) for c in F])
+    F = xp.trim(exact_poly(F, "multiplier"))
     if not F:
         raise SpecError("multiplier", "the zero polynomial")
     if len(F) == 1:
@@ -358,14 +288,11 @@ class PolynomialFamily:
         >>> [float(c) for c in fam.polynomial([1.5, 2.0])]
         [1.5, 2.0]
         """
-        q = [x if isinstance(x, Fraction) else Fraction(x) for x in q]
+        q = exact_poly(q, "q")
         r = Fraction(1) if self.gain_index is None else self.gain_nominal / q[self.gain_index]
         # sum_j q_j C_j in integers over one common denominator (Fraction arithmetic per term is slow)
         den_c, ints = self._integer_directions()
-        den_q = 1
-        for j, x in enumerate(q):
-            if j != self.gain_index and x:
-                den_q = den_q * x.denominator // math.gcd(den_q, x.denominator)
+        den_q = denominator_lcm(x for j, x in enumerate(q) if j != self.gain_index and x)
         acc = [0] * len(self.A)
         for j, (x, d) in enumerate(zip(q, ints)):
             if j == self.gain_index or not x or d is None:
@@ -383,10 +310,7 @@ class PolynomialFamily:
     def _integer_directions(self):
         cached = self.__dict__.get("_ints")
         if cached is None:
-            den = 1
-            for d in self.C:
-                for c in d:
-                    den = den * c.denominator // math.gcd(den, c.denominator)
+            den = denominator_lcm(c for d in self.C for c in d)
             ints = [None if not any(d) else [int(c * den) for c in d] for d in self.C]
             cached = (den, ints)
             object.__setattr__(self, "_ints", cached)
@@ -561,10 +485,3 @@ def check_degree_invariance(field_name: str, constant, directions, lower, upper,
             "which holds 0: the degree must be the same for every member",
         )
     return top
-
-
-def pad(p, n: int) -> Poly:
-    """``p`` padded with zeros (or trimmed of trailing zeros) to length ``n``."""
-    p = tuple(p)[:n] if len(p) > n and not any(tuple(p)[n:]) else tuple(p)
-    return p + (Fraction(0),) * (n - len(p))
-

@@ -9,6 +9,7 @@ from fractions import Fraction
 import numpy as np
 
 from .._errors import SpecError
+from ..exact._poly import exact_poly
 from .._validate import MAX_ORDER, real_number, real_vector
 
 __all__ = ["IntervalPolynomial", "KHARITONOV_PATTERN"]
@@ -162,7 +163,7 @@ class IntervalPolynomial:
         >>> IntervalPolynomial([1, 2, 1], [2, 3, 1]).family().method
         'vertices'
         """
-        from ._family import PolynomialFamily, TestElement, exact_poly
+        from ._family import PolynomialFamily, TestElement
 
         m = self.degree
         zero = (Fraction(0),) * (m + 1)

@@ -27,6 +27,16 @@ import numpy as np
 from fractions import Fraction
 
 from .._errors import KharitonovWarning, SpecError
+from ..exact._poly import (
+    bivariate_at,
+    bivariate_mul,
+    bivariate_pad,
+    bivariate_sub,
+    poly_add,
+    poly_mul,
+    to_float,
+    trim,
+)
 from .._validate import MAX_ORDER, describe, finite_coefficients, real_matrix, real_number, real_vector
 from ..stability._routh import is_hurwitz
 from ._family import (
@@ -46,55 +56,18 @@ _F_HINT = "one value per uncertain coefficient, n = len(plant.a)"
 VERTEX_NAMES = {"P11": "K1", "P12": "K3", "P21": "K4", "P22": "K2"}
 
 
+def _float_poly(p) -> tuple[float, ...]:
+    """Float coefficients without trailing zeros (one zero kept for the zero polynomial), as numpy's
+    ``polymul``/``polyadd`` give them; overflow gives inf (reported as a SpecError by the caller)."""
+    return tuple(float(c) for c in trim(p)) or (0.0,)
+
+
 def _pmul(a, b) -> tuple[float, ...]:
-    with np.errstate(over="ignore", invalid="ignore"):  # overflow is reported as a SpecError
-        return tuple(np.polynomial.polynomial.polymul(a, b).tolist())
+    return _float_poly(poly_mul(a, b))
 
 
 def _padd(a, b) -> tuple[float, ...]:
-    with np.errstate(over="ignore", invalid="ignore"):
-        return tuple(np.polynomial.polynomial.polyadd(a, b).tolist())
-
-
-def _to_float(x: Fraction) -> float:
-    try:
-        return float(x)
-    except OverflowError:
-        return float("inf") if x > 0 else float("-inf")
-
-
-def _mul2(a, b):
-    """Product of polynomials in (s, T): ``a[i][k]`` multiplies ``s^i T^k``."""
-    out = [[Fraction(0)] * (max(len(r) for r in a) + max(len(r) for r in b) - 1) for _ in range(len(a) + len(b) - 1)]
-    for i, ra in enumerate(a):
-        for k, x in enumerate(ra):
-            if x:
-                for j, rb in enumerate(b):
-                    for l, y in enumerate(rb):
-                        if y:
-                            out[i + j][k + l] += x * y
-    return out
-
-
-def _sub2(a, b):
-    n = max(len(a), len(b))
-    w = max(len(r) for r in list(a) + list(b))
-    out = [[Fraction(0)] * w for _ in range(n)]
-    for sign, p in ((1, a), (-1, b)):
-        for i, r in enumerate(p):
-            for k, x in enumerate(r):
-                out[i][k] += sign * x
-    return out
-
-
-def _pad2(a, m: int):
-    w = max(len(r) for r in a)
-    rows = [list(r) + [Fraction(0)] * (w - len(r)) for r in a]
-    return tuple(tuple(r) for r in rows[:m]) + tuple((Fraction(0),) * w for _ in range(m - len(rows)))
-
-
-def _at_T(a, T: Fraction) -> tuple[Fraction, ...]:
-    return tuple(sum((x * T**k for k, x in enumerate(r) if x), Fraction(0)) for r in a)
+    return _float_poly(poly_add(a, b))
 
 
 def _check_filter(num, den) -> tuple[tuple[float, ...], tuple[float, ...]]:
@@ -389,20 +362,20 @@ class UDEDesign:
         """
         parts = self.pc_parts_in_T()
         T = Fraction(self._require_T(T))
-        return tuple(_at_T(p, T) for p in parts[:2]) + (tuple(_at_T(c, T) for c in parts[2]),)
+        return tuple(bivariate_at(p, T) for p in parts[:2]) + (tuple(bivariate_at(c, T) for c in parts[2]),)
 
     def pc_parts_in_T(self):
         """``(A, B, C)`` of :meth:`pc_parts` as polynomials in ``s`` and ``T``: ``X[i][k]`` multiplies ``s^i T^k``."""
         Df = [[Fraction(0)] * i + [Fraction(c)] for i, c in enumerate(self.filter_den)]
         Nf = [[Fraction(0)] * i + [Fraction(c)] for i, c in enumerate(self.filter_num)]
-        D = _sub2(Df, Nf)
+        D = bivariate_sub(Df, Nf)
         pmpk = [[Fraction(a) + Fraction(k)] for a, k in zip(self.reference.am, self.k)] + [[Fraction(1)]]
         pa = [[Fraction(a)] for a in self.plant.a] + [[Fraction(1)]]
-        A = _mul2(Df, pmpk)
-        B = _mul2(D, pa)
-        C = tuple(_mul2(D, [[Fraction(0)]] * j + [[Fraction(1)]]) for j in range(self.n))
+        A = bivariate_mul(Df, pmpk)
+        B = bivariate_mul(D, pa)
+        C = tuple(bivariate_mul(D, [[Fraction(0)]] * j + [[Fraction(1)]]) for j in range(self.n))
         m = len(A)
-        return _pad2(A, m), _pad2(B, m), tuple(_pad2(c, m) for c in C)
+        return bivariate_pad(A, m), bivariate_pad(B, m), tuple(bivariate_pad(c, m) for c in C)
 
     def multiplier_is_special(self) -> bool:
         """Whether ``Df - Nf`` has the generalized Kharitonov theorem's special form (vertices suffice)."""
@@ -498,7 +471,7 @@ class UDEDesign:
         T = self._require_T(T)
         for t in tests:  # sums of finite floats can still overflow: refuse here, not as inf in a verdict
             for p in (t.start, t.end or ()):
-                finite_coefficients("controller.T", f"Pc(s) with T = {T!r}", [_to_float(c) for c in p])
+                finite_coefficients("controller.T", f"Pc(s) with T = {T!r}", [to_float(c) for c in p])
         return replace(fam, method=method, reason=reason, tests=tuple(tests))
 
     def pc(self, f, T: float | None = None, b=None) -> tuple[float, ...]:
@@ -521,7 +494,7 @@ class UDEDesign:
             if fj:
                 q = r * Fraction(fj)
                 out = [x + q * y for x, y in zip(out, c)]
-        pc = tuple(_to_float(c) for c in out)
+        pc = tuple(to_float(c) for c in out)
         return finite_coefficients("controller.T", f"Pc(s) with T = {T!r}", pc)
 
     def pc_batch(self, f: np.ndarray, T: float | None = None) -> np.ndarray:

@@ -6,11 +6,10 @@ needs it.  Floats become the exact rationals they represent.
 
 from __future__ import annotations
 
-from fractions import Fraction
-
 import sympy as sp
 
 from .._errors import SpecError
+from ..exact._poly import to_fraction
 from ..families._model import UDEDesign
 from ..stability._routh import hurwitz_matrix
 from .._validate import coefficients, ude_design
@@ -22,10 +21,17 @@ T = sp.Symbol("T", positive=True)
 
 
 def exact(value):
-    """A number as an exact sympy Rational (a float as the binary rational it is)."""
+    """A number as an exact sympy Rational (a float as the binary rational it is), via the kernel's
+    :func:`~kharitonov_ude.exact._poly.to_fraction`.
+
+    Examples
+    --------
+    >>> exact(0.5), exact("0.1"), exact(3)
+    (1/2, 1/10, 3)
+    """
     if isinstance(value, sp.Basic):
         return value
-    f = Fraction(value)
+    f = to_fraction(value)
     return sp.Rational(f.numerator, f.denominator)
 
 
