@@ -26,6 +26,8 @@ from decimal import Decimal
 from fractions import Fraction
 from numbers import Rational, Real
 
+import itertools
+
 from .._errors import SpecError
 
 __all__ = [
@@ -51,6 +53,7 @@ __all__ = [
     "bivariate_sub",
     "bivariate_pad",
     "bivariate_at",
+    "box_corners",
 ]
 
 #: The one polynomial type: a tuple of Fractions (or ints), lowest power first.
@@ -492,3 +495,31 @@ def bivariate_at(a, T) -> Poly:
     (Fraction(3, 2), Fraction(1, 1))
     """
     return tuple(poly_eval(r, T) for r in a)
+
+
+# ----------------------------------------------------------------------------
+# boxes
+# ----------------------------------------------------------------------------
+
+
+def box_corners(box) -> list[list]:
+    """The corners of a box of ``(lo, hi)`` pairs: each parameter with ``lo != hi`` at either end (a fixed
+    one stays), the first free parameter varying slowest.
+
+    The one corner enumerator of the package: the order is the binary count
+    over the free parameters, which the edge lists (corner ``a`` to ``a | bit``)
+    rely on.
+
+    Examples
+    --------
+    >>> box_corners([(0, 1), (5, 5), (2, 3)])
+    [[0, 5, 2], [0, 5, 3], [1, 5, 2], [1, 5, 3]]
+    """
+    free = [j for j, (lo, hi) in enumerate(box) if lo != hi]
+    out = []
+    for bits in itertools.product((0, 1), repeat=len(free)):
+        q = [lo for lo, _ in box]
+        for bit, j in zip(bits, free):
+            q[j] = box[j][1] if bit else box[j][0]
+        out.append(q)
+    return out

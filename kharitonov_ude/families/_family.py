@@ -25,7 +25,6 @@ decides it.  Coefficients are lowest power first and exact (``Fraction``).
 
 from __future__ import annotations
 
-import itertools
 from dataclasses import dataclass, field
 from fractions import Fraction
 
@@ -33,7 +32,7 @@ import numpy as np
 
 from .._errors import SpecError
 from ..exact import _exactpoly as xp
-from ..exact._poly import Poly, denominator_lcm, exact_poly, pad, poly_add, poly_mul, poly_scale  # noqa: F401
+from ..exact._poly import Poly, box_corners, denominator_lcm, exact_poly, pad, poly_add, poly_mul, poly_scale  # noqa: F401
 from ..stability._routh import root_counts_exact
 
 __all__ = [
@@ -410,13 +409,7 @@ class PolynomialFamily:
                 "family", f"the edge theorem tests the d 2^(d-1) edges of the box; d = {len(free)} uncertain "
                 f"parameters is above the limit {max_dimension}",
             )
-        members = []
-        for bits in itertools.product((0, 1), repeat=len(free)):
-            q = list(self.lower)
-            for bit, j in zip(bits, free):
-                if bit:
-                    q[j] = self.upper[j]
-            members.append(tuple(q))
+        members = [tuple(q) for q in box_corners(list(zip(self.lower, self.upper)))]
         d = len(free)
         edges = [(a, a | (1 << (d - 1 - k))) for a in range(2**d) for k in range(d) if not a & (1 << (d - 1 - k))]
         corners = tuple(self.polynomial(q) for q in members)

@@ -42,6 +42,7 @@ from numbers import Real
 import numpy as np
 
 from .._errors import SpecError
+from ..exact._poly import box_corners  # noqa: F401  (the one corner enumerator; imported from here by others)
 from .._validate import describe, quote, real_number
 from ._family import (
     KHARITONOV_SEGMENTS,
@@ -76,25 +77,6 @@ MAX_EDGE_PARAMETERS = 16
 # ----------------------------------------------------------------------------
 # parameter boxes
 # ----------------------------------------------------------------------------
-
-
-def box_corners(box) -> list[list]:
-    """The corners of a box of ``(lo, hi)`` pairs: each parameter with ``lo != hi`` at either end (a fixed
-    one stays), the first free parameter varying slowest.
-
-    Examples
-    --------
-    >>> box_corners([(0, 1), (5, 5), (2, 3)])
-    [[0, 5, 2], [0, 5, 3], [1, 5, 2], [1, 5, 3]]
-    """
-    free = [j for j, (lo, hi) in enumerate(box) if lo != hi]
-    out = []
-    for bits in itertools.product((0, 1), repeat=len(free)):
-        q = [lo for lo, _ in box]
-        for bit, j in zip(bits, free):
-            q[j] = box[j][1] if bit else box[j][0]
-        out.append(q)
-    return out
 
 
 def parameter_box(field: str, ranges) -> tuple[tuple[str, ...], tuple[float, ...], tuple[float, ...]]:
