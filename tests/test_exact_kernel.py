@@ -207,3 +207,14 @@ def test_segment_verdicts_ends_and_schur():
     f = lambda a4: tuple(kp.exact_poly(["-0.028", "-0.127", "-0.118", "0.868", a4, 1]))
     assert point_verdicts([f("0.012"), f("0.404")], discrete=True).tolist() == [True, True]
     assert segment_verdicts([(f("0.012"), f("0.404"))], discrete=True).tolist() == [False]
+
+
+def test_float_inputs_are_the_rationals_they_represent():
+    # c0 + c1 s + s^2 + s^3 is Hurwitz iff c1 > c0 (Routh).  (s + 1)(s^2 + 1) is on the boundary; the float
+    # 0.1 is a little above 1/10, so c1 = 0.1 > c0 = 1/10 is Hurwitz and the reverse is not, though the
+    # float test sees c1 - c0 = 0 in both
+    assert point_verdicts([(1.0, 1.0, 1.0, 1.0), (0.1, 0.1, 1.0, 1.0)]).tolist() == [False, False]
+    assert Fraction(0.1) > Fraction(1, 10)
+    assert point_verdicts([(Fraction(1, 10), 0.1, 1, 1), (0.1, Fraction(1, 10), 1, 1)]).tolist() == [True, False]
+    assert segment_verdicts([((1.0, 2.0, 1.0), (1.0, -2.0, 1.0)), ((1.0, 2.0, 1.0), (2.0, 3.0, 1.0))],
+                            ends_stable=False).tolist() == [False, True]

@@ -484,7 +484,7 @@ def compare(root: RealRoot, x) -> int:
 def _affine_image(p: list[int], a: Fraction, w: Fraction) -> list[int]:
     """Integer coefficients of ``c p(a + w x)`` for some ``c > 0`` (same signs, same roots)."""
     a, w = Fraction(a), Fraction(w)
-    den = a.denominator * w.denominator // math.gcd(a.denominator, w.denominator)
+    den = kp.denominator_lcm((a, w))
     P, W = int(a * den), int(w * den)
     # Horner in integers: den^d p((P + W x) / den) = R_0, R_i = R_(i+1) (P + W x) + p_i den^(d-i)
     d = len(p) - 1

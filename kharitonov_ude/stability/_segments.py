@@ -183,8 +183,9 @@ def point_verdicts(polys, discrete: bool = False) -> np.ndarray:
 
     Parameters
     ----------
-    polys : sequence of sequence of Fraction or int
-        Coefficients, lowest power first (lengths may differ).
+    polys : sequence of sequence of Fraction, int or float
+        Coefficients, lowest power first (lengths may differ); floats are
+        the rationals they represent.
     discrete : bool
         Roots in the open unit disc instead of the open left half plane.
 
@@ -228,7 +229,8 @@ def segment_verdicts(pairs, discrete: bool = False, ends_stable: bool = False) -
     Parameters
     ----------
     pairs : sequence of (p0, p1)
-        Exact coefficients, lowest power first.
+        Coefficients, lowest power first: Fractions, ints, or floats (the
+        rationals they represent).
     discrete : bool
         Roots in the open unit disc instead of the open left half plane.
     ends_stable : bool
