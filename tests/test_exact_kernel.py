@@ -218,3 +218,20 @@ def test_float_inputs_are_the_rationals_they_represent():
     assert point_verdicts([(Fraction(1, 10), 0.1, 1, 1), (0.1, Fraction(1, 10), 1, 1)]).tolist() == [True, False]
     assert segment_verdicts([((1.0, 2.0, 1.0), (1.0, -2.0, 1.0)), ((1.0, 2.0, 1.0), (2.0, 3.0, 1.0))],
                             ends_stable=False).tolist() == [False, True]
+
+
+def test_caller_floats_give_the_same_verdicts():
+    # rows scaled by powers of two (as the decay-rate shift's rows_to_float does) and one row marked unfaithful:
+    # the answers are those of the exact polynomials
+    polys = [(6, 11, 6, 1), (1, 1, 1, 1), (1, -1, 1, 1), (Fraction(1, 10), 0.1, 1, 1)]
+    F = np.array([[float(c) * 2.0**-40 for c in p] for p in polys])
+    ok = np.array([True, True, True, False])
+    assert point_verdicts(polys, floats=(F, ok)).tolist() == point_verdicts(polys).tolist() == [True, False, False, True]
+    # Hurwitz ends; on the first segment Delta_2(l) = (7 - 3l)^2 - (8 + l)(6 - 5l) = 1 - 8l + 14l^2 < 0
+    # for l in ((4 - sqrt 2)/14, (4 + sqrt 2)/14); on the second only the leading coefficient moves
+    pairs = [((6, 7, 7, 8), (1, 4, 4, 9)), ((6, 11, 6, 1), (6, 11, 6, 2))]
+    P0 = np.array([[float(c) for c in a] for a, _ in pairs]) * 8.0
+    P1 = np.array([[float(c) for c in b] for _, b in pairs]) * 8.0
+    for ok in ([True, True], [False, True]):
+        assert segment_verdicts(pairs, floats=(P0, P1, np.array(ok))).tolist() == [False, True]
+    assert segment_verdicts(pairs).tolist() == [False, True]

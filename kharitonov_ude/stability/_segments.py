@@ -171,7 +171,7 @@ def _schur_images(polys) -> list:
     return out
 
 
-def point_verdicts(polys, discrete: bool = False) -> np.ndarray:
+def point_verdicts(polys, discrete: bool = False, floats=None) -> np.ndarray:
     """Exact Hurwitz (``discrete``: Schur) verdicts of exact polynomials, float test first.
 
     The float Routh test (:func:`hurwitz_float_verdicts`) decides where it is
@@ -188,6 +188,12 @@ def point_verdicts(polys, discrete: bool = False) -> np.ndarray:
         the rationals they represent.
     discrete : bool
         Roots in the open unit disc instead of the open left half plane.
+    floats : (ndarray, ndarray of bool), optional
+        The caller's own float rows ``(N, m + 1)`` (each any positive
+        multiple of its polynomial, e.g. scaled to avoid overflow) and which
+        rows are faithful (converted without overflow or underflow); the
+        exact polynomials are then read only where the float test is in
+        doubt.  Hurwitz only.
 
     Examples
     --------
@@ -200,6 +206,16 @@ def point_verdicts(polys, discrete: bool = False) -> np.ndarray:
     polys = list(polys)
     if not polys:
         return np.zeros(0, dtype=bool)
+    if floats is not None:
+        rows, finite = floats
+        rows = np.asarray(rows, dtype=float)
+        with np.errstate(all="ignore"):
+            finite = np.asarray(finite, dtype=bool) & np.all(np.isfinite(rows), axis=1)
+            verdict, confident = hurwitz_float_verdicts(np.where(finite[:, None], rows, 1.0))
+        confident &= finite
+        for i in np.flatnonzero(~confident):
+            verdict[i] = hurwitz_exact(list(polys[i]))
+        return verdict
     if discrete:
         images = _schur_images(polys)
         out = np.zeros(len(polys), dtype=bool)
@@ -216,7 +232,7 @@ def point_verdicts(polys, discrete: bool = False) -> np.ndarray:
     return verdict
 
 
-def segment_verdicts(pairs, discrete: bool = False, ends_stable: bool = False) -> np.ndarray:
+def segment_verdicts(pairs, discrete: bool = False, ends_stable: bool = False, floats=None) -> np.ndarray:
     """Exact verdicts of segments ``(1 - l) p0 + l p1``, ``0 <= l <= 1``, float test first.
 
     Every member must be Hurwitz (``discrete``: Schur).  The float Bialas test
@@ -235,6 +251,10 @@ def segment_verdicts(pairs, discrete: bool = False, ends_stable: bool = False) -
         Roots in the open unit disc instead of the open left half plane.
     ends_stable : bool
         The caller has checked that both ends are stable (skips that test).
+    floats : (ndarray, ndarray, ndarray of bool), optional
+        The caller's own float rows of the starts and the ends (one positive
+        scaling per pair: the same for both ends) and which pairs are
+        faithful; implies ``ends_stable``.  Hurwitz only.
 
     Examples
     --------
@@ -248,6 +268,20 @@ def segment_verdicts(pairs, discrete: bool = False, ends_stable: bool = False) -
     pairs = [(tuple(a), tuple(b)) for a, b in pairs]
     out = np.zeros(len(pairs), dtype=bool)
     if not pairs:
+        return out
+    if floats is not None:
+        P0, P1, ok = (np.asarray(x) for x in floats)
+        sure = np.zeros(len(pairs), dtype=bool)
+        if P0.shape[1] >= 2:
+            with np.errstate(all="ignore"):
+                ok = ok.astype(bool) & np.all(np.isfinite(P0), axis=1) & np.all(np.isfinite(P1), axis=1)
+                sign = np.sign(P0[:, -1:])
+                stable, confident = bialas_float(np.where(ok[:, None], P0 * sign, 1.0),
+                                                 np.where(ok[:, None], P1 * sign, 1.0))
+            sure = confident & ok & (P0[:, -1] != 0) & (P1[:, -1] != 0)
+            out[sure] = stable[sure]
+        for i in np.flatnonzero(~sure):
+            out[i] = segment_is_stable_exact(list(pairs[i][0]), list(pairs[i][1]))
         return out
     if discrete:
         mapped, idx = [], []
