@@ -106,17 +106,32 @@ def test_to_fraction_floats_are_the_binary_value(x):
     assert f == Fraction(x) and float(f) == x and kp.to_float(f) == x
 
 
-@pytest.mark.parametrize("text, value", [("0.1", Fraction(1, 10)), ("-1e-3", Fraction(-1, 1000)), (" 1/3 ", Fraction(1, 3)),
-                                         ("1_000", Fraction(1000)), (Decimal("0.30"), Fraction(3, 10)),
-                                         (np.int64(7), Fraction(7)), (np.float64(0.5), Fraction(1, 2))])
+class _KeepsExact(float):
+    """A float that reports an exact value through as_integer_ratio (as the spec reader's decimals do)."""
+
+    def as_integer_ratio(self):
+        return (1, 10)
+
+
+@pytest.mark.parametrize("text, value", [("0.1", Fraction(1, 10)), (" -1e-3 ", Fraction(-1, 1000)),
+                                         (".5", Fraction(1, 2)),
+                                         ("-2.5E+2", Fraction(-250)), (Decimal("0.30"), Fraction(3, 10)),
+                                         (np.int64(7), Fraction(7)), (np.float64(0.5), Fraction(1, 2)),
+                                         (np.float32(0.25), Fraction(1, 4)), (_KeepsExact(0.1), Fraction(1, 10)),
+                                         (10**400, Fraction(10**400))])
 def test_to_fraction_decimals_strings_numpy(text, value):
     assert kp.to_fraction(text) == value
 
 
-@pytest.mark.parametrize("bad", [True, "abc", "1/0", float("nan"), float("inf"), Decimal("NaN"), None, [1]])
-def test_to_fraction_refuses_with_the_field_name(bad):
-    with pytest.raises(SpecError, match="^plant.a: "):
+@pytest.mark.parametrize("bad, words", [(True, "the boolean true"), ("abc", "the string 'abc'"), ("1/10", "the string"),
+                                        ("1_0", "the string"), ("nan", "the string"), ("0x1p-3", "the string"),
+                                        (float("nan"), "finite"), (float("inf"), "finite"), (Decimal("NaN"), "finite"),
+                                        ("1e999999999", "float range"), (Decimal("1e-999999"), "magnitude above"),
+                                        (None, "None"), ([1], "a list of 1 item"), ({}, "a table")])
+def test_to_fraction_refuses_with_the_field_name(bad, words):
+    with pytest.raises(SpecError, match="^plant.a: ") as info:
         kp.to_fraction(bad, "plant.a")
+    assert words in info.value.problem and "\n" not in str(info.value)
 
 
 def test_to_float_overflow():
@@ -204,7 +219,7 @@ def test_segment_verdicts_ends_and_schur():
     assert segment_verdicts([((-q, 0, 1), (q, 0, 1)), ((q, 1, 1), (q, -1, 1))], discrete=True).tolist() == [True, True]
     # families-math note, section 3.3 (b), also the example of segment_is_schur: Schur corners, the edge
     # a4 in [0.012, 0.404] is not Schur throughout (exact decimals)
-    f = lambda a4: tuple(kp.exact_poly(["-0.028", "-0.127", "-0.118", "0.868", a4, 1]))
+    f = lambda a4: kp.exact_poly(["-0.028", "-0.127", "-0.118", "0.868", a4, 1])
     assert point_verdicts([f("0.012"), f("0.404")], discrete=True).tolist() == [True, True]
     assert segment_verdicts([(f("0.012"), f("0.404"))], discrete=True).tolist() == [False]
 
@@ -226,7 +241,8 @@ def test_caller_floats_give_the_same_verdicts():
     polys = [(6, 11, 6, 1), (1, 1, 1, 1), (1, -1, 1, 1), (Fraction(1, 10), 0.1, 1, 1)]
     F = np.array([[float(c) * 2.0**-40 for c in p] for p in polys])
     ok = np.array([True, True, True, False])
-    assert point_verdicts(polys, floats=(F, ok)).tolist() == point_verdicts(polys).tolist() == [True, False, False, True]
+    expected = [True, False, False, True]
+    assert point_verdicts(polys, floats=(F, ok)).tolist() == point_verdicts(polys).tolist() == expected
     # Hurwitz ends; on the first segment Delta_2(l) = (7 - 3l)^2 - (8 + l)(6 - 5l) = 1 - 8l + 14l^2 < 0
     # for l in ((4 - sqrt 2)/14, (4 + sqrt 2)/14); on the second only the leading coefficient moves
     pairs = [((6, 7, 7, 8), (1, 4, 4, 9)), ((6, 11, 6, 1), (6, 11, 6, 2))]

@@ -21,12 +21,13 @@ Decimals and decimal strings exactly) and leave through :func:`to_float`
 
 from __future__ import annotations
 
+import itertools
 import math
+import re
+from collections.abc import Mapping
 from decimal import Decimal
 from fractions import Fraction
 from numbers import Rational, Real
-
-import itertools
 
 from .._errors import SpecError
 
@@ -65,22 +66,54 @@ Poly = tuple
 # ----------------------------------------------------------------------------
 
 
+#: A decimal as text (what a decimal string must look like): no names, no code, no ``1/3``.
+_DECIMAL_TEXT = re.compile(r"[+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?", re.ASCII)
+#: Decimal exponents beyond these are refused (10**n of a huge n would take forever to build).
+_LARGEST_EXPONENT, _SMALLEST_EXPONENT = 308, -4000
+_QUOTE_LIMIT = 40
+
+
+def _shorten(text: str) -> str:
+    return text if len(text) <= _QUOTE_LIMIT else text[: _QUOTE_LIMIT - 3] + "..."
+
+
 def _describe(value) -> str:
-    if isinstance(value, str):
-        text = repr(value)
-        return f"the string {text if len(text) <= 40 else text[:37] + '...'}"
+    # The wording of kharitonov_ude._validate.describe, which this bottom layer does not import
+    # (so that _validate can read its numbers through to_fraction).
+    if value is None:
+        return "None"
     if isinstance(value, bool):
         return f"the boolean {str(value).lower()}"
-    return f"{type(value).__name__} {value!r}"[:60]
+    if isinstance(value, str):
+        return f"the string {_shorten(repr(value))}"
+    if isinstance(value, Mapping):
+        return "a table"
+    if isinstance(value, (list, tuple)):
+        return f"a list of {len(value)} item" + ("" if len(value) == 1 else "s")
+    return f"{type(value).__name__} {_shorten(repr(value))}"
+
+
+def _from_decimal(field: str, value: Decimal) -> Fraction:
+    if not value.is_finite():
+        raise SpecError(field, f"expected a finite number, got {float(value)!r}")
+    if value and value.adjusted() > _LARGEST_EXPONENT:
+        raise SpecError(field, "expected a number of magnitude below 1.8e308 (the float range), got "
+                        f"{_shorten(str(value))}")
+    if value and value.adjusted() < _SMALLEST_EXPONENT:
+        raise SpecError(field, f"expected a number of magnitude above 1e{_SMALLEST_EXPONENT}, got "
+                        f"{_shorten(str(value))}")
+    return Fraction(value)
 
 
 def to_fraction(value, field: str = "value") -> Fraction:
-    """A finite real number as the exact rational it is.
+    """A finite real number as the exact rational it is: the one number-to-Fraction conversion.
 
-    An ``int`` or ``Fraction`` as itself; a float (Python or numpy) as the
+    An ``int`` or ``Fraction`` is itself; a float (Python or numpy) the
     binary rational it represents, not rounded to a decimal (``0.1`` is
-    ``3602879701896397/36028797018963968``); a :class:`decimal.Decimal` and a
-    decimal string (``"0.1"``, ``"1e-3"``, ``"1/3"``) as the decimal they spell.
+    ``3602879701896397/36028797018963968``), and a float subclass that knows
+    its exact value through ``as_integer_ratio`` that value; a
+    :class:`decimal.Decimal` or a decimal string (``"0.1"``, ``"-2.5e-3"``)
+    the decimal it spells.
 
     Parameters
     ----------
@@ -91,8 +124,8 @@ def to_fraction(value, field: str = "value") -> Fraction:
     Raises
     ------
     SpecError
-        A boolean, a non-finite number, a string that is not a number, or
-        anything else that is not a real number.
+        A boolean, nan or inf, a string that is not a decimal (``"1/3"``,
+        ``"nan"``), a decimal beyond the float range, or anything else.
 
     Examples
     --------
@@ -110,9 +143,9 @@ def to_fraction(value, field: str = "value") -> Fraction:
         return value
     if t is int:
         return Fraction(value)
-    if t is float:
+    if isinstance(value, float):  # also numpy float64 and float subclasses that keep an exact value
         if not math.isfinite(value):
-            raise SpecError(field, f"expected a finite number, got {value!r}")
+            raise SpecError(field, f"expected a finite number, got {float(value)!r}")
         return Fraction(value)
     if isinstance(value, bool):
         raise SpecError(field, f"expected a number, got {_describe(value)}")
@@ -121,15 +154,13 @@ def to_fraction(value, field: str = "value") -> Fraction:
     if isinstance(value, Rational):  # numpy integers, other rationals
         return Fraction(int(value.numerator), int(value.denominator))
     if isinstance(value, Decimal):
-        if not value.is_finite():
-            raise SpecError(field, f"expected a finite number, got {value}")
-        return Fraction(value)
+        return _from_decimal(field, value)
     if isinstance(value, str):
-        try:
-            return Fraction(value.strip().replace("_", ""))
-        except (ValueError, ZeroDivisionError):
-            raise SpecError(field, f"expected a number, got {_describe(value)}") from None
-    if isinstance(value, Real):  # numpy floats
+        text = value.strip()
+        if not _DECIMAL_TEXT.fullmatch(text):
+            raise SpecError(field, f"expected a number, got {_describe(value)}")
+        return _from_decimal(field, Decimal(text))
+    if isinstance(value, Real):  # numpy float32 and other reals
         x = float(value)
         if not math.isfinite(x):
             raise SpecError(field, f"expected a finite number, got {x!r}")

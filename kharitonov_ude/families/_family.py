@@ -32,7 +32,10 @@ import numpy as np
 
 from .._errors import SpecError
 from ..exact import _exactpoly as xp
-from ..exact._poly import Poly, box_corners, denominator_lcm, exact_poly, pad, poly_add, poly_mul, poly_scale  # noqa: F401
+# exact_poly, pad, poly_add, poly_mul, poly_scale: the kernel's, re-exported for the family modules
+from ..exact._poly import (  # noqa: F401
+    Poly, box_corners, denominator_lcm, exact_poly, pad, poly_add, poly_mul, poly_scale,
+)
 from ..stability._routh import root_counts_exact
 
 __all__ = [
