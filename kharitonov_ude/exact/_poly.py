@@ -176,7 +176,18 @@ def exact_poly(coeffs, field: str = "coefficients") -> Poly:
     >>> exact_poly([1, 0.5, "0.25"])
     (Fraction(1, 1), Fraction(1, 2), Fraction(1, 4))
     """
-    return tuple(c if type(c) is Fraction else to_fraction(c, f"{field}[{i}]") for i, c in enumerate(coeffs))
+    out = []
+    for i, c in enumerate(coeffs):
+        t = type(c)
+        if t is Fraction:
+            out.append(c)
+        elif t is int:
+            out.append(Fraction(c))
+        elif t is float and c - c == 0:  # finite (inf - inf and nan - nan are nan)
+            out.append(Fraction(c))
+        else:  # the field name is built only here: this is the hot path of every exact member
+            out.append(to_fraction(c, f"{field}[{i}]"))
+    return tuple(out)
 
 
 def to_float(x) -> float:
