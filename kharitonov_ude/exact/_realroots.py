@@ -344,9 +344,7 @@ def _roots_in_unit(p: list[int], max_depth: int = 4000):
         if right[0] == 0:  # the midpoint is a root
             out.append((2 * c + 1, k + 1, True))
             right = right[1:]
-        g = 0
-        for coef in left:
-            g = math.gcd(g, coef)
+        g = kp.integer_content(left)
         if g > 1:
             left = [coef // g for coef in left]
             right = [coef // g for coef in right]

@@ -176,8 +176,7 @@ class TestElement:
             return self.start
         lam = Fraction(lam)
         n = max(len(self.start), len(self.end))
-        a = tuple(self.start) + (Fraction(0),) * (n - len(self.start))
-        b = tuple(self.end) + (Fraction(0),) * (n - len(self.end))
+        a, b = pad(tuple(self.start), n), pad(tuple(self.end), n)
         return tuple(x + lam * (y - x) for x, y in zip(a, b))
 
 

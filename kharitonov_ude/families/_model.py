@@ -73,10 +73,7 @@ def _padd(a, b) -> tuple[float, ...]:
 def _check_filter(num, den) -> tuple[tuple[float, ...], tuple[float, ...]]:
     num = list(real_vector("controller.filter_num", num))
     den = list(real_vector("controller.filter_den", den))
-    while len(num) > 1 and num[-1] == 0:
-        num.pop()
-    while len(den) > 1 and den[-1] == 0:
-        den.pop()
+    num, den = trim(num) or num[:1], trim(den) or den[:1]  # the zero polynomial keeps one zero
     if not num or (len(num) == 1 and num[0] == 0):
         raise SpecError("controller.filter_num", "the filter numerator is zero")
     if len(den) < 2:
