@@ -38,7 +38,13 @@ BIALAS_TOL = 1e-7
 
 
 def segment_is_stable_exact(p0: list[Fraction], p1: list[Fraction]) -> bool:
-    """Exact segment test on rational coefficients (lowest power first)."""
+    """Exact segment test on rational coefficients (lowest power first).
+
+    Examples
+    --------
+    >>> segment_is_stable_exact([Fraction(1), Fraction(2), Fraction(1)], [Fraction(2), Fraction(3), Fraction(1)])
+    True
+    """
     n = max(len(p0), len(p1))
     p0, p1 = pad(list(p0), n), pad(list(p1), n)
     if not (hurwitz_exact(p0) and hurwitz_exact(p1)):
@@ -89,7 +95,15 @@ def segment_is_stable(p0, p1) -> bool:
 
 
 def hurwitz_matrices(C: np.ndarray) -> np.ndarray:
-    """Hurwitz matrices of a batch of coefficient rows (lowest power first)."""
+    """Hurwitz matrices of a batch of coefficient rows (lowest power first).
+
+    Examples
+    --------
+    ``s^3 + 2 s^2 + 3 s + 4``: ``H = [[a2, a0, 0], [a3, a1, 0], [0, a2, a0]]``:
+
+    >>> hurwitz_matrices(np.array([[4.0, 3.0, 2.0, 1.0]]))[0].tolist()
+    [[2.0, 4.0, 0.0], [1.0, 3.0, 0.0], [0.0, 2.0, 4.0]]
+    """
     m = C.shape[1] - 1
     i = np.arange(m)[:, None]
     j = np.arange(m)[None, :]
@@ -106,6 +120,14 @@ def bialas_float(P0: np.ndarray, P1: np.ndarray):
     ``H0^-1 H1`` is within ``max(BIALAS_TOL, 1e4 eps cond(H0))`` (relative)
     of the ray ``(-inf, 0]``, or a clearly negative, well separated real
     eigenvalue exists.  Everything else goes to the exact test.
+
+    Examples
+    --------
+    ``(s + 1)(s + 2)(s + 3)`` to ``(s + 1)^3``: ``a2 a1 - a3 a0 = 60 - 76 l + 24 l^2 > 0`` on ``[0, 1]``:
+
+    >>> stable, sure = bialas_float(np.array([[6.0, 11.0, 6.0, 1.0]]), np.array([[1.0, 3.0, 3.0, 1.0]]))
+    >>> stable.tolist(), sure.tolist()
+    ([True], [True])
     """
     m = P0.shape[1] - 1
     # Balance both ends with the same exact scaling s -> 2^e s (roots scale, the
