@@ -81,7 +81,7 @@ def test_bilinear_image_by_evaluation(p, x):
 def test_scaled_integers_reconstruct(p, primitive):
     ints, scale = kp.scaled_integers(p, primitive=primitive)
     assert all(type(c) is int for c in ints) and scale > 0
-    assert tuple(scale * c for c in ints) == tuple(p)
+    assert tuple(scale * c for c in ints) == tuple(p) == kp.from_scaled_integers(ints, scale)
     assert kp.denominator_lcm(p) == math.lcm(*(c.denominator for c in p))
     if primitive and any(ints):
         assert kp.integer_content(ints) == 1

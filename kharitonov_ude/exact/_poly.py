@@ -47,6 +47,7 @@ __all__ = [
     "bilinear_image",
     "denominator_lcm",
     "scaled_integers",
+    "from_scaled_integers",
     "integer_content",
     "to_float",
     "to_floats",
@@ -463,6 +464,18 @@ def scaled_integers(p, primitive: bool = False) -> tuple[tuple[int, ...], Fracti
             ints = tuple(c // g for c in ints)
             scale *= g
     return ints, scale
+
+
+def from_scaled_integers(ints, scale=1) -> Poly:
+    """``scale * ints`` as Fractions: the inverse of :func:`scaled_integers`.
+
+    Examples
+    --------
+    >>> from_scaled_integers(*scaled_integers((Fraction(1, 2), Fraction(1, 3))))
+    (Fraction(1, 2), Fraction(1, 3))
+    """
+    scale = scale if type(scale) is Fraction else to_fraction(scale, "scale")
+    return tuple(scale * c for c in ints)
 
 
 # ----------------------------------------------------------------------------
