@@ -68,7 +68,7 @@ Poly = tuple
 
 
 #: A decimal as text (what a decimal string must look like): no names, no code, no ``1/3``.
-_DECIMAL_TEXT = re.compile(r"[+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?", re.ASCII)
+_DECIMAL_TEXT = r"[+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?"
 #: Decimal exponents beyond these are refused (10**n of a huge n would take forever to build).
 _LARGEST_EXPONENT, _SMALLEST_EXPONENT = 308, -4000
 _QUOTE_LIMIT = 40
@@ -158,7 +158,7 @@ def to_fraction(value, field: str = "value") -> Fraction:
         return _from_decimal(field, value)
     if isinstance(value, str):
         text = value.strip()
-        if not _DECIMAL_TEXT.fullmatch(text):
+        if not re.fullmatch(_DECIMAL_TEXT, text, re.ASCII):
             raise SpecError(field, f"expected a number, got {_describe(value)}")
         return _from_decimal(field, Decimal(text))
     if isinstance(value, Real):  # numpy float32 and other reals
