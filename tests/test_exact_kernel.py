@@ -251,3 +251,16 @@ def test_caller_floats_give_the_same_verdicts():
     for ok in ([True, True], [False, True]):
         assert segment_verdicts(pairs, floats=(P0, P1, np.array(ok))).tolist() == [False, True]
     assert segment_verdicts(pairs).tolist() == [False, True]
+
+
+def test_decimal_strings_reach_the_exact_paths():
+    # a decimal string is the decimal it spells (issue 18, item 4), like the Fraction
+    from kharitonov_ude.stability._oneparam import parameter_range
+
+    assert parameter_range(["0.1", 1], [1]) == parameter_range([Fraction(1, 10), 1], [1])
+
+
+def test_box_corners_backstop():
+    assert len(kp.box_corners([(0, 1)] * 3 + [(2, 2)])) == 8
+    with pytest.raises(SpecError, match="^parameters: 21 uncertain parameters"):
+        kp.box_corners([(0, 1)] * 21)

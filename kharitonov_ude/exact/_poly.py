@@ -56,6 +56,7 @@ __all__ = [
     "bivariate_pad",
     "bivariate_at",
     "box_corners",
+    "MAX_CORNER_PARAMETERS",
 ]
 
 #: The one polynomial type: a tuple of Fractions (or ints), lowest power first.
@@ -557,6 +558,10 @@ def bivariate_at(a, T) -> Poly:
 # ----------------------------------------------------------------------------
 
 
+#: Most uncertain parameters whose box corners :func:`box_corners` lists (2^20, about a million).
+MAX_CORNER_PARAMETERS = 20
+
+
 def box_corners(box) -> list[list]:
     """The corners of a box of ``(lo, hi)`` pairs: each parameter with ``lo != hi`` at either end (a fixed
     one stays), the first free parameter varying slowest.
@@ -571,6 +576,9 @@ def box_corners(box) -> list[list]:
     [[0, 5, 2], [0, 5, 3], [1, 5, 2], [1, 5, 3]]
     """
     free = [j for j, (lo, hi) in enumerate(box) if lo != hi]
+    if len(free) > MAX_CORNER_PARAMETERS:  # a backstop: each analysis has its own, lower limit
+        raise SpecError("parameters", f"{len(free)} uncertain parameters make 2^{len(free)} box corners; "
+                        f"at most 2^{MAX_CORNER_PARAMETERS} are enumerated")
     out = []
     for bits in itertools.product((0, 1), repeat=len(free)):
         q = [lo for lo, _ in box]

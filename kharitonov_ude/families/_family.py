@@ -87,7 +87,7 @@ def is_special_multiplier(F) -> bool:
     >>> is_special_multiplier([0, 3, 3, 1])     # s (s^2 + 3 s + 3), for Gf = 1/(Ts+1)^3
     False
     """
-    F = xp.trim(exact_poly(F, "multiplier"))
+    F = xp.trim([Fraction(c) for c in F])
     if not F:
         raise SpecError("multiplier", "the zero polynomial")
     if len(F) == 1:

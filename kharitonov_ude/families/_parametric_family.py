@@ -42,7 +42,6 @@ from numbers import Real
 import numpy as np
 
 from .._errors import SpecError
-from ..exact._poly import box_corners  # noqa: F401  (the one corner enumerator; imported from here by others)
 from .._validate import describe, quote, real_number
 from ._family import (
     KHARITONOV_SEGMENTS,
@@ -54,6 +53,7 @@ from ._family import (
 )
 from ._interval import KHARITONOV_PATTERN
 from ._parametric import ParametricPolynomial, check_names, from_terms
+from ..exact._poly import box_corners  # noqa: F401  (the one corner enumerator; imported from here by others)
 
 __all__ = [
     "ParametricFamily",
