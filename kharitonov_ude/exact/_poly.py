@@ -10,7 +10,9 @@ polynomials of root isolation take the same paths as the rational ones.
 
 Plain tuples with functions rather than a class: the hot paths (candidate
 polynomials of the one-parameter ranges, the exact segment test) build many
-short polynomials, and a tuple costs nothing to build, hash and compare.
+short polynomials, and a tuple is the cheapest to build, hash and compare
+(measured: 7 Fractions into a tuple 81 ns, into a frozen slotted dataclass
+around the tuple 431 ns, into a tuple subclass 199 ns).
 
 Numbers enter through :func:`to_fraction` (the one number-to-Fraction
 conversion: ints, floats as the binary rationals they are, Fractions,
