@@ -64,6 +64,18 @@ __all__ = [
 #: The one polynomial type: a tuple of Fractions (or ints), lowest power first.
 Poly = tuple
 
+_ZERO = Fraction(0)
+
+
+def _zero_like(x, y=0):
+    """A zero of the type ``x + y`` has, without Fraction arithmetic (about a microsecond each)."""
+    tx, ty = type(x), type(y)
+    if tx is int and ty is int:
+        return 0
+    if (tx is Fraction or tx is int) and (ty is Fraction or ty is int):
+        return _ZERO
+    return x * 0 + y * 0
+
 
 # ----------------------------------------------------------------------------
 # numbers
@@ -258,8 +270,7 @@ def pad(p, n: int):
         if any(p[n:]):
             raise ValueError(f"pad: degree {len(trim(p)) - 1} does not fit in length {n}")
         return p[:n]
-    zero = p[0] * 0 if p else 0
-    tail = [zero] * (n - len(p))
+    tail = [_zero_like(p[0]) if p else 0] * (n - len(p))
     return p + (tuple(tail) if isinstance(p, tuple) else type(p)(tail))
 
 
@@ -313,8 +324,7 @@ def poly_mul(a, b) -> Poly:
     """
     if not a or not b:
         return ()
-    zero = a[0] * 0 + b[0] * 0
-    out = [zero] * (len(a) + len(b) - 1)
+    out = [_zero_like(a[0], b[0])] * (len(a) + len(b) - 1)
     for i, x in enumerate(a):
         if x:
             for j, y in enumerate(b):

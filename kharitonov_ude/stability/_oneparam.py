@@ -29,7 +29,7 @@ from fractions import Fraction
 
 from .._errors import SpecError
 from ..exact import _realroots as rr
-from ..exact._poly import denominator_lcm, pad, poly_eval, to_fraction
+from ..exact._poly import denominator_lcm, exact_poly, pad, poly_eval, to_fraction
 from ._routh import hurwitz_exact
 
 __all__ = [
@@ -78,7 +78,7 @@ def exact_coefficients(field_name: str, values) -> list[Fraction]:
     """
     if isinstance(values, (str, bytes)) or not hasattr(values, "__len__"):
         raise SpecError(field_name, f"expected a list of numbers (lowest power first), got {type(values).__name__}")
-    out = [exact_number(f"{field_name}[{i}]", v) for i, v in enumerate(values)]
+    out = list(exact_poly(values, field_name))  # names the entry f"{field_name}[{i}]" when it is refused
     if not out:
         raise SpecError(field_name, "expected at least one coefficient, got an empty list")
     return out
