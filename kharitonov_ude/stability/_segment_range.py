@@ -286,9 +286,9 @@ def segment_family(A, B, name: str = "") -> SegmentFamily:
     A_rows, B_rows = rows["A"], rows["B"]
     n_s = max(len(A_rows), len(B_rows))
     n_k = max(len(r) for r in A_rows + B_rows)
-    zero = Fraction(0)
-    A_rows = [r + [zero] * (n_k - len(r)) for r in A_rows] + [[zero] * n_k] * (n_s - len(A_rows))
-    B_rows = [r + [zero] * (n_k - len(r)) for r in B_rows] + [[zero] * n_k] * (n_s - len(B_rows))
+    zero_row = [Fraction(0)] * n_k
+    A_rows = [kp.pad(r, n_k) for r in A_rows] + [zero_row] * (n_s - len(A_rows))
+    B_rows = [kp.pad(r, n_k) for r in B_rows] + [zero_row] * (n_s - len(B_rows))
     m = max((i for i in range(n_s) if any(A_rows[i]) or any(B_rows[i])), default=-1)
     if m < 0:
         raise SpecError(f"{prefix}A", "A + l B is the zero polynomial for every k and l; nothing to decide")
