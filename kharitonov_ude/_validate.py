@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import math
 import os
-import re
 from collections.abc import Mapping, Set
 from decimal import Decimal
 from fractions import Fraction
@@ -20,6 +19,7 @@ from numbers import Integral, Rational, Real
 import numpy as np
 
 from ._errors import SpecError, SpecTypeError
+from .exact._poly import to_fraction
 
 #: Largest plant order n (Pc has degree n + 1) and interval-polynomial degree accepted.
 #: The exact fallback of the Routh test works on rationals whose size grows with the
@@ -77,24 +77,6 @@ class ExactFloat(float):
         return (ExactFloat, (self.exact,))
 
 
-#: A decimal as text (what a decimal string passed to the API must look like): no names, no code.
-_DECIMAL_TEXT = r"[+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?"
-#: Decimal exponents beyond these are refused (10**n of a huge n would take forever to build).
-_LARGEST_EXPONENT, _SMALLEST_EXPONENT = 308, -4000
-
-
-def _from_decimal(field: str, value: Decimal) -> Fraction:
-    if not value.is_finite():
-        raise SpecError(field, f"expected a finite number, got {float(value)!r}")
-    if value and value.adjusted() > _LARGEST_EXPONENT:
-        raise SpecError(field, f"expected a number of magnitude below 1.8e308 (the float range), got "
-                        f"{_shorten(str(value))}")
-    if value and value.adjusted() < _SMALLEST_EXPONENT:
-        raise SpecError(field, f"expected a number of magnitude above 1e{_SMALLEST_EXPONENT}, got "
-                        f"{_shorten(str(value))}")
-    return Fraction(value)
-
-
 def exact_number(field: str, value) -> Fraction:
     """A finite real number as the exact rational it is: the one number-to-Fraction conversion.
 
@@ -115,27 +97,7 @@ def exact_number(field: str, value) -> Fraction:
     ...
     kharitonov_ude._errors.SpecError: k: expected a number, got the string '1/0'
     """
-    if isinstance(value, ExactFloat):
-        return value.exact
-    if isinstance(value, Fraction):
-        return value
-    if isinstance(value, bool):
-        raise SpecError(field, f"expected a number, got {describe(value)}")
-    if isinstance(value, Rational):  # int, numpy integers
-        return Fraction(int(value.numerator), int(value.denominator))
-    if isinstance(value, Decimal):
-        return _from_decimal(field, value)
-    if isinstance(value, str):
-        text = value.strip()
-        if not re.fullmatch(_DECIMAL_TEXT, text, re.ASCII):
-            raise SpecError(field, f"expected a number, got {describe(value)}")
-        return _from_decimal(field, Decimal(text))
-    if isinstance(value, Real):
-        x = value if isinstance(value, float) else float(value)
-        if not math.isfinite(x):
-            raise SpecError(field, f"expected a finite number, got {float(x)!r}")
-        return Fraction(x)
-    raise SpecError(field, f"expected a number, got {describe(value)}")
+    return to_fraction(value, field)  # the kernel's conversion (an ExactFloat through as_integer_ratio)
 
 
 def exact_float(value: Fraction) -> float:

@@ -26,6 +26,7 @@ from kharitonov_ude import (
     is_hurwitz,
     parameter_range,
 )
+from kharitonov_ude.exact import _poly as kp
 from kharitonov_ude.exact import _realroots as rr
 from kharitonov_ude.cli._cli import main
 from kharitonov_ude.symbolic._symbolic_trange import solve_T_conditions, vertex_conditions
@@ -352,7 +353,7 @@ def test_coprime_basis_splits_shared_factors():
     def mul(*ps):
         out = [1]
         for p in ps:
-            out = rr._mul_int(out, p)
+            out = list(kp.poly_mul(out, p))
         return out
 
     a, b, c = [-1, 1], [-2, 1], [-3, 0, 1]  # q - 1, q - 2, q^2 - 3

@@ -54,6 +54,7 @@ from ._family import (
 from ._interval import KHARITONOV_PATTERN
 from ._kinds import FAMILY_KIND, named_member, register_kind
 from ._parametric import ParametricPolynomial, check_names, from_terms
+from ..exact._poly import box_corners  # noqa: F401  (the one corner enumerator; imported from here by others)
 
 __all__ = [
     "ParametricFamily",
@@ -77,32 +78,6 @@ MAX_EDGE_PARAMETERS = 16
 # ----------------------------------------------------------------------------
 # parameter boxes
 # ----------------------------------------------------------------------------
-
-
-#: Most uncertain parameters whose box corners :func:`box_corners` lists (2^20, about a million).
-MAX_CORNER_PARAMETERS = 20
-
-
-def box_corners(box) -> list[list]:
-    """The corners of a box of ``(lo, hi)`` pairs: each parameter with ``lo != hi`` at either end (a fixed
-    one stays), the first free parameter varying slowest.
-
-    Examples
-    --------
-    >>> box_corners([(0, 1), (5, 5), (2, 3)])
-    [[0, 5, 2], [0, 5, 3], [1, 5, 2], [1, 5, 3]]
-    """
-    free = [j for j, (lo, hi) in enumerate(box) if lo != hi]
-    if len(free) > MAX_CORNER_PARAMETERS:  # a backstop: each analysis has its own, lower limit
-        raise SpecError("parameters", f"{len(free)} uncertain parameters make 2^{len(free)} box corners; "
-                        f"at most 2^{MAX_CORNER_PARAMETERS} are enumerated")
-    out = []
-    for bits in itertools.product((0, 1), repeat=len(free)):
-        q = [lo for lo, _ in box]
-        for bit, j in zip(bits, free):
-            q[j] = box[j][1] if bit else box[j][0]
-        out.append(q)
-    return out
 
 
 def parameter_box(field: str, ranges) -> tuple[tuple[str, ...], tuple[float, ...], tuple[float, ...]]:
