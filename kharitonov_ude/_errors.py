@@ -6,6 +6,9 @@ and from the built-in exception it refines, so callers may catch either.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+from decimal import Decimal
+
 __all__ = ["KharitonovError", "SpecError", "SpecTypeError", "OutputError", "KharitonovWarning"]
 
 
@@ -113,3 +116,52 @@ class KharitonovWarning(UserWarning):
     >>> verdict.warnings[0].split(":")[0]
     'controller.k'
     """
+
+
+# ----------------------------------------------------------------------------
+# how a message shows a value (shared by every layer: this module is the bottom one)
+# ----------------------------------------------------------------------------
+
+#: The longest text a one-line message quotes whole.
+_QUOTE_LIMIT = 40
+
+
+def quote(text: str) -> str:
+    """A key or table name as it may appear in a one-line message."""
+    if text.isidentifier() and len(text) <= _QUOTE_LIMIT:
+        return text
+    return shorten(repr(text))
+
+
+def describe(value) -> str:
+    """A short one-line description of a value that was not what was expected."""
+    if value is None:
+        return "None"
+    if isinstance(value, bool):
+        return f"the boolean {str(value).lower()}"
+    if isinstance(value, str):
+        return f"the string {shorten(repr(value))}"
+    if isinstance(value, Mapping):
+        return "a table"
+    if isinstance(value, (list, tuple)):
+        return f"a list of {counted_noun(len(value), 'item')}"
+    if isinstance(value, int):
+        text = str(value)
+        if len(text) > _QUOTE_LIMIT:
+            return f"an integer of {len(text.lstrip('-'))} digits ({text[:6]}...)"
+        return f"the integer {text}"
+    if isinstance(value, float):
+        return f"the number {value!r}"
+    if isinstance(value, Decimal):
+        return f"the number {shorten(str(value))}"
+    return f"{type(value).__name__} {shorten(repr(value))}"
+
+
+def counted_noun(n: int, noun: str) -> str:
+    """``"1 item"``, ``"3 items"``."""
+    return f"{n} {noun}" if n == 1 else f"{n} {noun}s"
+
+
+def shorten(text: str) -> str:
+    """``text`` cut to the length a one-line message quotes."""
+    return text if len(text) <= _QUOTE_LIMIT else text[: _QUOTE_LIMIT - 3] + "..."

@@ -18,7 +18,7 @@ from numbers import Integral, Rational, Real
 
 import numpy as np
 
-from ._errors import SpecError, SpecTypeError
+from ._errors import SpecError, SpecTypeError, counted_noun, describe, quote, shorten as _shorten  # noqa: F401 (quote, describe: re-exported)
 from .exact._poly import to_fraction
 
 #: Largest plant order n (Pc has degree n + 1) and interval-polynomial degree accepted.
@@ -26,8 +26,6 @@ from .exact._poly import to_fraction
 #: degree; above this limit a verdict could take minutes instead of milliseconds.
 MAX_ORDER = 30
 
-#: Longest text of a value quoted in an error message (messages stay one short line).
-_QUOTE_LIMIT = 40
 
 
 class ExactFloat(float):
@@ -159,7 +157,7 @@ def real_vector(field: str, values, length: int | None = None, length_hint: str 
     numbers = tuple(real_number(f"{field}[{i}]", v) for i, v in enumerate(values))
     if length is not None and count != length:
         hint = f" ({length_hint})" if length_hint else ""
-        raise SpecError(field, f"expected a list of {_count(length, 'number')}{hint}, got {count}")
+        raise SpecError(field, f"expected a list of {counted_noun(length, 'number')}{hint}, got {count}")
     return numbers
 
 
@@ -174,45 +172,6 @@ def finite_coefficients(field: str, what: str, coeffs) -> tuple[float, ...]:
                 "rescale the time unit or the coefficients",
             )
     return coeffs
-
-
-def quote(text: str) -> str:
-    """A key or table name as it may appear in a one-line message."""
-    if text.isidentifier() and len(text) <= _QUOTE_LIMIT:
-        return text
-    return _shorten(repr(text))
-
-
-def describe(value) -> str:
-    """A short one-line description of a value that was not what was expected."""
-    if value is None:
-        return "None"
-    if isinstance(value, bool):
-        return f"the boolean {str(value).lower()}"
-    if isinstance(value, str):
-        return f"the string {_shorten(repr(value))}"
-    if isinstance(value, Mapping):
-        return "a table"
-    if isinstance(value, (list, tuple)):
-        return f"a list of {_count(len(value), 'item')}"
-    if isinstance(value, int):
-        text = str(value)
-        if len(text) > _QUOTE_LIMIT:
-            return f"an integer of {len(text.lstrip('-'))} digits ({text[:6]}...)"
-        return f"the integer {text}"
-    if isinstance(value, float):
-        return f"the number {value!r}"
-    if isinstance(value, Decimal):
-        return f"the number {_shorten(str(value))}"
-    return f"{type(value).__name__} {_shorten(repr(value))}"
-
-
-def _count(n: int, noun: str) -> str:
-    return f"{n} {noun}" if n == 1 else f"{n} {noun}s"
-
-
-def _shorten(text: str) -> str:
-    return text if len(text) <= _QUOTE_LIMIT else text[: _QUOTE_LIMIT - 3] + "..."
 
 
 # ----------------------------------------------------------------------------

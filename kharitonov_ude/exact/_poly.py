@@ -26,12 +26,11 @@ from __future__ import annotations
 import itertools
 import math
 import re
-from collections.abc import Mapping
 from decimal import Decimal
 from fractions import Fraction
 from numbers import Rational, Real
 
-from .._errors import SpecError
+from .._errors import SpecError, describe, shorten
 
 __all__ = [
     "Poly",
@@ -86,38 +85,15 @@ def _zero_like(x, y=0):
 _DECIMAL_TEXT = r"[+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?"
 #: Decimal exponents beyond these are refused (10**n of a huge n would take forever to build).
 _LARGEST_EXPONENT, _SMALLEST_EXPONENT = 308, -4000
-_QUOTE_LIMIT = 40
-
-
-def _shorten(text: str) -> str:
-    return text if len(text) <= _QUOTE_LIMIT else text[: _QUOTE_LIMIT - 3] + "..."
-
-
-def _describe(value) -> str:
-    # The wording of kharitonov_ude._validate.describe, which this bottom layer does not import
-    # (so that _validate can read its numbers through to_fraction).
-    if value is None:
-        return "None"
-    if isinstance(value, bool):
-        return f"the boolean {str(value).lower()}"
-    if isinstance(value, str):
-        return f"the string {_shorten(repr(value))}"
-    if isinstance(value, Mapping):
-        return "a table"
-    if isinstance(value, (list, tuple)):
-        return f"a list of {len(value)} item" + ("" if len(value) == 1 else "s")
-    return f"{type(value).__name__} {_shorten(repr(value))}"
-
-
 def _from_decimal(field: str, value: Decimal) -> Fraction:
     if not value.is_finite():
         raise SpecError(field, f"expected a finite number, got {float(value)!r}")
     if value and value.adjusted() > _LARGEST_EXPONENT:
         raise SpecError(field, "expected a number of magnitude below 1.8e308 (the float range), got "
-                        f"{_shorten(str(value))}")
+                        f"{shorten(str(value))}")
     if value and value.adjusted() < _SMALLEST_EXPONENT:
         raise SpecError(field, f"expected a number of magnitude above 1e{_SMALLEST_EXPONENT}, got "
-                        f"{_shorten(str(value))}")
+                        f"{shorten(str(value))}")
     return Fraction(value)
 
 
@@ -164,7 +140,7 @@ def to_fraction(value, field: str = "value") -> Fraction:
             raise SpecError(field, f"expected a finite number, got {float(value)!r}")
         return Fraction(value)
     if isinstance(value, bool):
-        raise SpecError(field, f"expected a number, got {_describe(value)}")
+        raise SpecError(field, f"expected a number, got {describe(value)}")
     if isinstance(value, Fraction):
         return value
     if isinstance(value, Rational):  # numpy integers, other rationals
@@ -174,14 +150,14 @@ def to_fraction(value, field: str = "value") -> Fraction:
     if isinstance(value, str):
         text = value.strip()
         if not re.fullmatch(_DECIMAL_TEXT, text, re.ASCII):
-            raise SpecError(field, f"expected a number, got {_describe(value)}")
+            raise SpecError(field, f"expected a number, got {describe(value)}")
         return _from_decimal(field, Decimal(text))
     if isinstance(value, Real):  # numpy float32 and other reals
         x = float(value)
         if not math.isfinite(x):
             raise SpecError(field, f"expected a finite number, got {x!r}")
         return Fraction(x)
-    raise SpecError(field, f"expected a number, got {_describe(value)}")
+    raise SpecError(field, f"expected a number, got {describe(value)}")
 
 
 def exact_poly(coeffs, field: str = "coefficients") -> Poly:
