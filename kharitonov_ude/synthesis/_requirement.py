@@ -94,7 +94,7 @@ def decay_T_set(design, alpha) -> tuple[tuple[float, float | None], ...] | None:
     corners_at, members = [], None
     for T in points:
         family = design.with_T(float(T)).family()
-        if not hasattr(family, "polytope"):  # multilinear: no finite test set, no polytope of members
+        if family.is_mapping:  # multilinear: no finite test set, no polytope of members
             return None
         try:
             poly = family.polytope()
