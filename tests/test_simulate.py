@@ -323,3 +323,14 @@ def test_total_variation():
     assert total_variation(fine, np.sin(2 * np.pi * fine)) == pytest.approx(4.0, rel=1e-6)
     with pytest.raises(SpecError, match="u: expected 11 samples"):
         total_variation(t, fine)
+
+
+def test_a_design_passed_as_the_controller_gets_the_hint():
+    # the hint asks the registry for the model's kind (issue 18: no isinstance on model classes)
+    from kharitonov_ude.simulation._simulate import law_state_space
+
+    plant = ku.linear_plant([[0, 1], [-2, -3]], [[0], [1]])
+    for call in (lambda: ku.simulate(plant, ku.example("servo"), command=1.0, t_final=0.01),
+                 lambda: law_state_space(ku.example("servo"))):
+        with pytest.raises(ku.SpecTypeError, match=r"did you mean UDEController\.canonical\(design\)\?"):
+            call()

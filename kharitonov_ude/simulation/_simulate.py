@@ -48,7 +48,7 @@ from typing import Callable
 import numpy as np
 
 from .._errors import SpecError, SpecTypeError
-from ..families._model import UDEDesign
+from ..families._kinds import is_kind
 from .._validate import real_number, real_vector
 from ._controllers import (
     LowPassFilter,
@@ -352,7 +352,7 @@ def law_state_space(controller: UDEController) -> dict[str, np.ndarray]:
     """
     if not isinstance(controller, UDEController):
         raise SpecTypeError("controller", f"expected a UDEController, got {type(controller).__name__}"
-                            + ("; did you mean UDEController.canonical(design)?" if isinstance(controller, UDEDesign) else ""))
+                            + ("; did you mean UDEController.canonical(design)?" if is_kind(controller, "ude") else ""))
     law = _linear_law(controller)
     n = controller.A.shape[0]
     Gs, Gc, Hs, Hu, Hc = (law[key] for key in ("Gs", "Gc", "Hs", "Hu", "Hc"))
@@ -420,7 +420,7 @@ def simulate(
     (0.0005, 0.5, 0.085)
     """
     if not isinstance(controller, (UDEController, TDCController)):
-        hint = "; did you mean UDEController.canonical(design)?" if isinstance(controller, UDEDesign) else ""
+        hint = "; did you mean UDEController.canonical(design)?" if is_kind(controller, "ude") else ""
         raise SpecTypeError(
             "controller", f"expected a UDEController or TDCController, got {type(controller).__name__}{hint}"
         )
