@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import math
 import os
-import re
 from collections.abc import Mapping, Set
 from decimal import Decimal
 from fractions import Fraction
@@ -19,15 +18,14 @@ from numbers import Integral, Rational, Real
 
 import numpy as np
 
-from ._errors import SpecError, SpecTypeError
+from ._errors import SpecError, SpecTypeError, counted_noun, describe, quote, shorten as _shorten  # noqa: F401 (quote, describe: re-exported)
+from .exact._poly import to_fraction
 
 #: Largest plant order n (Pc has degree n + 1) and interval-polynomial degree accepted.
 #: The exact fallback of the Routh test works on rationals whose size grows with the
 #: degree; above this limit a verdict could take minutes instead of milliseconds.
 MAX_ORDER = 30
 
-#: Longest text of a value quoted in an error message (messages stay one short line).
-_QUOTE_LIMIT = 40
 
 
 class ExactFloat(float):
@@ -77,24 +75,6 @@ class ExactFloat(float):
         return (ExactFloat, (self.exact,))
 
 
-#: A decimal as text (what a decimal string passed to the API must look like): no names, no code.
-_DECIMAL_TEXT = r"[+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?"
-#: Decimal exponents beyond these are refused (10**n of a huge n would take forever to build).
-_LARGEST_EXPONENT, _SMALLEST_EXPONENT = 308, -4000
-
-
-def _from_decimal(field: str, value: Decimal) -> Fraction:
-    if not value.is_finite():
-        raise SpecError(field, f"expected a finite number, got {float(value)!r}")
-    if value and value.adjusted() > _LARGEST_EXPONENT:
-        raise SpecError(field, f"expected a number of magnitude below 1.8e308 (the float range), got "
-                        f"{_shorten(str(value))}")
-    if value and value.adjusted() < _SMALLEST_EXPONENT:
-        raise SpecError(field, f"expected a number of magnitude above 1e{_SMALLEST_EXPONENT}, got "
-                        f"{_shorten(str(value))}")
-    return Fraction(value)
-
-
 def exact_number(field: str, value) -> Fraction:
     """A finite real number as the exact rational it is: the one number-to-Fraction conversion.
 
@@ -115,27 +95,7 @@ def exact_number(field: str, value) -> Fraction:
     ...
     kharitonov_ude._errors.SpecError: k: expected a number, got the string '1/0'
     """
-    if isinstance(value, ExactFloat):
-        return value.exact
-    if isinstance(value, Fraction):
-        return value
-    if isinstance(value, bool):
-        raise SpecError(field, f"expected a number, got {describe(value)}")
-    if isinstance(value, Rational):  # int, numpy integers
-        return Fraction(int(value.numerator), int(value.denominator))
-    if isinstance(value, Decimal):
-        return _from_decimal(field, value)
-    if isinstance(value, str):
-        text = value.strip()
-        if not re.fullmatch(_DECIMAL_TEXT, text, re.ASCII):
-            raise SpecError(field, f"expected a number, got {describe(value)}")
-        return _from_decimal(field, Decimal(text))
-    if isinstance(value, Real):
-        x = value if isinstance(value, float) else float(value)
-        if not math.isfinite(x):
-            raise SpecError(field, f"expected a finite number, got {float(x)!r}")
-        return Fraction(x)
-    raise SpecError(field, f"expected a number, got {describe(value)}")
+    return to_fraction(value, field)  # the kernel's conversion (an ExactFloat through as_integer_ratio)
 
 
 def exact_float(value: Fraction) -> float:
@@ -197,7 +157,7 @@ def real_vector(field: str, values, length: int | None = None, length_hint: str 
     numbers = tuple(real_number(f"{field}[{i}]", v) for i, v in enumerate(values))
     if length is not None and count != length:
         hint = f" ({length_hint})" if length_hint else ""
-        raise SpecError(field, f"expected a list of {_count(length, 'number')}{hint}, got {count}")
+        raise SpecError(field, f"expected a list of {counted_noun(length, 'number')}{hint}, got {count}")
     return numbers
 
 
@@ -212,45 +172,6 @@ def finite_coefficients(field: str, what: str, coeffs) -> tuple[float, ...]:
                 "rescale the time unit or the coefficients",
             )
     return coeffs
-
-
-def quote(text: str) -> str:
-    """A key or table name as it may appear in a one-line message."""
-    if text.isidentifier() and len(text) <= _QUOTE_LIMIT:
-        return text
-    return _shorten(repr(text))
-
-
-def describe(value) -> str:
-    """A short one-line description of a value that was not what was expected."""
-    if value is None:
-        return "None"
-    if isinstance(value, bool):
-        return f"the boolean {str(value).lower()}"
-    if isinstance(value, str):
-        return f"the string {_shorten(repr(value))}"
-    if isinstance(value, Mapping):
-        return "a table"
-    if isinstance(value, (list, tuple)):
-        return f"a list of {_count(len(value), 'item')}"
-    if isinstance(value, int):
-        text = str(value)
-        if len(text) > _QUOTE_LIMIT:
-            return f"an integer of {len(text.lstrip('-'))} digits ({text[:6]}...)"
-        return f"the integer {text}"
-    if isinstance(value, float):
-        return f"the number {value!r}"
-    if isinstance(value, Decimal):
-        return f"the number {_shorten(str(value))}"
-    return f"{type(value).__name__} {_shorten(repr(value))}"
-
-
-def _count(n: int, noun: str) -> str:
-    return f"{n} {noun}" if n == 1 else f"{n} {noun}s"
-
-
-def _shorten(text: str) -> str:
-    return text if len(text) <= _QUOTE_LIMIT else text[: _QUOTE_LIMIT - 3] + "..."
 
 
 # ----------------------------------------------------------------------------

@@ -155,7 +155,7 @@ def ude_arrays(design) -> tuple:
     p_lower = [x + f for x, f in zip(a, design.plant.f_lower)] + [1.0]
     p_upper = [x + f for x, f in zip(a, design.plant.f_upper)] + [1.0]
     lo, hi = design.plant.b_interval
-    r = sorted((design.b_nominal / lo, design.b_nominal / hi))
+    r = sorted(float(design.gain_ratio(b)) for b in (lo, hi))  # b0 / b exactly, rounded once: ends in the box
     return F0, F2, p_lower, p_upper, r[0], r[1]
 
 

@@ -21,6 +21,7 @@ from fractions import Fraction
 import numpy as np
 
 from ..exact import _exactpoly as xp
+from ..exact._poly import to_fraction
 from .._errors import SpecError
 from .._validate import coefficients as _checked_coefficients
 from .._validate import real_matrix
@@ -47,7 +48,7 @@ __all__ = [
 
 
 def _exact_coefficients(coeffs) -> list[Fraction]:
-    p = xp.trim([xp.to_fraction(c) for c in _checked_coefficients("coefficients", coeffs, exact=True)])
+    p = xp.trim([to_fraction(c) for c in _checked_coefficients("coefficients", coeffs, exact=True)])
     if not p:
         raise SpecError("coefficients", "the zero polynomial has no roots to count")
     return p
