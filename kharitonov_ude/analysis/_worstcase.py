@@ -104,7 +104,8 @@ and ``_worstcase_gain`` (gain margins, :func:`loop_worst_case`, the loop envelop
 
 from __future__ import annotations
 
-from .._errors import SpecError, SpecTypeError
+from .._errors import SpecTypeError
+from ..families._kinds import filter_constant, is_kind
 from ._worstcase_gain import LoopEnvelope, checked_gain_mode, gain_margins, loop_envelope, loop_worst_case
 from ._worstcase_loop import complementary_peak, loop_arrays, sensitivity_peak
 from ._worstcase_numeric import DEFAULT_RTOL
@@ -197,17 +198,14 @@ def worst_case(model, *, rtol: float = DEFAULT_RTOL, gain_margins: str = "limiti
     >>> w["gain_margin_upper"] is None, round(w["sensitivity_peak"], 2), round(w["phase_margin"], 1)
     (True, 4.34, 13.9)
     """
-    from ..families._loop import IntervalPlantLoop
-    from ..families._model import UDEDesign
     from .._validate import design_or_family
 
     model = design_or_family("model", model)
     checked_gain_mode(gain_margins)
-    if isinstance(model, UDEDesign):
-        if model.T is None:
-            raise SpecError("controller.T", "missing required key (the worst case needs the filter time constant)")
+    if is_kind(model, "ude"):
+        filter_constant(model, "the worst case needs")
         return disturbance_peak(*ude_arrays(model), rtol=rtol)
-    if isinstance(model, IntervalPlantLoop):
+    if is_kind(model, "interval_plant"):
         return loop_worst_case(model, rtol=rtol, gain_margins=gain_margins)
     raise SpecTypeError("model", f"the worst case in frequency is computed for a UDE design (disturbance peak) or "
                         f"a fixed controller around an interval plant (sensitivity, margins); got "

@@ -14,7 +14,7 @@ import numpy as np
 from .._errors import SpecError, SpecTypeError
 from .._validate import design_or_family
 from ..families._family import is_special_multiplier
-from ..families._loop import IntervalPlantLoop
+from ..families._kinds import is_kind
 from ..stability._routh import hurwitz_exact, hurwitz_float_verdicts
 from ..stability._segments import bialas_float, segment_is_stable_exact
 from ._worstcase_numeric import (
@@ -251,7 +251,7 @@ def loop_inputs(what: str, Nc, rest: tuple) -> tuple:
             raise SpecTypeError("Nc", f"{what}: pass a model alone or the six coefficient arrays, got "
                                 f"{type(Nc).__name__} followed by arrays")
         model = design_or_family("model", Nc)
-        if not isinstance(model, IntervalPlantLoop):
+        if not is_kind(model, "interval_plant"):
             raise SpecTypeError("model", f"{what} is computed for a fixed controller around an interval plant "
                                 f"(IntervalPlantLoop); got {type(model).__name__} (worst_case gives a UDE design's "
                                 f"disturbance peak)")
