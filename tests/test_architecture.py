@@ -49,8 +49,6 @@ INVERSIONS = {
     "spec's expression reader",
     ("analysis._parametric_check", "analysis._margins"): "the parametric margins are returned as _margins' "
     "Margins, whose module hands parametric models back to _parametric_check",
-    ("cli._cli_parametric", "cli._cli"): "the parametric reports share _cli's Monte-Carlo run and option "
-    "spelling; _cli loads them only for a parametric spec",
 }
 
 #: Third-party packages a module may import at module level (the others, optional, inside functions only).

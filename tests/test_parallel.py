@@ -15,7 +15,7 @@ import pytest
 from kharitonov_ude import IntervalPolynomial, example, is_hurwitz_batch, monte_carlo
 from kharitonov_ude import _parallel
 from kharitonov_ude.analysis import _montecarlo
-from kharitonov_ude.cli import _cli
+from kharitonov_ude.cli import _cli, _common
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -149,8 +149,8 @@ class _Terminal(io.StringIO):
 
 
 def test_progress_bar_on_a_terminal_only(monkeypatch, capsys):
-    monkeypatch.setattr(_cli, "PROGRESS_MIN_SAMPLES", 1)
-    monkeypatch.setattr(_cli, "PROGRESS_DELAY", 0.0)
+    monkeypatch.setattr(_common, "PROGRESS_MIN_SAMPLES", 1)
+    monkeypatch.setattr(_common, "PROGRESS_DELAY", 0.0)
     argv = ["--example", "servo", "--samples", str(3 * _montecarlo.BLOCK)]
     terminal = _Terminal()
     monkeypatch.setattr(sys, "stderr", terminal)

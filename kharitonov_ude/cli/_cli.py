@@ -22,6 +22,7 @@ import numpy as np
 
 from .._errors import KharitonovError, KharitonovWarning, OutputError, SpecError
 from ..families._kinds import counted, family_of, kind_of, require_analysis
+from ._common import PLOT_SAMPLES, cli_spelling, run_monte_carlo
 from ._exit import run_guarded
 from ._format import segment_lines, stable_because
 from ._format import format_number as _fmt
@@ -31,11 +32,6 @@ from ._format import format_vector as _vec
 
 EXIT_STABLE, EXIT_UNSTABLE, EXIT_BAD_INPUT, EXIT_UNDECIDED = 0, 1, 2, 3
 PROG = "kharitonov-check"
-#: Sampled members in the root cloud of ``--plot`` when neither ``--samples N`` nor
-#: ``--plot-samples N`` is given (``--plot-samples`` sets the cloud alone, e.g. beside a Monte Carlo
-#: of a million members: a million verdicts are quick, a million roots in a picture are neither
-#: quick nor readable).
-PLOT_SAMPLES = 1000
 
 
 class _UsageError(Exception):
@@ -189,35 +185,6 @@ def _load(args):
     return load_spec(args.spec)
 
 
-#: A progress bar is considered from this many Monte-Carlo draws on (tqdm is imported only then) ...
-PROGRESS_MIN_SAMPLES = 1 << 21
-#: ... and shown once the run has taken this many seconds.
-PROGRESS_DELAY = 0.5
-
-
-def _progress_bar(args):
-    """A tqdm bar on stderr for a long Monte Carlo, or None: never under --json or when
-    stderr is not a terminal."""
-    if args.json or args.samples < PROGRESS_MIN_SAMPLES or not sys.stderr.isatty():
-        return None
-    from tqdm import tqdm
-
-    return tqdm(total=args.samples, desc="monte carlo", unit=" samples", unit_scale=True,
-                file=sys.stderr, delay=PROGRESS_DELAY, leave=False)
-
-
-def run_monte_carlo(target, args):
-    from ..analysis._montecarlo import monte_carlo
-
-    bar = _progress_bar(args)
-    try:
-        return monte_carlo(target, args.samples, args.seed, progress=None if bar is None else bar.update,
-                           dask=args.dask)
-    finally:
-        if bar is not None:
-            bar.close()
-
-
 def _member_text(verdict) -> str:
     member = verdict.counterexample_member or {}
     if verdict.kind == "ude":
@@ -321,11 +288,6 @@ def _run_check(spec, args) -> int:
         if args.plot:
             print(f"figure written to {args.plot} (value sets and a root cloud of {plot_samples} sampled members)")
     return EXIT_STABLE if verdict.robustly_stable else EXIT_UNSTABLE
-
-
-def cli_spelling(exc: SpecError, flag: str) -> SpecError:
-    """A library error about an output path, in the CLI's words (its flag, ``--force``)."""
-    return SpecError(flag, exc.problem.replace("force=True", "--force"))
 
 
 def _check_plot_target(args) -> None:

@@ -14,6 +14,7 @@ import warnings
 
 from .._errors import KharitonovWarning, SpecError
 from ..families._kinds import counted, filter_constant, is_ude_loop, kind_of, require_analysis
+from ._common import PLOT_SAMPLES, cli_spelling, run_monte_carlo
 from ._format import format_number as _fmt
 from ._format import format_poly as _poly
 from ._format import format_real_part, segment_lines, stable_because
@@ -129,8 +130,6 @@ def run_check(spec, args, prog: str) -> int:
         print(f"{prog}: warning: {message}", file=sys.stderr)
     mc = None
     if args.samples:
-        from ._cli import run_monte_carlo  # the shared Monte-Carlo run (progress bar, dask)
-
         mc = run_monte_carlo(model, args)
     # The figure first: if it cannot be written, stdout stays empty (exit 2, nothing half-done).
     plot_samples = _write_plot(model, verdict, args) if args.plot else None
@@ -167,7 +166,6 @@ def _write_plot(model, verdict, args) -> int:
     """The check's figure, titled by the verdict already computed (the mapping test is not run twice);
     the number of members drawn."""
     from ..plotting._figure import check_figure, save_figure  # matplotlib only when a picture is asked for
-    from ._cli import PLOT_SAMPLES, cli_spelling
 
     samples = PLOT_SAMPLES if args.plot_samples is None else args.plot_samples
     fig = check_figure(model, samples, args.seed, verdict=verdict)
