@@ -55,8 +55,9 @@ _MODULES = {
     "families._family": ("PolynomialFamily", "TestElement", "is_special_multiplier",),
     "families._interval": ("IntervalPolynomial",),
     "families._loop": ("IntervalPlantLoop",),
+    "analysis._margin_types": ("Margins",),
     "analysis._margins": (
-        "Margins", "box_scaling", "damping_ratio", "decay_rate", "decays_faster_than", "margins", "spectral_radius"
+        "box_scaling", "damping_ratio", "decay_rate", "decays_faster_than", "margins", "spectral_radius"
     ),
     "stability._segments": ("segment_is_stable",),
     "families._model": ("IntervalPlant", "ReferenceModel", "UDEDesign",),

@@ -47,8 +47,6 @@ INVERSIONS = {
     "spec module is loaded only to word an error",
     ("families._parametric_models", "spec._expr"): "a polynomial written as text ('J*s^2 + b*s') is parsed by the "
     "spec's expression reader",
-    ("analysis._parametric_check", "analysis._margins"): "the parametric margins are returned as _margins' "
-    "Margins, whose module hands parametric models back to _parametric_check",
 }
 
 #: Third-party packages a module may import at module level (the others, optional, inside functions only).

@@ -19,6 +19,7 @@ from .._validate import describe
 from ..families._kinds import FAMILY_KIND, kind_of
 from ..families._parametric_family import ParametricFamily, box_corners
 from ._mapping import MAPPING_BUDGET, check_mapping_dimension, check_multilinear
+from ._margin_types import Margins
 from ._robust import RobustVerdict, check, family_dependence
 
 __all__ = ["check_parametric", "family_dependence", "mapping_verdict", "mapping_decay_rate", "mapping_damping",
@@ -177,7 +178,6 @@ def mapping_margins(family: ParametricFamily, budget: int | None = None):
     >>> round(m.decay_rate, 5), round(m.box_scaling, 5)      # the slowest root is -a = -1; a reaches 0 at rho = 3
     (1.0, 3.0)
     """
-    from ._margins import Margins  # here, not at the top: _margins hands parametric models to this module
 
     budget = MAPPING_BUDGET if budget is None else budget
     poly = family.characteristic
