@@ -65,7 +65,7 @@ _MODULES = {
     "families._parametric_family": ("ParametricFamily",),
     "families._parametric_models": ("ParametricPlantLoop", "ParametricUDEDesign", "UncertainPolynomial",),
     "analysis._mapping": ("MappingResult", "check_multilinear",),
-    "spec._expr": ("parse_polynomial",),
+    "families._expr": ("parse_polynomial",),
     "simulation._paper": (
         "PAPER_FIGURES", "PAPER_SCENARIOS", "PaperScenario", "paper_figure", "paper_metrics", "paper_scenario",
         "plot_signal", "run_paper_scenarios"

@@ -30,8 +30,8 @@ LAYERS = [
     ["__init__", "_errors"],
     ["_validate", "_io", "_parallel", "exact"],  # input checks, atomic files, the dask seam, exact arithmetic
     ["stability"],  # Routh-Hurwitz, segments, one-parameter ranges, root regions
-    ["families"],  # the family kinds and their models
-    ["spec"],  # spec files, the examples, the expression reader
+    ["families"],  # the family kinds, their models and the expression reader
+    ["spec"],  # spec files and the examples
     ["analysis", "symbolic", "simulation"],  # verdicts, T, margins, worst case; sympy; time domain
     ["synthesis"],  # uses the analyses, the symbolic layer and the simulation's law
     ["plotting"],  # pictures of families and analyses
@@ -45,8 +45,6 @@ INVERSIONS = {
     "checks that every layer calls; they import the model classes they accept when called",
     ("_validate", "spec._spec"): "the readers' hints name what was meant (spec.design, example('servo')): the "
     "spec module is loaded only to word an error",
-    ("families._parametric_models", "spec._expr"): "a polynomial written as text ('J*s^2 + b*s') is parsed by the "
-    "spec's expression reader",
 }
 
 #: Third-party packages a module may import at module level (the others, optional, inside functions only).

@@ -16,8 +16,8 @@ from hypothesis import strategies as st
 
 from kharitonov_ude import SpecError
 from kharitonov_ude.families._parametric import ParametricPolynomial
-from kharitonov_ude.spec import _expr
-from kharitonov_ude.spec._expr import MAX_DEGREE, MAX_DIGITS, MAX_LENGTH, MAX_NESTING, parse_polynomial
+from kharitonov_ude.families import _expr
+from kharitonov_ude.families._expr import MAX_DEGREE, MAX_DIGITS, MAX_LENGTH, MAX_NESTING, parse_polynomial
 
 SERVO = ("J", "bs", "ks", "tau")
 

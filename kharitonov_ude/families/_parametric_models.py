@@ -65,7 +65,7 @@ def polynomial_argument(field: str, value, names: tuple[str, ...], *, numeric: b
     if isinstance(value, ParametricPolynomial):
         return over_names(field, value, names)
     if isinstance(value, str):
-        from ..spec._expr import parse_polynomial  # the spec layer's parser (safe, no evaluation)
+        from ._expr import parse_polynomial  # the safe parser (no evaluation), loaded only for a text
 
         return parse_polynomial(value, names, field)
     if isinstance(value, Real) and not isinstance(value, bool):

@@ -2,7 +2,7 @@
 
 A spec in named parameters gives ranges in ``[parameters]`` (``NAME = [lo, hi]``,
 or a number for a fixed value) and polynomials as text in ``s`` and those names,
-read by the safe parser :func:`kharitonov_ude.spec._expr.parse_polynomial` (never
+read by the safe parser :func:`kharitonov_ude.families._expr.parse_polynomial` (never
 evaluated):
 
 * ``[plant] den = "J*s^2 + bs*s + ks"`` (and optionally ``num``): a UDE loop
@@ -28,7 +28,7 @@ from .._validate import describe, real_number
 from ..families._model import ReferenceModel
 from ..families._parametric_family import parameter_box
 from ..families._parametric_models import ParametricPlantLoop, ParametricUDEDesign, UncertainPolynomial
-from ._expr import parse_polynomial
+from ..families._expr import parse_polynomial
 
 __all__ = ["expressions_to_lists", "parametric_target", "parameter_table", "reference_from_table"]
 
