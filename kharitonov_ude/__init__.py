@@ -83,7 +83,8 @@ _MODULES = {
         "LowPassFilter", "SimulationResult", "StructuralConstraintError", "TDCController", "UDEController",
         "canonical_matrices", "check_structural_constraint", "linear_plant", "simulate", "total_variation"
     ),
-    "spec._spec": ("Spec", "example", "example_names", "load_spec", "parse_spec", "spec_text", "write_spec",),
+    "_io": ("example_names",),
+    "spec._spec": ("Spec", "example", "load_spec", "parse_spec", "spec_text", "write_spec",),
     "synthesis._synthesis": ("SynthesisResult", "synthesize",),
     "synthesis._export": ("ControllerSystems", "DiscreteFilter", "controller_systems", "discretize_filter",),
     "analysis._trange": ("AdmissibleT", "admissible_T",),

@@ -20,6 +20,9 @@ rendered report) hands them over in one call::
     buffer = io.BytesIO()
     fig.savefig(buffer, format="png")
     atomic_write_bytes(path, buffer.getvalue(), force=args.force)
+
+The names of the built-in examples (the package's data files) are listed here too, below every layer that
+names them in a message (the spec files, the model readers' hints).
 """
 
 from __future__ import annotations
@@ -27,11 +30,13 @@ from __future__ import annotations
 import os
 import stat
 import tempfile
+from importlib import resources
 from pathlib import Path
 
 from ._errors import OutputError, SpecError
 
-__all__ = ["atomic_write_bytes", "atomic_write_text", "output_path_problem", "read_bounded", "MAX_INPUT_BYTES"]
+__all__ = ["atomic_write_bytes", "atomic_write_text", "example_names", "output_path_problem", "read_bounded",
+           "MAX_INPUT_BYTES"]
 
 #: Largest input file read (a spec file is a few kB; ``/dev/zero`` would never end).
 MAX_INPUT_BYTES = 1 << 20
@@ -245,3 +250,16 @@ def _fsync_directory(directory: Path) -> None:
         pass
     finally:
         os.close(fd)
+
+
+def example_names() -> tuple[str, ...]:
+    """Names of the built-in example specs.
+
+    Examples
+    --------
+    >>> import kharitonov_ude as ku
+    >>> ku.example_names()
+    ('bck-6.1', 'first-order', 'servo')
+    """
+    folder = resources.files("kharitonov_ude") / "_examples"
+    return tuple(sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".toml")))

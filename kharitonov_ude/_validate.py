@@ -1,16 +1,16 @@
 """One validator for all input, with the exact error text users see.
 
 Values (numbers, coefficient lists, counts) that are wrong raise
-:class:`SpecError` naming the field; an object of the wrong kind where a model
-object is expected (a :class:`Spec` or a file name where a :class:`UDEDesign`
-is expected) raises :class:`SpecTypeError`, with what was probably meant.
+:class:`SpecError` naming the field.  The readers of a model argument (an
+object of the wrong kind where a :class:`UDEDesign` is expected raises
+:class:`SpecTypeError`, with what was probably meant) ask the registry of
+kinds, so they sit with it: :mod:`kharitonov_ude.families._kinds`.
 Messages never name a command-line flag: the CLI adds its own.
 """
 
 from __future__ import annotations
 
 import math
-import os
 from collections.abc import Mapping, Set
 from decimal import Decimal
 from fractions import Fraction
@@ -18,7 +18,7 @@ from numbers import Integral, Rational, Real
 
 import numpy as np
 
-from ._errors import SpecError, SpecTypeError, counted_noun, describe, quote, shorten as _shorten  # noqa: F401 (quote, describe: re-exported)
+from ._errors import SpecError, counted_noun, describe, quote  # noqa: F401 (quote, describe: re-exported)
 from .exact._poly import to_fraction
 
 #: Largest plant order n (Pc has degree n + 1) and interval-polynomial degree accepted.
@@ -253,95 +253,3 @@ def real_matrix(field: str, values, columns: int | None = None, hint: str = "", 
         i, j = (int(x) for x in bad[0])
         raise SpecError(f"{field}[{i}, {j}]", f"expected a finite number, got {float(array[i, j])!r}")
     return array
-
-
-# ----------------------------------------------------------------------------
-# model objects
-# ----------------------------------------------------------------------------
-
-
-def _an(name: str) -> str:
-    return f"an {name}" if name[0] in "AEIO" else f"a {name}"  # "a UDEDesign"
-
-
-def _kind(value) -> str:
-    if value is None or isinstance(value, (bool, str, bytes, Real, list, tuple, Mapping)):
-        return "None" if value is None else describe(value)
-    return _an(type(value).__name__)
-
-
-def _hint(value, wanted: str) -> str:
-    """What was probably meant when ``value`` was passed where a ``wanted`` is expected (the registry of kinds
-    names what a spec or a model holds and which function decides it)."""
-    from .families._kinds import kind_of
-    from .spec._spec import Spec, example_names
-
-    if isinstance(value, Spec):
-        kind = kind_of(value.target)
-        held = kind.spec_attribute
-        if held == "parametric" and wanted in ("design", "design or family"):
-            return f"; did you mean spec.parametric ({kind.display}: check, synthesize)?"
-        if held == "parametric":
-            return f"; this spec holds {kind.display} (spec.parametric): use check"
-        if wanted in (held, "design or family"):
-            return f"; did you mean spec.{held}?"
-        return f"; this spec holds {kind.display} (spec.{held}): use {kind.checker}"
-    if isinstance(value, (str, os.PathLike)):
-        name = os.fspath(value)
-        attribute = "" if wanted == "design or family" else f".{wanted}"
-        if isinstance(name, str) and name in example_names():
-            return f"; did you mean example({name!r})?"
-        return f"; did you mean load_spec({_shorten(repr(name))}){attribute}?"
-    if wanted == "family" and isinstance(value, (list, tuple)):
-        return "; build one with IntervalPolynomial(lower, upper)"
-    kind = kind_of(value)
-    if kind is None or kind.key == "family":
-        return ""
-    if wanted == "design" and not kind.has_T:
-        return f"; {kind.display} is checked with {kind.checker}"
-    if wanted == "family" and kind.key != "interval":
-        detail = " (design.q_family() is its interval polynomial Q)" if kind.key == "ude" else ""
-        return f"; {kind.display} is checked with {kind.checker}{detail}"
-    return ""
-
-
-def _is(value, key: str) -> bool:
-    from .families._kinds import is_kind
-
-    return is_kind(value, key)
-
-
-def ude_design(field: str, value):
-    """``value`` if it is a :class:`UDEDesign`, else :class:`SpecTypeError` saying what was meant."""
-    if _is(value, "ude"):
-        return value
-    raise SpecTypeError(field, f"expected a UDEDesign, got {_kind(value)}{_hint(value, 'design')}")
-
-
-def ude_loop(field: str, value):
-    """``value`` if it is a UDE loop: a :class:`UDEDesign` or a :class:`ParametricUDEDesign`
-    (a plant in physical parameters), else :class:`SpecTypeError`."""
-    from .families._kinds import is_ude_loop
-
-    if is_ude_loop(value):
-        return value
-    raise SpecTypeError(field, f"expected a UDEDesign or a ParametricUDEDesign (a UDE loop), got "
-                        f"{_kind(value)}{_hint(value, 'design')}")
-
-
-def interval_polynomial(field: str, value):
-    """``value`` if it is an :class:`IntervalPolynomial`, else :class:`SpecTypeError`."""
-    if _is(value, "interval"):
-        return value
-    raise SpecTypeError(field, f"expected an IntervalPolynomial, got {_kind(value)}{_hint(value, 'family')}")
-
-
-def design_or_family(field: str, value):
-    """``value`` if it is a model of a registered kind (:mod:`kharitonov_ude.families._kinds`: a
-    :class:`UDEDesign`, an :class:`IntervalPolynomial`, an :class:`IntervalPlantLoop`, an
-    :class:`AffinePolynomial`, a model in named parameters) or a family model."""
-    from .families._kinds import EXPECTED, kind_of
-
-    if kind_of(value) is not None:
-        return value
-    raise SpecTypeError(field, f"expected {EXPECTED}, got {_kind(value)}{_hint(value, 'design or family')}")

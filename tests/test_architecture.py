@@ -40,12 +40,9 @@ LAYERS = [
 
 #: Function-level imports that go up a layer or close a cycle, ``(importer, imported)``; an imported name
 #: ending in "." stands for every module of that subpackage.  Each says why it is not a module-level import.
-INVERSIONS = {
-    ("_validate", "families."): "the model readers (ude_design, design_or_family, ...) sit with the other input "
-    "checks that every layer calls; they import the model classes they accept when called",
-    ("_validate", "spec._spec"): "the readers' hints name what was meant (spec.design, example('servo')): the "
-    "spec module is loaded only to word an error",
-}
+#: None is needed today: the shared pieces sit in the lowest layer that uses them (cli/_common.py,
+#: analysis/_margin_types.py, families/_expr.py, the model readers in families/_kinds.py).
+INVERSIONS: dict[tuple[str, str], str] = {}
 
 #: Third-party packages a module may import at module level (the others, optional, inside functions only).
 MODULE_LEVEL_THIRD_PARTY = {"numpy": "everywhere", "sympy": "symbolic/"}
@@ -297,9 +294,10 @@ def test_the_split_modules_still_export_their_public_names(module):
     assert front.__all__ and all(hasattr(front, name) for name in front.__all__)
 
 
-def test_the_checker_sees_a_cycle_and_an_upward_import():
+def test_the_checker_sees_a_cycle_and_an_upward_import(monkeypatch):
     # the checks above can fail: a made-up graph with a cycle, and a layer lookup of an upper module
     assert _cycle({"a": {"b"}, "b": {"c"}, "c": {"a"}}) == ["a", "b", "c", "a"]
     assert _cycle({"a": {"b"}, "b": set()}) is None
     assert _layer("cli._cli") > _layer("families._model") > _layer("_validate")
+    monkeypatch.setitem(INVERSIONS, ("_validate", "families."), "a made-up entry: the prefix covers the subpackage")
     assert _documented("_validate", "families._model") and not _documented("families._model", "_validate")

@@ -13,12 +13,11 @@ from .._validate import describe
 from ..exact import _realroots as rr
 from ..families._family import MAX_EDGE_PARAMETERS, PolynomialFamily
 from ..families._interval import IntervalPolynomial
-from ..families._kinds import FAMILY_KIND, family_of, kind_of
+from ..families._kinds import FAMILY_KIND, family_of, interval_polynomial, kind_of, ude_design
 from ..families._model import UDEDesign
 from ..stability._oneparam import affine_family, stable_pieces
 from ..stability._routh import hurwitz_exact, hurwitz_float_verdicts, max_real_parts_agreeing
 from ..stability._segments import bialas_float, segment_is_stable_exact
-from .._validate import interval_polynomial, ude_design
 
 __all__ = [
     "VertexVerdict",

@@ -26,8 +26,7 @@ from dataclasses import dataclass
 from fractions import Fraction
 
 from .._errors import SpecError
-from .._validate import ude_design
-from ..families._kinds import is_ude_loop
+from ..families._kinds import is_ude_loop, ude_design
 from ..families._model import VERTEX_NAMES, UDEDesign
 from ..stability._oneparam import polynomial_family, stable_pieces, to_range
 

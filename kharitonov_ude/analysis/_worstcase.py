@@ -189,7 +189,7 @@ def worst_case(model, *, rtol: float = DEFAULT_RTOL):
     """
     from ..families._loop import IntervalPlantLoop
     from ..families._model import UDEDesign
-    from .._validate import design_or_family
+    from ..families._kinds import design_or_family
 
     model = design_or_family("model", model)
     if isinstance(model, UDEDesign):

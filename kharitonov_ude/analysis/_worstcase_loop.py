@@ -12,7 +12,7 @@ from fractions import Fraction
 import numpy as np
 
 from .._errors import SpecError, SpecTypeError
-from .._validate import design_or_family
+from ..families._kinds import design_or_family
 from ..families._loop import IntervalPlantLoop
 from ..stability._routh import hurwitz_exact, hurwitz_float_verdicts
 from ..stability._segments import bialas_float, segment_is_stable_exact

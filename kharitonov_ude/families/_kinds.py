@@ -16,20 +16,28 @@ model or its kind instead of testing its class:
 The family models themselves (``PolynomialFamily``, ``ParametricFamily``) are registered too, as the
 kind ``"family"``: an analysis takes a model or its family alike.  :func:`family_of` is the one way to
 the family, :func:`model_kind` the one check that a target is a model at all.
+
+The model readers at the end (:func:`ude_design`, :func:`ude_loop`, :func:`interval_polynomial`,
+:func:`design_or_family`) are the input checks of a model argument that every layer above calls: they ask the
+registry, and their one-line errors say what was probably meant (``spec.design``, ``example('servo')``, the
+function that decides that kind).
 """
 
 from __future__ import annotations
 
 import importlib
-from collections.abc import Callable
+import os
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
+from numbers import Real
 
-from .._errors import SpecError, SpecTypeError
-from .._validate import design_or_family
+from .._errors import SpecError, SpecTypeError, describe, shorten
+from .._io import example_names
 
 __all__ = ["ANALYSES", "COMMON", "EXPECTED", "FAMILY_KIND", "ModelKind", "register_kind", "unregister_kind", "kind_of",
            "kind_named", "registered_kinds", "model_kind", "is_kind", "is_ude_loop", "family_of", "check_T",
-           "filter_constant", "require_analysis", "describe_target", "describe_member", "named_member", "counted"]
+           "filter_constant", "require_analysis", "describe_target", "describe_member", "named_member", "counted", "ude_design", "ude_loop",
+           "interval_polynomial", "design_or_family"]
 
 #: The analyses a kind may support, and how a refusal names each (what it needs).
 ANALYSES = {
@@ -400,3 +408,120 @@ def counted(n: int, noun: str, plural: str | None = None) -> str:
     ('1 edge', '4 edges', '1 vertex', '0 parameters')
     """
     return f"{n} {noun if n == 1 else (plural or noun + 's')}"
+
+
+# ----------------------------------------------------------------------------
+# model readers: the input check of a model argument, with a hint at what was meant
+# ----------------------------------------------------------------------------
+
+
+def _an(name: str) -> str:
+    return f"an {name}" if name[0] in "AEIO" else f"a {name}"  # "a UDEDesign"
+
+
+def _kind(value) -> str:
+    if value is None or isinstance(value, (bool, str, bytes, Real, list, tuple, Mapping)):
+        return "None" if value is None else describe(value)
+    return _an(type(value).__name__)
+
+
+def _hint(value, wanted: str) -> str:
+    """What was probably meant when ``value`` was passed where a ``wanted`` is expected (the registry of kinds
+    names what a spec or a model holds and which function decides it)."""
+    if getattr(value, "is_spec", False) is True:  # a Spec (its class says so; the spec layer sits above this one)
+        kind = kind_of(value.target)
+        held = kind.spec_attribute
+        if held == "parametric" and wanted in ("design", "design or family"):
+            return f"; did you mean spec.parametric ({kind.display}: check, synthesize)?"
+        if held == "parametric":
+            return f"; this spec holds {kind.display} (spec.parametric): use check"
+        if wanted in (held, "design or family"):
+            return f"; did you mean spec.{held}?"
+        return f"; this spec holds {kind.display} (spec.{held}): use {kind.checker}"
+    if isinstance(value, (str, os.PathLike)):
+        name = os.fspath(value)
+        attribute = "" if wanted == "design or family" else f".{wanted}"
+        if isinstance(name, str) and name in example_names():
+            return f"; did you mean example({name!r})?"
+        return f"; did you mean load_spec({shorten(repr(name))}){attribute}?"
+    if wanted == "family" and isinstance(value, (list, tuple)):
+        return "; build one with IntervalPolynomial(lower, upper)"
+    kind = kind_of(value)
+    if kind is None or kind.key == "family":
+        return ""
+    if wanted == "design" and not kind.has_T:
+        return f"; {kind.display} is checked with {kind.checker}"
+    if wanted == "family" and kind.key != "interval":
+        detail = " (design.q_family() is its interval polynomial Q)" if kind.key == "ude" else ""
+        return f"; {kind.display} is checked with {kind.checker}{detail}"
+    return ""
+
+
+def ude_design(field: str, value):
+    """``value`` if it is a :class:`UDEDesign`, else :class:`SpecTypeError` saying what was meant.
+
+    Examples
+    --------
+    >>> from kharitonov_ude import example
+    >>> ude_design("design", example("servo")).T
+    0.005
+    >>> ude_design("design", "servo")
+    Traceback (most recent call last):
+    ...
+    kharitonov_ude._errors.SpecTypeError: design: expected a UDEDesign, got the string 'servo'; did you mean example('servo')?
+    """
+    if is_kind(value, "ude"):
+        return value
+    raise SpecTypeError(field, f"expected a UDEDesign, got {_kind(value)}{_hint(value, 'design')}")
+
+
+def ude_loop(field: str, value):
+    """``value`` if it is a UDE loop: a :class:`UDEDesign` or a :class:`ParametricUDEDesign`
+    (a plant in physical parameters), else :class:`SpecTypeError`.
+
+    Examples
+    --------
+    >>> from kharitonov_ude import example
+    >>> ude_loop("design", example("bck-6.1"))
+    Traceback (most recent call last):
+    ...
+    kharitonov_ude._errors.SpecTypeError: design: expected a UDEDesign or a ParametricUDEDesign (a UDE loop), got an IntervalPolynomial; an interval polynomial is checked with check_interval_polynomial
+    """
+    if is_ude_loop(value):
+        return value
+    raise SpecTypeError(field, f"expected a UDEDesign or a ParametricUDEDesign (a UDE loop), got "
+                        f"{_kind(value)}{_hint(value, 'design')}")
+
+
+def interval_polynomial(field: str, value):
+    """``value`` if it is an :class:`IntervalPolynomial`, else :class:`SpecTypeError`.
+
+    Examples
+    --------
+    >>> interval_polynomial("family", [(1, 2), (2, 3)])
+    Traceback (most recent call last):
+    ...
+    kharitonov_ude._errors.SpecTypeError: family: expected an IntervalPolynomial, got a list of 2 items; build one with IntervalPolynomial(lower, upper)
+    """
+    if is_kind(value, "interval"):
+        return value
+    raise SpecTypeError(field, f"expected an IntervalPolynomial, got {_kind(value)}{_hint(value, 'family')}")
+
+
+def design_or_family(field: str, value):
+    """``value`` if it is a model of a registered kind (a :class:`UDEDesign`, an :class:`IntervalPolynomial`,
+    an :class:`IntervalPlantLoop`, an :class:`AffinePolynomial`, a model in named parameters) or a family model.
+
+    Examples
+    --------
+    >>> from kharitonov_ude import example
+    >>> design_or_family("target", example("servo").family()).kind
+    'ude'
+    >>> design_or_family("target", example("servo").with_T)
+    Traceback (most recent call last):
+    ...
+    kharitonov_ude._errors.SpecTypeError: target: expected a UDEDesign, an IntervalPolynomial, ... or a model in named parameters, got a method
+    """
+    if kind_of(value) is not None:
+        return value
+    raise SpecTypeError(field, f"expected {EXPECTED}, got {_kind(value)}{_hint(value, 'design or family')}")

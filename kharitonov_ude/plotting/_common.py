@@ -288,7 +288,8 @@ def picture_family(target, T=None):
     """``(model, family)`` of anything the pictures draw: a UDE design (with its ``T``, or ``T``
     given here), an interval polynomial, an interval-plant loop, an affine polytope, a model in named
     parameters, or a :class:`PolynomialFamily` or :class:`ParametricFamily` itself."""
-    from .._validate import design_or_family, real_number
+    from .._validate import real_number
+    from ..families._kinds import design_or_family
 
     target = design_or_family("target", target)
     if T is not None:
@@ -345,14 +346,14 @@ def ude_only(field_name: str, target, picture: str):
     The picture asks the model for ``Pc`` in ``s`` and ``T`` (:meth:`UDEDesign.pc_parts_in_T`) and
     for the same design at other gains (``with_k``)."""
     from .._errors import SpecTypeError
-    from .._validate import design_or_family
+    from ..families._kinds import design_or_family
 
     if callable(getattr(target, "pc_parts_in_T", None)) and callable(getattr(target, "with_k", None)):
         return target
     try:
         kind = describe_kind(design_or_family(field_name, target))
     except (SpecError, TypeError):
-        from .._validate import ude_design
+        from ..families._kinds import ude_design
 
         return ude_design(field_name, target)  # its own message for a wrong type
     raise SpecTypeError(field_name, f"{picture} sweeps the gains k and the filter time constant T of a UDE design; "

@@ -65,7 +65,7 @@ def loop_target(target, picture: str) -> IntervalPlantLoop:
     """``target`` if it is a fixed controller around an interval plant, else one clear line."""
     if is_kind(target, "interval_plant"):
         return target
-    from .._validate import design_or_family
+    from ..families._kinds import design_or_family
 
     try:
         kind = describe_kind(design_or_family("target", target))
@@ -684,7 +684,7 @@ def disturbance_envelope_data(target, omegas=None, *, T=None, count: int = ENVEL
     (1.25, [-100.0, -15.0, 1.0])
     """
     if not is_kind(target, "ude"):
-        from .._validate import design_or_family
+        from ..families._kinds import design_or_family
 
         try:
             kind = describe_kind(design_or_family("target", target))

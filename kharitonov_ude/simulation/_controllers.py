@@ -13,7 +13,8 @@ import numpy as np
 from .._errors import SpecError
 from ..families._model import TransferFunction, UDEDesign
 from ..stability._routh import is_hurwitz
-from .._validate import real_number, real_vector, ude_design
+from .._validate import real_number, real_vector
+from ..families._kinds import ude_design
 
 
 class StructuralConstraintError(SpecError):

@@ -17,9 +17,10 @@ from pathlib import Path
 import os
 
 from .._errors import SpecError, SpecTypeError
+from .._io import example_names
 from ..families._affine import AffinePolynomial
 from ..families._interval import IntervalPolynomial
-from ..families._kinds import kind_of
+from ..families._kinds import design_or_family, kind_of
 from ..families._loop import IntervalPlantLoop
 from ..families._model import IntervalPlant, UDEDesign
 from .._validate import ExactFloat, describe, exact_float, quote
@@ -94,6 +95,9 @@ class Spec:
     loop: IntervalPlantLoop | None = None
     polytope: AffinePolynomial | None = None
     parametric: object = None
+    #: Says "a spec" to the model readers (families._kinds), whose hints name the model it holds
+    #: (``spec.design``) without importing this layer above theirs.
+    is_spec = True
 
     @property
     def kind(self) -> str:
@@ -365,19 +369,6 @@ def quote_path(path: Path) -> str:
     return text if text.isprintable() else repr(text)
 
 
-def example_names() -> tuple[str, ...]:
-    """Names of the built-in example specs.
-
-    Examples
-    --------
-    >>> import kharitonov_ude as ku
-    >>> ku.example_names()
-    ('bck-6.1', 'first-order', 'servo')
-    """
-    folder = resources.files("kharitonov_ude") / "_examples"
-    return tuple(sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".toml")))
-
-
 def example_text(name: str) -> str:
     """The TOML text of a built-in example (SpecError ``name`` when there is none)."""
     if not isinstance(name, str):
@@ -475,8 +466,6 @@ def spec_text(target, comment: str | None = None) -> str:
     T = 0.01
     <BLANKLINE>
     """
-    from .._validate import design_or_family
-
     kind = kind_of(design_or_family("target", target))  # the registry: which spec tables the kind writes
     if kind.key not in SPEC_WRITTEN:
         raise SpecTypeError("target", f"spec_text writes {SPEC_WRITTEN_TEXT}; {kind.display} is not written as a spec "

@@ -14,7 +14,8 @@ from .._errors import SpecError
 from ..exact._poly import to_fraction
 from ..families._model import UDEDesign
 from ..stability._routh import hurwitz_matrix
-from .._validate import MAX_ORDER, coefficients, ude_design, whole_number
+from .._validate import MAX_ORDER, coefficients, whole_number
+from ..families._kinds import ude_design
 
 __all__ = ["symbolic_pc", "symbolic_vertex_polynomials", "hurwitz_conditions", "exact"]
 

@@ -46,7 +46,7 @@ def vertex_conditions(design: UDEDesign, keep=("T",)) -> dict[str, list]:
     >>> ku.vertex_conditions(ku.example("first-order"), keep=("T", "k"))["P11"]
     [T*k1 - T + 1 > 0, k1 + 1 > 0]
     """
-    from .._validate import ude_design
+    from ..families._kinds import ude_design
 
     design = ude_design("design", design)
     keep = tuple(keep)
@@ -139,7 +139,7 @@ def solve_T_conditions(design: UDEDesign) -> SymbolicTRange:
     >>> ku.solve_T_conditions(ku.example("first-order")).solution
     Interval.open(0, 1)
     """
-    from .._validate import ude_design
+    from ..families._kinds import ude_design
 
     conditions = vertex_conditions(ude_design("design", design), keep=("T",))
     positive = sp.Interval.open(0, sp.oo)

@@ -29,7 +29,8 @@ from typing import Callable
 import numpy as np
 
 from .._errors import SpecError
-from .._validate import real_number, ude_design
+from .._validate import real_number
+from ..families._kinds import ude_design
 
 __all__ = ["DiscreteFilter", "discretize_filter", "ControllerSystems", "controller_systems"]
 

@@ -63,9 +63,9 @@ from __future__ import annotations
 import numpy as np
 
 from .._errors import SpecError
-from .._validate import real_number, real_vector, ude_loop
+from .._validate import real_number, real_vector
+from ..families._kinds import is_kind, ude_loop
 from ..families._model import UDEDesign
-from ..families._kinds import is_kind
 from ..families._parametric_models import ParametricUDEDesign
 from ._result import STATUSES, SynthesisResult
 from ._search import Search
