@@ -301,3 +301,24 @@ def test_the_checker_sees_a_cycle_and_an_upward_import(monkeypatch):
     assert _layer("cli._cli") > _layer("families._model") > _layer("_validate")
     monkeypatch.setitem(INVERSIONS, ("_validate", "families."), "a made-up entry: the prefix covers the subpackage")
     assert _documented("_validate", "families._model") and not _documented("families._model", "_validate")
+
+
+@pytest.mark.parametrize("old, new, name", [
+    ("analysis._margins", "analysis._margin_types", "Margins"),
+    ("spec._expr", "families._expr", "parse_polynomial"),
+    ("spec._expr", "families._expr", "MAX_DEGREE"),
+    ("spec._spec", "_io", "example_names"),
+    ("cli._cli", "cli._common", "run_monte_carlo"),
+    ("cli._cli", "cli._common", "PLOT_SAMPLES"),
+])
+def test_a_moved_name_is_still_importable_from_where_it_was(old, new, name):
+    # the pieces moved down to break the layer inversions keep their old import paths, and the package's
+    # public name (PEP 562 map) is the same object
+    import importlib
+
+    import kharitonov_ude
+
+    moved = getattr(importlib.import_module(f"kharitonov_ude.{new}"), name)
+    assert getattr(importlib.import_module(f"kharitonov_ude.{old}"), name) is moved
+    if name in kharitonov_ude.__all__:
+        assert getattr(kharitonov_ude, name) is moved
