@@ -30,8 +30,8 @@ LAYERS = [
     ["__init__", "_errors"],
     ["_validate", "_io", "_parallel", "exact"],  # input checks, atomic files, the dask seam, exact arithmetic
     ["stability"],  # Routh-Hurwitz, segments, one-parameter ranges, root regions
-    ["families"],  # the family kinds and their models
-    ["spec"],  # spec files, the examples, the expression reader
+    ["families"],  # the family kinds, their models and the expression reader
+    ["spec"],  # spec files and the examples
     ["analysis", "symbolic", "simulation"],  # verdicts, T, margins, worst case; sympy; time domain
     ["synthesis"],  # uses the analyses, the symbolic layer and the simulation's law
     ["plotting"],  # pictures of families and analyses
@@ -40,18 +40,9 @@ LAYERS = [
 
 #: Function-level imports that go up a layer or close a cycle, ``(importer, imported)``; an imported name
 #: ending in "." stands for every module of that subpackage.  Each says why it is not a module-level import.
-INVERSIONS = {
-    ("_validate", "families."): "the model readers (ude_design, design_or_family, ...) sit with the other input "
-    "checks that every layer calls; they import the model classes they accept when called",
-    ("_validate", "spec._spec"): "the readers' hints name what was meant (spec.design, example('servo')): the "
-    "spec module is loaded only to word an error",
-    ("families._parametric_models", "spec._expr"): "a polynomial written as text ('J*s^2 + b*s') is parsed by the "
-    "spec's expression reader",
-    ("analysis._parametric_check", "analysis._margins"): "the parametric margins are returned as _margins' "
-    "Margins, whose module hands parametric models back to _parametric_check",
-    ("cli._cli_parametric", "cli._cli"): "the parametric reports share _cli's Monte-Carlo run and option "
-    "spelling; _cli loads them only for a parametric spec",
-}
+#: None is needed today: the shared pieces sit in the lowest layer that uses them (cli/_common.py,
+#: analysis/_margin_types.py, families/_expr.py, the model readers in families/_kinds.py).
+INVERSIONS: dict[tuple[str, str], str] = {}
 
 #: Third-party packages a module may import at module level (the others, optional, inside functions only).
 MODULE_LEVEL_THIRD_PARTY = {"numpy": "everywhere", "sympy": "symbolic/"}
@@ -303,9 +294,31 @@ def test_the_split_modules_still_export_their_public_names(module):
     assert front.__all__ and all(hasattr(front, name) for name in front.__all__)
 
 
-def test_the_checker_sees_a_cycle_and_an_upward_import():
+def test_the_checker_sees_a_cycle_and_an_upward_import(monkeypatch):
     # the checks above can fail: a made-up graph with a cycle, and a layer lookup of an upper module
     assert _cycle({"a": {"b"}, "b": {"c"}, "c": {"a"}}) == ["a", "b", "c", "a"]
     assert _cycle({"a": {"b"}, "b": set()}) is None
     assert _layer("cli._cli") > _layer("families._model") > _layer("_validate")
+    monkeypatch.setitem(INVERSIONS, ("_validate", "families."), "a made-up entry: the prefix covers the subpackage")
     assert _documented("_validate", "families._model") and not _documented("families._model", "_validate")
+
+
+@pytest.mark.parametrize("old, new, name", [
+    ("analysis._margins", "analysis._margin_types", "Margins"),
+    ("spec._expr", "families._expr", "parse_polynomial"),
+    ("spec._expr", "families._expr", "MAX_DEGREE"),
+    ("spec._spec", "_io", "example_names"),
+    ("cli._cli", "cli._common", "run_monte_carlo"),
+    ("cli._cli", "cli._common", "PLOT_SAMPLES"),
+])
+def test_a_moved_name_is_still_importable_from_where_it_was(old, new, name):
+    # the pieces moved down to break the layer inversions keep their old import paths, and the package's
+    # public name (PEP 562 map) is the same object
+    import importlib
+
+    import kharitonov_ude
+
+    moved = getattr(importlib.import_module(f"kharitonov_ude.{new}"), name)
+    assert getattr(importlib.import_module(f"kharitonov_ude.{old}"), name) is moved
+    if name in kharitonov_ude.__all__:
+        assert getattr(kharitonov_ude, name) is moved

@@ -105,7 +105,7 @@ and ``_worstcase_gain`` (gain margins, :func:`loop_worst_case`, the loop envelop
 from __future__ import annotations
 
 from .._errors import SpecTypeError
-from ..families._kinds import filter_constant, is_kind
+from ..families._kinds import design_or_family, filter_constant, is_kind
 from ._worstcase_gain import LoopEnvelope, checked_gain_mode, gain_margins, loop_envelope, loop_worst_case
 from ._worstcase_loop import complementary_peak, loop_arrays, sensitivity_peak
 from ._worstcase_numeric import DEFAULT_RTOL
@@ -198,8 +198,6 @@ def worst_case(model, *, rtol: float = DEFAULT_RTOL, gain_margins: str = "limiti
     >>> w["gain_margin_upper"] is None, round(w["sensitivity_peak"], 2), round(w["phase_margin"], 1)
     (True, 4.34, 13.9)
     """
-    from .._validate import design_or_family
-
     model = design_or_family("model", model)
     checked_gain_mode(gain_margins)
     if is_kind(model, "ude"):
