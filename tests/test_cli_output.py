@@ -94,6 +94,7 @@ def _wait_for_cpu(proc, seconds: float) -> None:
         time.sleep(0.1)
 
 
+@pytest.mark.slow  # a long property or end-to-end run: CI's slow step
 def test_ctrl_c_is_one_line_and_exit_130():
     # A Monte Carlo of 10^9 members runs for a minute or more; interrupt it after it has started.
     proc = subprocess.Popen(CHECK + ["--example", "servo", "--samples", "1000000000"], cwd=ROOT, env=ENV,

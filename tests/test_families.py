@@ -378,6 +378,7 @@ def polytopes(draw):
     return AffinePolynomial(p0, params)
 
 
+@pytest.mark.slow  # a long property or end-to-end run: CI's slow step
 @settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(polytopes())
 def test_random_polytopes_agree_with_edge_sampling(poly):
@@ -468,6 +469,7 @@ def test_segment_counterexample_is_strictly_unstable_when_isolating_intervals_to
     assert _unstable(v.counterexample_coefficients)
 
 
+@pytest.mark.slow  # a long property or end-to-end run: CI's slow step
 def test_discrete_polytope_with_more_than_twelve_parameters_is_checked():
     params = {f"q{i}": ((0, 0.001), [1.0 if j == i % 4 else 0.0 for j in range(5)]) for i in range(13)}
     fam = AffinePolynomial([0.01, 0, 0, 0.1, 1], params, domain="discrete")

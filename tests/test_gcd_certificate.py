@@ -3,6 +3,7 @@ algorithm on Fractions, never certifies a common factor away, and does not chang
 
 from fractions import Fraction
 
+import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
@@ -30,6 +31,7 @@ def _mul(a, b):
     return out
 
 
+@pytest.mark.slow  # a long property or end-to-end run: CI's slow step
 @given(poly, poly, poly)
 def test_gcd_certificate_agrees_with_euclid(a, b, common):
     from kharitonov_ude.exact import _exactpoly as xp

@@ -73,6 +73,7 @@ def test_polynomial_dependence_has_no_damping():
 ranges = st.tuples(st.floats(0.2, 3.0), st.floats(0.0, 2.0)).map(lambda t: (round(t[0], 3), round(t[0] + t[1], 3)))
 
 
+@pytest.mark.slow  # a long property or end-to-end run: CI's slow step
 @settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(a=ranges, b=ranges, c=ranges, e=st.floats(-0.5, 0.5).map(lambda x: round(x, 3)))
 def test_random_multilinear_families_against_dense_sampling(a, b, c, e):
@@ -110,6 +111,7 @@ def test_an_unstable_member_found_when_the_budget_runs_out_is_reported():
         assert np.max(np.roots(np.array(d.coefficients)[::-1]).real) > 0
 
 
+@pytest.mark.slow  # a long property or end-to-end run: CI's slow step
 def test_no_bound_within_the_budget_is_said_not_guessed():
     # review finding: lightly damped members ((1 + t)/10 s in the quadratic) over a wide range of a: the vertex
     # polytopes of the sub-boxes still reach the right half-plane after 400 of them (the family is Hurwitz)

@@ -13,6 +13,7 @@ import math
 import warnings
 from fractions import Fraction
 
+import pytest
 from hypothesis import HealthCheck, assume, example, given, settings
 from hypothesis import strategies as st
 
@@ -209,6 +210,7 @@ def test_the_worst_member_in_frequency_lies_in_the_box(design):
 
 
 # found by this test with more examples: an interpolated plant coefficient one ulp outside its interval
+@pytest.mark.slow  # a long property or end-to-end run: CI's slow step
 @example(ku.IntervalPlantLoop([0.1, 0.0], [0.532, 2.437], [0.1], [0.102], [0.022, 0.1], [0.023, 0.101]))
 @given(interval_plant_loops())
 @settings(max_examples=25, deadline=None, derandomize=True,

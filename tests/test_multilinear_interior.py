@@ -228,6 +228,7 @@ def test_admissible_T_bounds_are_set_by_an_edge_member_below_the_corners():
 # ----------------------------------------------------------------------------
 
 
+@pytest.mark.slow  # a long property or end-to-end run: CI's slow step
 def test_synthesis_design_is_robustly_stable_by_sampling():
     pytest.importorskip("cvxpy")
     model = lag_loop()
@@ -257,6 +258,7 @@ def test_synthesis_design_is_robustly_stable_by_sampling():
 # ----------------------------------------------------------------------------
 
 
+@pytest.mark.slow  # a long property or end-to-end run: CI's slow step
 @settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(damping=st.sampled_from([2, 2.25, 2.5, 2.75, 3]), a1=st.integers(6, 14), k_lo=st.sampled_from([2, 2.5, 3, 3.5, 4]),
        k_w=st.sampled_from([0.5, 1, 2]), t_lo=st.integers(2, 10), t_w=st.sampled_from([0.5, 1, 2, 3]))

@@ -271,6 +271,7 @@ def multilinear_models(draw):
     return p, box
 
 
+@pytest.mark.slow  # a long property or end-to-end run: CI's slow step
 @settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(multilinear_models())
 def test_multilinear_families_against_a_dense_grid(model_box):

@@ -361,6 +361,7 @@ def segments(draw):
     return region, _inside_poly(draw, region, n, near), _inside_poly(draw, region, n, near)
 
 
+@pytest.mark.slow  # a long property or end-to-end run: CI's slow step
 @settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.filter_too_much, HealthCheck.too_slow])
 @given(segments())
 def test_segment_tests_agree_with_a_dense_grid(seg):

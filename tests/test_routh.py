@@ -157,6 +157,7 @@ def test_exact_agrees_with_float_away_from_the_boundary(low, lead):
     assert is_hurwitz_batch(coeffs[None, :], exact_fallback=False)[0] == (rhp == 0)
 
 
+@pytest.mark.slow  # a long property or end-to-end run: CI's slow step
 @given(st.lists(st.integers(-6, 6), min_size=2, max_size=8))
 def test_exact_counts_agree_with_roots_for_integer_polynomials(low):
     # Integer coefficients hit the special cases often; numpy roots decide where they are clear.

@@ -164,6 +164,7 @@ def test_soft_servo_with_uncertain_inertia_robust_stability_boundary():
     assert worst_grid_real_part(r.design, r.T * (1 + 1e-3), 9) > 0  # an unstable member just beyond T
 
 
+@pytest.mark.slow  # a long property or end-to-end run: CI's slow step
 @pytest.mark.parametrize("J", [(2e-4, 6e-4), (3.6e-4, 4.4e-4)])
 def test_servo_with_uncertain_inertia_default_decay_rate(J):
     model = servo(J=J)
@@ -225,6 +226,7 @@ def test_actuator_lag_robust_stability_only():
         assert worst_grid_real_part(r.design, r.T * (1 + 1e-3), 7) > 0
 
 
+@pytest.mark.slow  # a long property or end-to-end run: CI's slow step
 def test_actuator_lag_robust_stability_boundary():
     r = quiet(ku.synthesize, lag(), k_bound=20, alpha=0)
     assert r.status == "converged" and r.method == "mapping" and r.k == (20.0, 20.0)
@@ -291,6 +293,7 @@ def test_actuator_lag_with_a_damping_requirement():
     assert min(float(np.min(-z.real / np.abs(z))) for z in roots) >= r.damping_ratio - 1e-12
 
 
+@pytest.mark.slow  # a long property or end-to-end run: CI's slow step
 def test_a_lag_that_fails_as_T_shrinks_is_reported_as_such():
     # Pm + Pk = (s + 5)^2 meets the damping requirement, but no small T does: the message says so, quickly
     start = time.perf_counter()
@@ -310,6 +313,7 @@ def run(capsys, *argv):
     return code, out, err
 
 
+@pytest.mark.slow  # a long property or end-to-end run: CI's slow step
 def test_cli_synthesize_on_a_physical_spec(capsys):
     code, out, _ = run(capsys, "examples/servo-physical.toml", "--synthesize", "--json")
     data = json.loads(out)

@@ -211,6 +211,7 @@ def test_a_family_unstable_for_every_small_T():
 # ----------------------------------------------------------------------------
 
 
+@pytest.mark.slow  # a long property or end-to-end run: CI's slow step
 @pytest.mark.parametrize("budget", [1, 3, 10, 50, 200])
 def test_a_small_budget_gives_wider_bounds_never_wrong_ones(budget):
     model = interior_family()
@@ -318,6 +319,7 @@ def test_dask_gives_the_same_bounds():
     assert ku.admissible_T(model, dask="local") == ku.admissible_T(model)
 
 
+@pytest.mark.slow  # a long property or end-to-end run: CI's slow step
 @settings(max_examples=8, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(b_lo=st.integers(-20, 0), b_w=st.integers(2, 30), k_lo=st.integers(50, 500), k_w=st.integers(10, 300),
        t_lo=st.integers(1, 20), t_w=st.integers(1, 30))
