@@ -11,6 +11,7 @@ from fractions import Fraction
 import numpy as np
 
 from .._errors import SpecError
+from ..exact import _poly as kp
 from ..exact import _realroots as rr
 from ._oneparam import exact_coefficients, exact_number
 
@@ -20,36 +21,22 @@ from ._oneparam import exact_coefficients, exact_number
 # ----------------------------------------------------------------------------
 
 
-def lcm_denominator(values) -> int:
-    den = 1
-    for x in values:
-        d = x.denominator
-        den = den * d // math.gcd(den, d)
-    return den
+#: The kernel's lcm of denominators (this module's name kept: _region_polytope imports it).
+lcm_denominator = kp.denominator_lcm
 
 
-def trim(p: list) -> list:
-    p = list(p)
-    while p and p[-1] == 0:
-        p.pop()
-    return p
+def trim(p) -> list:
+    """``p`` without trailing zeros, always as a new list (the kernel's :func:`trim` keeps the type)."""
+    return kp.trim(list(p))
 
 
-def int_multiply(a: list[int], b: list[int]) -> list[int]:
-    out = [0] * (len(a) + len(b) - 1)
-    for i, x in enumerate(a):
-        if x:
-            for j, y in enumerate(b):
-                if y:
-                    out[i + j] += x * y
-    return out
+#: The kernel's product; every caller passes non-empty integer polynomials and only iterates the result.
+int_multiply = kp.poly_mul
 
 
 def eval_int(p: list[int], x: Fraction) -> Fraction:
-    v = Fraction(0)
-    for c in reversed(p):
-        v = v * x + c
-    return v
+    """``p(x)`` by the kernel's Horner rule, always a Fraction (also for ``()`` or an int ``x``)."""
+    return Fraction(kp.poly_eval(p, x))
 
 
 def _variations(p) -> int:
@@ -68,7 +55,7 @@ def _no_root_in(q: list[int], lo: Fraction, hi: Fraction) -> bool:
     no sign variation in ``(1 + t)^d q((lo + hi t) / (1 + t))`` (Descartes)."""
     if rr.sign_at(q, lo) == 0 or rr.sign_at(q, hi) == 0:
         return False
-    den = lo.denominator * hi.denominator // math.gcd(lo.denominator, hi.denominator)
+    den = kp.denominator_lcm((lo, hi))
     A, B = int(lo * den), int(hi * den)
     d = len(q) - 1
     total = [0] * (d + 1)
@@ -200,12 +187,7 @@ def shift_polynomial(p, alpha) -> list[Fraction]:
     ['1/8', '3/4', '3/2', '1']
     """
     q = exact_coefficients("p", p)
-    t = -exact_number("alpha", alpha)
-    m = len(q) - 1
-    for i in range(m):
-        for j in range(m - 1, i - 1, -1):
-            q[j] += t * q[j + 1]
-    return q
+    return list(kp.poly_shift(q, -exact_number("alpha", alpha)))
 
 
 # ----------------------------------------------------------------------------
