@@ -21,7 +21,7 @@ from fractions import Fraction
 import numpy as np
 
 from ..exact import _exactpoly as xp
-from ..exact._poly import to_fraction
+from ..exact._poly import scaled_integers, to_fraction, trim
 from .._errors import SpecError
 from .._validate import coefficients as _checked_coefficients
 from .._validate import real_matrix
@@ -254,16 +254,11 @@ def hurwitz_exact(c) -> bool:
     pivots of a fraction-free (Bareiss) elimination of the Hurwitz matrix, so
     everything stays in integers.
     """
-    c = [x if isinstance(x, int) else Fraction(x) for x in c]
-    while c and c[-1] == 0:
-        c.pop()
+    c = trim([x if isinstance(x, int) else Fraction(x) for x in c])
     if not c:
         return False
     if not all(isinstance(x, int) for x in c):
-        den = 1
-        for x in c:
-            den = den * x.denominator // math.gcd(den, x.denominator)
-        c = [int(x * den) for x in c]
+        c = list(scaled_integers(c)[0])
     if c[-1] < 0:
         c = [-x for x in c]
     if any(x <= 0 for x in c):
