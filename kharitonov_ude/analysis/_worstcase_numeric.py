@@ -13,6 +13,7 @@ import numpy as np
 
 from .._errors import SpecError
 from .._validate import exact_number, real_number, real_vector
+from ..exact._poly import poly_add, poly_mul, poly_scale
 
 
 #: Relative gap between a reported peak and its certified upper bound at which the search stops.
@@ -79,22 +80,11 @@ def to_fraction(x) -> Fraction:
     return exact_number("value", x)  # the one number-to-Fraction conversion (a float as its binary value)
 
 
-def fraction_multiply(a: list, b: list) -> list:
-    out = [Fraction(0)] * (len(a) + len(b) - 1)
-    for i, x in enumerate(a):
-        if x:
-            for j, y in enumerate(b):
-                out[i + j] += x * y
-    return out
-
-
-def fraction_add(a: list, b: list) -> list:
-    n = max(len(a), len(b))
-    return [(a[i] if i < len(a) else 0) + (b[i] if i < len(b) else 0) for i in range(n)]
-
-
-def fraction_scale(q: Fraction, a: list) -> list:
-    return [q * x for x in a]
+# The exact kernel's arithmetic under the names _worstcase_loop and _worstcase_ude import (tuples of
+# Fractions; the inputs are never empty: every coefficient list has its constant).
+fraction_multiply = poly_mul
+fraction_add = poly_add
+fraction_scale = poly_scale
 
 
 def lead_signs(terms) -> set:
