@@ -33,7 +33,6 @@ every analysis of the package reads them; the last is a
 from __future__ import annotations
 
 import itertools
-import math
 from collections.abc import Mapping
 from dataclasses import dataclass, replace
 from fractions import Fraction
@@ -304,15 +303,6 @@ class GKTGroup:
     special: bool | None = None  # None: test the multiplier; False: treat it as not special
 
 
-def _mul(a, b) -> tuple[Fraction, ...]:
-    out = [Fraction(0)] * (len(a) + len(b) - 1) if a and b else []
-    for i, x in enumerate(a):
-        if x:
-            for j, y in enumerate(b):
-                out[i + j] += x * y
-    return tuple(out)
-
-
 def _placement(poly: ParametricPolynomial, free: set[int]) -> dict[int, tuple[int, Fraction]] | None:
     """For an interval polynomial in its free parameters: ``{parameter: (power of s, weight)}``;
     None when some free parameter is not affine or appears in two coefficients."""
@@ -549,10 +539,3 @@ def _lead_sign(field: str, poly: ParametricPolynomial, lower, upper, what: str) 
     if lo <= 0 <= hi:
         raise SpecError(field, f"the leading coefficient (of s^{m}) of {what} ranges over [{float(lo):.6g}, "
                         f"{float(hi):.6g}], which holds 0: the degree must be the same for every member")
-
-
-def lcm_denominator(values) -> int:
-    out = 1
-    for v in values:
-        out = out * v.denominator // math.gcd(out, v.denominator)
-    return out
