@@ -31,6 +31,7 @@ from fractions import Fraction
 
 from .._errors import SpecError
 from .._validate import MAX_ORDER, describe
+from ..exact._poly import denominator_lcm
 from ..families._parametric import ParametricPolynomial, from_terms, check_names
 
 __all__ = [
@@ -358,7 +359,7 @@ class _Parser:
         if self.work > MAX_WORK:
             raise self.fail(f"multiplying out {self.at(tok)} takes more than {MAX_WORK} term products; expand by hand or simplify")
         # Integers over one denominator per operand: Fraction products would cost a gcd each.
-        la, lb = _lcm(a.values()), _lcm(b.values())
+        la, lb = denominator_lcm(a.values()), denominator_lcm(b.values())
         ia = [(k, int(v * la)) for k, v in a.items()]
         ib = [(k, int(v * lb)) for k, v in b.items()]
         top = max(abs(v).bit_length() for _, v in ia) + max(abs(v).bit_length() for _, v in ib) + min(len(a), len(b)).bit_length()
@@ -402,13 +403,6 @@ class _Parser:
             if not k:
                 return result
             square = self.mul(square, square, tok)
-
-
-def _lcm(values) -> int:
-    out = 1
-    for v in values:
-        out = out * v.denominator // math.gcd(out, v.denominator)
-    return out
 
 
 def parse_polynomial(text, parameters=(), field: str = "expression") -> ParametricPolynomial:

@@ -9,9 +9,9 @@ Coefficients lowest power first.
 
 from __future__ import annotations
 
-import math
 from fractions import Fraction
 
+from ..exact._poly import exact_poly, poly_shift, to_fraction
 from ..stability._routh import is_hurwitz, root_counts_exact
 
 __all__ = ["shift_exact", "hurwitz_shifted", "family_stable", "decay_ok_exact", "damping_ok", "filter_loop_ok",
@@ -58,10 +58,7 @@ def family_stable(design, T: float) -> bool:
 
 def shift_exact(coeffs, alpha: float) -> list[Fraction]:
     """``p(s - alpha)`` on the rationals the floats represent."""
-    a = Fraction(alpha)
-    p = [Fraction(c) for c in coeffs]
-    m = len(p) - 1
-    return [sum((math.comb(j, i) * (-a) ** (j - i) * p[j] for j in range(i, m + 1)), Fraction(0)) for i in range(m + 1)]
+    return list(poly_shift(exact_poly(coeffs), -to_fraction(alpha, "alpha")))
 
 
 def hurwitz_shifted(coeffs, alpha: float) -> bool:
