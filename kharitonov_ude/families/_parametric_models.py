@@ -38,6 +38,7 @@ from numbers import Real
 
 from .._errors import SpecError
 from .._validate import MAX_ORDER, describe, finite_coefficients, real_number, real_vector
+from ..exact._poly import to_floats
 from ._kinds import COMMON, ModelKind, named_member, register_kind
 from ._model import IntervalPlant, ReferenceModel, UDEDesign
 from ._parametric import ParametricPolynomial, from_terms
@@ -654,7 +655,7 @@ class ParametricUDEDesign:
         if not isinstance(fam, ParametricFamily):
             for t in fam.tests:  # sums of finite floats can still overflow: refuse here, not as inf in a verdict
                 for p in (t.start, t.end or ()):
-                    finite_coefficients("controller.T", f"Pc(s) with T = {T!r}", [_to_float(c) for c in p])
+                    finite_coefficients("controller.T", f"Pc(s) with T = {T!r}", list(to_floats(p)))
         return fam
 
     def family_for_all_T(self):
@@ -779,13 +780,6 @@ class ParametricUDEDesign:
         if any(any(p.parameter_degrees()) for p in fixed):
             return False
         return free_dependence(self.den, lower, upper) == "box"
-
-
-def _to_float(x: Fraction) -> float:
-    try:
-        return float(x)
-    except OverflowError:
-        return float("inf") if x > 0 else float("-inf")
 
 
 register_kind(UncertainPolynomial, ModelKind("parametric_polynomial", "parametric", "a polynomial in named parameters",

@@ -11,6 +11,7 @@ from typing import Callable
 import numpy as np
 
 from .._errors import SpecError
+from ..exact._poly import trim
 from ..families._model import TransferFunction, UDEDesign
 from ..stability._routh import is_hurwitz
 from .._validate import real_number, real_vector, ude_design
@@ -194,12 +195,8 @@ class LowPassFilter:
     den: tuple[float, ...]
 
     def __post_init__(self) -> None:
-        num = list(real_vector("filter.num", self.num))
-        den = list(real_vector("filter.den", self.den))
-        while den and den[-1] == 0:
-            den.pop()
-        while num and num[-1] == 0:
-            num.pop()
+        num = trim(list(real_vector("filter.num", self.num)))
+        den = trim(list(real_vector("filter.den", self.den)))
         if len(den) < 2:
             raise SpecError("filter.den", f"expected degree >= 1, got {self.den!r}")
         if len(num) >= len(den):
