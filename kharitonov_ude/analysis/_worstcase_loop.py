@@ -14,8 +14,7 @@ import numpy as np
 from .._errors import SpecError, SpecTypeError
 from .._validate import design_or_family
 from ..families._loop import IntervalPlantLoop
-from ..stability._routh import hurwitz_exact, hurwitz_float_verdicts
-from ..stability._segments import bialas_float, segment_is_stable_exact
+from ..stability._segments import point_verdicts, segment_is_stable_exact, segment_verdicts
 from ._worstcase_numeric import (
     DEFAULT_RTOL,
     LOOP_SEGMENTS,
@@ -104,16 +103,13 @@ class LoopFamily:
         P0, P1 = P0 * lead[:, None], P1 * lead[:, None]
         kk = to_fraction(k)
         segs = self.exact_segments(kk)
-        verdict, sure = hurwitz_float_verdicts(np.concatenate([P0, P1]))
-        for i in np.flatnonzero(~sure):
-            _, p0, p1 = segs[i % 32]
-            verdict[i] = hurwitz_exact(p0 if i < 32 else p1)
+        faithful = np.ones(2 * len(segs), dtype=bool)  # rows that overflowed to inf go exact anyway
+        verdict = point_verdicts([p0 for _, p0, _ in segs] + [p1 for _, _, p1 in segs],
+                                 floats=(np.concatenate([P0, P1]), faithful))
         ends = verdict[:32] & verdict[32:]
         if not ends.all():
             return int(np.flatnonzero(~ends)[0])
-        stable, sure = bialas_float(P0, P1)
-        for i in np.flatnonzero(~sure):
-            stable[i] = segment_is_stable_exact(segs[i][1], segs[i][2])
+        stable = segment_verdicts([(p0, p1) for _, p0, p1 in segs], floats=(P0, P1, faithful[:32]))
         return None if stable.all() else int(np.flatnonzero(~stable)[0])
 
     def members(self):
