@@ -14,8 +14,7 @@ import numpy as np
 from .._errors import SpecError
 from ..exact import _realroots as rr
 from ._oneparam import affine_family, exact_coefficients
-from ._routh import hurwitz_exact, hurwitz_float_verdicts
-from ._segments import bialas_float, segment_is_stable_exact
+from ._segments import bialas_float, point_verdicts, segment_is_stable_exact
 from ._region_kinds import (
     Region,
     as_region,
@@ -183,12 +182,7 @@ class _Linear:
         lead = np.array([self.rows(int(i))[-1] > 0 for i in idx], dtype=bool)
         sel = np.flatnonzero(lead)
         if sel.size:
-            F, ok = self._floats(idx[sel])
-            v, conf = hurwitz_float_verdicts(F)
-            conf &= ok
-            for j in np.flatnonzero(~conf):
-                v[j] = hurwitz_exact(self.rows(int(idx[sel[j]])))
-            out[sel] = v
+            out[sel] = point_verdicts([self.rows(int(i)) for i in idx[sel]], floats=self._floats(idx[sel]))
         return out
 
     def edges_float(self, eidx: np.ndarray):
@@ -251,12 +245,7 @@ class _Sector:
     def corners(self, idx: np.ndarray) -> np.ndarray:
         if len(idx) == 0:
             return np.zeros(0, dtype=bool)
-        F, ok = self._cached(self._hflt, idx, self.h)
-        v, conf = hurwitz_float_verdicts(F)
-        conf &= ok
-        for j in np.flatnonzero(~conf):
-            v[j] = hurwitz_exact(self.h(int(idx[j])))
-        return v
+        return point_verdicts([self.h(int(i)) for i in idx], floats=self._cached(self._hflt, idx, self.h))
 
     def edges_float(self, eidx: np.ndarray):
         E = self.poly.edges[eidx]
