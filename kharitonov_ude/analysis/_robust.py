@@ -16,8 +16,9 @@ from ..families._interval import IntervalPolynomial
 from ..families._kinds import FAMILY_KIND, family_of, kind_of
 from ..families._model import UDEDesign
 from ..stability._oneparam import affine_family, stable_pieces
-from ..stability._routh import hurwitz_exact, hurwitz_float_verdicts, max_real_parts_agreeing
-from ..stability._segments import bialas_float, segment_is_stable_exact
+from ..stability._routh import hurwitz_exact, max_real_parts_agreeing
+from ..stability._segments import point_verdicts as hurwitz_point_verdicts
+from ..stability._segments import segment_verdicts as hurwitz_segment_verdicts
 from .._validate import interval_polynomial, ude_design
 
 __all__ = [
@@ -219,43 +220,15 @@ def _floats(p) -> np.ndarray:
 
 
 def point_verdicts(polys: list) -> np.ndarray:
-    """Exact Hurwitz verdicts of exact polynomials: float Routh first, exact where in doubt."""
-    if not polys:
-        return np.zeros(0, dtype=bool)
-    m = max(len(p) for p in polys)
-    rows = np.array([[float(c) for c in p] + [0.0] * (m - len(p)) for p in polys])
-    with np.errstate(all="ignore"):
-        finite = np.all(np.isfinite(rows), axis=1)
-        verdict, confident = hurwitz_float_verdicts(np.where(finite[:, None], rows, 1.0))
-    confident = confident & finite
-    for i in np.flatnonzero(~confident):
-        verdict[i] = hurwitz_exact(list(polys[i]))
-    return verdict
+    """Exact Hurwitz verdicts of exact polynomials: float Routh first, exact where in doubt (the
+    stability layer's one decision, :func:`~kharitonov_ude.stability._segments.point_verdicts`)."""
+    return hurwitz_point_verdicts(polys)
 
 
 def segment_verdicts(pairs: list) -> np.ndarray:
-    """Exact verdicts of segments ``(p0, p1)`` whose ends are both Hurwitz."""
-    out = np.zeros(len(pairs), dtype=bool)
-    if not pairs:
-        return out
-    m = max(max(len(a), len(b)) for a, b in pairs)
-    same = [len(a) == len(b) == m and a[-1] != 0 and b[-1] != 0 for a, b in pairs]
-    idx = [i for i, ok in enumerate(same) if ok]
-    sure = np.zeros(len(pairs), dtype=bool)
-    if idx and m >= 2:
-        P0 = np.array([[float(c) for c in pairs[i][0]] for i in idx])
-        P1 = np.array([[float(c) for c in pairs[i][1]] for i in idx])
-        sign = np.sign(P0[:, -1:])
-        with np.errstate(all="ignore"):
-            finite = np.all(np.isfinite(P0), axis=1) & np.all(np.isfinite(P1), axis=1)
-            stable, confident = bialas_float(np.where(finite[:, None], P0 * sign, 1.0),
-                                             np.where(finite[:, None], P1 * sign, 1.0))
-        for k, i in enumerate(idx):
-            if confident[k] and finite[k]:
-                out[i], sure[i] = stable[k], True
-    for i in np.flatnonzero(~sure):
-        out[i] = segment_is_stable_exact(list(pairs[i][0]), list(pairs[i][1]))
-    return out
+    """Exact verdicts of segments ``(p0, p1)`` whose ends are both Hurwitz (a module-level function:
+    dask workers receive it by name)."""
+    return hurwitz_segment_verdicts(pairs, ends_stable=True)
 
 
 def _separated(a, b, steps: int = 400):
