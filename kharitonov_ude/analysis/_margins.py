@@ -46,10 +46,9 @@ from .._errors import SpecError
 from .._validate import real_number
 from ..families._family import PolynomialFamily
 from ..families._kinds import family_of, filter_constant, is_ude_loop
-from ..stability._routh import hurwitz_float_verdicts
-from ..stability._routh import hurwitz_exact
+from ..exact._poly import denominator_lcm
 from ..stability._oneparam import affine_family, stable_pieces
-from ..stability._segments import bialas_float, segment_is_stable, segment_is_stable_exact
+from ..stability._segments import point_verdicts, segment_is_stable, segment_verdicts
 from ..stability._regions import int_shift, rows_to_float
 
 __all__ = [
@@ -105,10 +104,7 @@ def exact_polytope(family: PolynomialFamily) -> ExactPolytope:
     4
     """
     poly = family.polytope(MAX_EDGE_DIMENSION)
-    den = 1
-    for p in poly.corners:
-        for c in p:
-            den = den * c.denominator // math.gcd(den, c.denominator)
+    den = denominator_lcm(c for p in poly.corners for c in p)
     ints = [[int(c * den) for c in p] for p in poly.corners]
     if ints and ints[0][-1] < 0:  # a negative leading coefficient (degree invariance: all corners alike)
         ints = [[-c for c in p] for p in ints]
@@ -133,10 +129,7 @@ def polytope_decays_faster(box: ExactPolytope, *args):
     k = alpha.denominator.bit_length() - 1
     R = [int_shift(P, alpha) for P in box.corners]
     S, lossless = rows_to_float(R, k)
-    verdict, confident = hurwitz_float_verdicts(S)
-    confident &= lossless
-    for i in np.flatnonzero(~confident):
-        verdict[i] = hurwitz_exact(R[i])
+    verdict = point_verdicts(R, floats=(S, lossless))
     bad = np.flatnonzero(~verdict)
     if bad.size:
         return False, ("vertex", bad.tolist())
@@ -145,11 +138,8 @@ def polytope_decays_faster(box: ExactPolytope, *args):
     failing = []
     for start in range(0, len(box.edges), 4096):
         block = box.edges[start : start + 4096]
-        stable, sure = bialas_float(S[block[:, 0]], S[block[:, 1]])
-        sure &= lossless[block[:, 0]] & lossless[block[:, 1]]
-        for j in np.flatnonzero(~sure):
-            a, b = block[j]
-            stable[j] = segment_is_stable_exact([Fraction(c) for c in R[a]], [Fraction(c) for c in R[b]])
+        stable = segment_verdicts([(R[a], R[b]) for a, b in block.tolist()],
+                                  floats=(S[block[:, 0]], S[block[:, 1]], lossless[block[:, 0]] & lossless[block[:, 1]]))
         failing += (start + np.flatnonzero(~stable)).tolist()
     if failing:
         return False, ("edge", failing)
