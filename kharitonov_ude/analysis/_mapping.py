@@ -44,10 +44,11 @@ import numpy as np
 
 from .._errors import SpecError
 from .._validate import describe
+from ..exact._poly import denominator_lcm
 from ..families._parametric import ParametricPolynomial, multiply_terms, parametric_polynomial
 from ..stability._oneparam import exact_number
-from ..stability._routh import hurwitz_exact, hurwitz_float_verdicts
-from ..stability._segments import bialas_float, segment_is_stable_exact
+from ..stability._routh import hurwitz_exact
+from ..stability._segments import bialas_float, point_verdicts, segment_is_stable_exact
 
 __all__ = [
     "MappingResult",
@@ -235,9 +236,7 @@ def _family(terms: dict, d: int, m: int, rows: tuple[int, ...] | None = None) ->
     D = len(owner)
     _check_dimension(powers)
     keep = list(range(m + 1)) if rows is None else list(rows)
-    den = 1
-    for v in terms.values():
-        den = den * v.denominator // math.gcd(den, v.denominator)
+    den = denominator_lcm(terms.values())
     tensor = np.zeros((2,) * D + (len(keep),), dtype=object)  # Python ints: exact
     col = {k: i for i, k in enumerate(keep)}
     for (k, exps), v in terms.items():
@@ -296,11 +295,7 @@ def _floats(rows: list[list[int]]) -> tuple[np.ndarray, np.ndarray]:
 
 def _hurwitz_rows(rows: list[list[int]], F: np.ndarray, lossless: np.ndarray) -> np.ndarray:
     """Exact Hurwitz verdicts: float where confident, integers otherwise."""
-    verdict, confident = hurwitz_float_verdicts(F)
-    verdict = np.array(verdict, dtype=bool)
-    for i in np.flatnonzero(~(confident & lossless)):
-        verdict[i] = hurwitz_exact(rows[i])
-    return verdict
+    return point_verdicts(rows, floats=(F, lossless))
 
 
 # ----------------------------------------------------------------------------
