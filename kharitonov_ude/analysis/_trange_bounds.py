@@ -37,10 +37,10 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from fractions import Fraction
-from itertools import product
 
 from .._errors import SpecError
 from .._validate import describe, real_number
+from ..exact._poly import box_corners
 from ..exact._realroots import compare
 from ..families._kinds import kind_named, kind_of
 from ..families._parametric_models import free_T_name, member_rows_in_T
@@ -303,14 +303,9 @@ def _bounds(model, budget: int, tolerance: float, t0, T_cap, dask, alpha: float 
 
         pc = shifted(pc, Fraction(alpha))  # roots left of -alpha iff Pc(s - alpha) is Hurwitz
     box = {n: (Fraction(lo), Fraction(hi)) for n, (lo, hi) in model.parameters.items()}
-    free = [n for n in names if box[n][0] != box[n][1]]
-
     outer = _Outer(pc, names, tname)
-    for bits in product((0, 1), repeat=len(free)):
-        q = {n: box[n][0] for n in names}
-        for b, n in zip(bits, free):
-            q[n] = box[n][b]
-        outer.add(q)
+    for corner in box_corners([box[n] for n in names]):
+        outer.add(dict(zip(names, corner)))
     outer.add({n: (box[n][0] + box[n][1]) / 2 for n in names})
     at = None if from_T is None else Fraction(from_T)
     rng, end, limiting, from_zero = outer.compute(at)

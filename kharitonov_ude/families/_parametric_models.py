@@ -30,7 +30,6 @@ uses ``Pa = s^2`` (``a = [0, 0]``) and ``b0 = 1/J``, which a spec states.
 
 from __future__ import annotations
 
-import itertools
 from collections.abc import Mapping
 from dataclasses import dataclass, replace
 from fractions import Fraction
@@ -38,7 +37,7 @@ from numbers import Real
 
 from .._errors import SpecError
 from .._validate import MAX_ORDER, describe, finite_coefficients, real_number, real_vector
-from ..exact._poly import to_floats
+from ..exact._poly import box_corners, to_floats
 from ._kinds import COMMON, ModelKind, named_member, register_kind
 from ._model import IntervalPlant, ReferenceModel, UDEDesign
 from ._parametric import ParametricPolynomial, from_terms
@@ -105,17 +104,18 @@ def _from_sympy(field: str, expr, s, symbols) -> ParametricPolynomial:
         raise SpecError(field, exc.problem) from None
 
 
+def _used_box(lower, upper, used) -> list[tuple[Fraction, Fraction]]:
+    """The box with every parameter outside ``used`` fixed at its lower end (for :func:`box_corners`)."""
+    used = set(used)
+    return [(Fraction(lo), Fraction(hi if j in used else lo)) for j, (lo, hi) in enumerate(zip(lower, upper))]
+
+
 def _range(poly: ParametricPolynomial, lower, upper) -> tuple[Fraction, Fraction]:
     """Exact range over the box of a polynomial of degree 0 in ``s`` that is multilinear in the
     parameters (extremes at the vertices of the parameters it uses)."""
     used = [j for j, e in enumerate(poly.parameter_degrees()) if e and lower[j] != upper[j]]
-    base = [Fraction(x) for x in lower]
-    values = []
-    for bits in itertools.product((0, 1), repeat=len(used)):
-        q = list(base)
-        for b, j in zip(bits, used):
-            q[j] = Fraction(upper[j]) if b else Fraction(lower[j])
-        values.append(poly.evaluate(q)[0] if poly.coefficients else Fraction(0))
+    values = [poly.evaluate(q)[0] if poly.coefficients else Fraction(0)
+              for q in box_corners(_used_box(lower, upper, used))]
     return min(values), max(values)
 
 
@@ -750,12 +750,7 @@ class ParametricUDEDesign:
         def ratio_range(top: ParametricPolynomial) -> tuple[float, float]:
             used = [j for j, e in enumerate(top.parameter_degrees()) if e and lower[j] != upper[j]]
             used += [j for j, e in enumerate(lead.parameter_degrees()) if e and lower[j] != upper[j] and j not in used]
-            values = []
-            for bits in itertools.product((0, 1), repeat=len(used)):
-                q = [Fraction(x) for x in lower]
-                for b, j in zip(bits, used):
-                    q[j] = Fraction(upper[j]) if b else Fraction(lower[j])
-                values.append(top.evaluate(q)[0] / lead.evaluate(q)[0])
+            values = [top.evaluate(q)[0] / lead.evaluate(q)[0] for q in box_corners(_used_box(lower, upper, used))]
             return float(min(values)), float(max(values))
 
         f_lo, f_hi = [], []
