@@ -53,7 +53,7 @@ from ._family import (
 from ._interval import KHARITONOV_PATTERN
 from ._kinds import FAMILY_KIND, named_member, register_kind
 from ._parametric import ParametricPolynomial, check_names, from_terms
-from ..exact._poly import box_corners  # noqa: F401  (the one corner enumerator; imported from here by others)
+from ..exact._poly import box_corners  # the one corner enumerator (also imported from here by others)
 
 __all__ = [
     "ParametricFamily",
@@ -529,12 +529,8 @@ def _lead_sign(field: str, poly: ParametricPolynomial, lower, upper, what: str) 
     if lead.dependence == "polynomial":
         return
     used = [j for j, e in enumerate(lead.parameter_degrees()) if e]
-    values = []
-    for bits in itertools.product((0, 1), repeat=len(used)):
-        q = [Fraction(x) for x in lower]
-        for b, j in zip(bits, used):
-            q[j] = Fraction(upper[j]) if b else Fraction(lower[j])
-        values.append(lead.evaluate(q)[0])
+    box = [(Fraction(lo), Fraction(hi if j in used else lo)) for j, (lo, hi) in enumerate(zip(lower, upper))]
+    values = [lead.evaluate(q)[0] for q in box_corners(box)]
     lo, hi = min(values), max(values)
     if lo <= 0 <= hi:
         raise SpecError(field, f"the leading coefficient (of s^{m}) of {what} ranges over [{float(lo):.6g}, "
