@@ -88,20 +88,25 @@ golden-section search.  The last step is not certified (note 5.4: no exact finit
 verified), so ``phase_margin`` is an estimate from above of the true worst case, exact in the
 plant parameters at every frequency it looks at.
 
-**Gain margins.**  See :func:`gain_margins`.
+**Gain margins.**  See :func:`gain_margins`: the exact piece around ``k = 1`` of the stable gain set
+over the 32 GKT segments, with exact one-parameter ranges only for the vertices and segments that
+may limit it and exact proofs (no resultants) that every other segment stays Hurwitz beyond it
+(``_worstcase_certify``); ``gain_margins="exact"`` computes the whole exact set.
 
 **Modules.**  This module is the front (the models, :func:`worst_case`, and every public name); the
 work is in its siblings, one job each: ``_worstcase_numeric`` (input checking, exact and float
 polynomial helpers), ``_worstcase_search`` (the two bands and the certified search on one),
 ``_worstcase_results`` (the frozen result types), ``_worstcase_ude`` (the disturbance peak and
 envelope), ``_worstcase_loop`` (the loop family, the S and T peaks), ``_worstcase_phase`` (the phase
-margin) and ``_worstcase_gain`` (gain margins, :func:`loop_worst_case`, the loop envelope).
+margin), ``_worstcase_certify`` (the float screening and the exact certificates of the gain margins)
+and ``_worstcase_gain`` (gain margins, :func:`loop_worst_case`, the loop envelope).
 """
 
 from __future__ import annotations
 
-from .._errors import SpecError, SpecTypeError
-from ._worstcase_gain import LoopEnvelope, gain_margins, loop_envelope, loop_worst_case
+from .._errors import SpecTypeError
+from ..families._kinds import filter_constant, is_kind
+from ._worstcase_gain import LoopEnvelope, checked_gain_mode, gain_margins, loop_envelope, loop_worst_case
 from ._worstcase_loop import complementary_peak, loop_arrays, sensitivity_peak
 from ._worstcase_numeric import DEFAULT_RTOL
 from ._worstcase_phase import phase_margin
@@ -155,7 +160,7 @@ def ude_arrays(design) -> tuple:
     return F0, F2, p_lower, p_upper, r[0], r[1]
 
 
-def worst_case(model, *, rtol: float = DEFAULT_RTOL):
+def worst_case(model, *, rtol: float = DEFAULT_RTOL, gain_margins: str = "limiting"):
     """The worst case in frequency over a whole family, exact per frequency, certified over frequency.
 
     Parameters
@@ -168,6 +173,12 @@ def worst_case(model, *, rtol: float = DEFAULT_RTOL):
         and the smallest phase margin (an estimate, see :func:`phase_margin`).
     rtol : float
         Relative gap at which the certified peak searches stop.
+    gain_margins : {"limiting", "exact"}
+        Loops only.  ``"limiting"`` (default): exact one-parameter ranges only for
+        the vertices and segments that may limit the margins, every other segment
+        proven Hurwitz beyond them (:func:`loop_worst_case`); ``"exact"``: the
+        exact range over all 32 segments, whose ``gain_set`` also lists the
+        intervals of stable ``k`` away from ``k = 1``.  The margins are the same.
 
     Returns
     -------
@@ -187,17 +198,15 @@ def worst_case(model, *, rtol: float = DEFAULT_RTOL):
     >>> w["gain_margin_upper"] is None, round(w["sensitivity_peak"], 2), round(w["phase_margin"], 1)
     (True, 4.34, 13.9)
     """
-    from ..families._loop import IntervalPlantLoop
-    from ..families._model import UDEDesign
     from .._validate import design_or_family
 
     model = design_or_family("model", model)
-    if isinstance(model, UDEDesign):
-        if model.T is None:
-            raise SpecError("controller.T", "missing required key (the worst case needs the filter time constant)")
+    checked_gain_mode(gain_margins)
+    if is_kind(model, "ude"):
+        filter_constant(model, "the worst case needs")
         return disturbance_peak(*ude_arrays(model), rtol=rtol)
-    if isinstance(model, IntervalPlantLoop):
-        return loop_worst_case(model, rtol=rtol)
+    if is_kind(model, "interval_plant"):
+        return loop_worst_case(model, rtol=rtol, gain_margins=gain_margins)
     raise SpecTypeError("model", f"the worst case in frequency is computed for a UDE design (disturbance peak) or "
                         f"a fixed controller around an interval plant (sensitivity, margins); got "
                         f"{type(model).__name__}")
