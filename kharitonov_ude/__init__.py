@@ -55,8 +55,9 @@ _MODULES = {
     "families._family": ("PolynomialFamily", "TestElement", "is_special_multiplier",),
     "families._interval": ("IntervalPolynomial",),
     "families._loop": ("IntervalPlantLoop",),
+    "analysis._margin_types": ("Margins",),
     "analysis._margins": (
-        "Margins", "box_scaling", "damping_ratio", "decay_rate", "decays_faster_than", "margins", "spectral_radius"
+        "box_scaling", "damping_ratio", "decay_rate", "decays_faster_than", "margins", "spectral_radius"
     ),
     "stability._segments": ("segment_is_stable",),
     "families._model": ("IntervalPlant", "ReferenceModel", "UDEDesign",),
@@ -64,7 +65,7 @@ _MODULES = {
     "families._parametric_family": ("ParametricFamily",),
     "families._parametric_models": ("ParametricPlantLoop", "ParametricUDEDesign", "UncertainPolynomial",),
     "analysis._mapping": ("MappingResult", "check_multilinear",),
-    "spec._expr": ("parse_polynomial",),
+    "families._expr": ("parse_polynomial",),
     "simulation._paper": (
         "PAPER_FIGURES", "PAPER_SCENARIOS", "PaperScenario", "paper_figure", "paper_metrics", "paper_scenario",
         "plot_signal", "run_paper_scenarios"
@@ -82,7 +83,8 @@ _MODULES = {
         "LowPassFilter", "SimulationResult", "StructuralConstraintError", "TDCController", "UDEController",
         "canonical_matrices", "check_structural_constraint", "linear_plant", "simulate", "total_variation"
     ),
-    "spec._spec": ("Spec", "example", "example_names", "load_spec", "parse_spec", "spec_text", "write_spec",),
+    "_io": ("example_names",),
+    "spec._spec": ("Spec", "example", "load_spec", "parse_spec", "spec_text", "write_spec",),
     "synthesis._synthesis": ("SynthesisResult", "synthesize",),
     "synthesis._export": ("ControllerSystems", "DiscreteFilter", "controller_systems", "discretize_filter",),
     "analysis._trange": ("AdmissibleT", "admissible_T",),

@@ -13,13 +13,12 @@ from .._validate import describe
 from ..exact import _realroots as rr
 from ..families._family import MAX_EDGE_PARAMETERS, PolynomialFamily
 from ..families._interval import IntervalPolynomial
-from ..families._kinds import FAMILY_KIND, family_of, kind_of
+from ..families._kinds import FAMILY_KIND, family_of, interval_polynomial, kind_of, ude_design
 from ..families._model import UDEDesign
 from ..stability._oneparam import affine_family, stable_pieces
 from ..stability._routh import hurwitz_exact, max_real_parts_agreeing
 from ..stability._segments import point_verdicts as hurwitz_point_verdicts
 from ..stability._segments import segment_verdicts as hurwitz_segment_verdicts
-from .._validate import interval_polynomial, ude_design
 
 __all__ = [
     "VertexVerdict",

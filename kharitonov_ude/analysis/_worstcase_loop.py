@@ -12,9 +12,8 @@ from fractions import Fraction
 import numpy as np
 
 from .._errors import SpecError, SpecTypeError
-from .._validate import design_or_family
 from ..families._family import is_special_multiplier
-from ..families._kinds import is_kind
+from ..families._kinds import design_or_family, is_kind
 from ..stability._routh import hurwitz_exact
 from ..stability._segments import point_verdicts, segment_is_stable_exact, segment_verdicts
 from ._worstcase_numeric import (

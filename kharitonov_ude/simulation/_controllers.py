@@ -14,7 +14,8 @@ from .._errors import SpecError
 from ..exact._poly import trim
 from ..families._model import TransferFunction, UDEDesign
 from ..stability._routh import is_hurwitz
-from .._validate import real_number, real_vector, ude_design
+from .._validate import real_number, real_vector
+from ..families._kinds import ude_design
 
 
 class StructuralConstraintError(SpecError):
