@@ -33,7 +33,6 @@ every analysis of the package reads them; the last is a
 from __future__ import annotations
 
 import itertools
-import math
 from collections.abc import Mapping
 from dataclasses import dataclass, replace
 from fractions import Fraction
@@ -54,7 +53,7 @@ from ._family import (
 from ._interval import KHARITONOV_PATTERN
 from ._kinds import FAMILY_KIND, named_member, register_kind
 from ._parametric import ParametricPolynomial, check_names, from_terms
-from ..exact._poly import box_corners  # noqa: F401  (the one corner enumerator; imported from here by others)
+from ..exact._poly import box_corners  # the one corner enumerator (also imported from here by others)
 
 __all__ = [
     "ParametricFamily",
@@ -304,15 +303,6 @@ class GKTGroup:
     special: bool | None = None  # None: test the multiplier; False: treat it as not special
 
 
-def _mul(a, b) -> tuple[Fraction, ...]:
-    out = [Fraction(0)] * (len(a) + len(b) - 1) if a and b else []
-    for i, x in enumerate(a):
-        if x:
-            for j, y in enumerate(b):
-                out[i + j] += x * y
-    return tuple(out)
-
-
 def _placement(poly: ParametricPolynomial, free: set[int]) -> dict[int, tuple[int, Fraction]] | None:
     """For an interval polynomial in its free parameters: ``{parameter: (power of s, weight)}``;
     None when some free parameter is not affine or appears in two coefficients."""
@@ -539,20 +529,9 @@ def _lead_sign(field: str, poly: ParametricPolynomial, lower, upper, what: str) 
     if lead.dependence == "polynomial":
         return
     used = [j for j, e in enumerate(lead.parameter_degrees()) if e]
-    values = []
-    for bits in itertools.product((0, 1), repeat=len(used)):
-        q = [Fraction(x) for x in lower]
-        for b, j in zip(bits, used):
-            q[j] = Fraction(upper[j]) if b else Fraction(lower[j])
-        values.append(lead.evaluate(q)[0])
+    box = [(Fraction(lo), Fraction(hi if j in used else lo)) for j, (lo, hi) in enumerate(zip(lower, upper))]
+    values = [lead.evaluate(q)[0] for q in box_corners(box)]
     lo, hi = min(values), max(values)
     if lo <= 0 <= hi:
         raise SpecError(field, f"the leading coefficient (of s^{m}) of {what} ranges over [{float(lo):.6g}, "
                         f"{float(hi):.6g}], which holds 0: the degree must be the same for every member")
-
-
-def lcm_denominator(values) -> int:
-    out = 1
-    for v in values:
-        out = out * v.denominator // math.gcd(out, v.denominator)
-    return out
