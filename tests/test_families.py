@@ -29,6 +29,7 @@ from kharitonov_ude import (
     check,
     is_special_multiplier,
 )
+from kharitonov_ude.families._kinds import family_of
 from kharitonov_ude.stability._routh import hurwitz_exact
 
 
@@ -310,7 +311,7 @@ def _box_edges_sampled(family, points: int = 41, interior: int = 300, seed: int 
 
 
 def _agrees_with_sampling(target):
-    family = ku.analysis._montecarlo.family_of(target)
+    family = family_of(target)
     v = check(target)
     sampled_unstable = any(_unstable(p, 1e-7) for p in _box_edges_sampled(family))
     if sampled_unstable:
