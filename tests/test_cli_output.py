@@ -133,6 +133,7 @@ def _special(tmp_path, kind):
     raise AssertionError(kind)
 
 
+@pytest.mark.slow  # a long property or end-to-end run: CI's slow step
 @pytest.mark.parametrize("kind", ["fifo", "directory", "device", "link to a fifo"])
 def test_force_refuses_what_is_not_a_regular_file(tmp_path, kind):
     path, words = _special(tmp_path, kind)
@@ -144,6 +145,7 @@ def test_force_refuses_what_is_not_a_regular_file(tmp_path, kind):
     assert (after.st_ino, stat.S_IFMT(after.st_mode)) == (before.st_ino, stat.S_IFMT(before.st_mode))
 
 
+@pytest.mark.slow  # a long property or end-to-end run: CI's slow step
 def test_force_writes_through_a_symlink_to_its_target(tmp_path):
     target = tmp_path / "real.png"
     target.write_bytes(b"old")
@@ -156,6 +158,7 @@ def test_force_writes_through_a_symlink_to_its_target(tmp_path):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["fig.png", "real.png"]  # no temporary left
 
 
+@pytest.mark.slow  # a long property or end-to-end run: CI's slow step
 def test_without_force_a_symlink_is_an_existing_file(tmp_path):
     (tmp_path / "fig.png").symlink_to(tmp_path / "nowhere.png")
     done = _run(["--example", "servo", "--plot", str(tmp_path / "fig.png")])
@@ -178,6 +181,7 @@ def _disk_full(monkeypatch):
     monkeypatch.setattr(_io.os, "replace", full)
 
 
+@pytest.mark.slow  # a long property or end-to-end run: CI's slow step
 def test_a_plot_that_cannot_be_written_is_exit_74(tmp_path, capsys, monkeypatch):
     from kharitonov_ude.cli._cli import main
 

@@ -119,6 +119,7 @@ den = "s"
     assert code == 1 and "unstable member: a = 0, b = 0" in out and "s^3 + s^2 + 0.5" in out
 
 
+@pytest.mark.slow  # a long property or end-to-end run: CI's slow step
 def test_every_other_mode(capsys, tmp_path):
     soft = write(tmp_path, UDE.format(den="4e-4*s^2 + bs*s + ks", T=0.1).replace("J = [3.6e-4, 4.4e-4]\n", "")
                  .replace("bs = [0.0, 0.01]", "bs = [-0.006, 0.01]").replace("ks = [0.0, 0.17]", "ks = [-0.04, 0.17]"))

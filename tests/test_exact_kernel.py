@@ -36,6 +36,7 @@ def _same(kernel_result, numpy_result) -> bool:
     return list(kp.trim(tuple(kernel_result))) == list(kp.trim(tuple(numpy_result)))
 
 
+@pytest.mark.slow  # a long property or end-to-end run: CI's slow step
 @given(rat_polys, rat_polys)
 def test_add_sub_mul_against_numpy(a, b):
     assert _same(kp.poly_add(a, b), npp.polyadd(_np(a), _np(b)))
@@ -87,6 +88,7 @@ def test_scaled_integers_reconstruct(p, primitive):
         assert kp.integer_content(ints) == 1
 
 
+@pytest.mark.slow  # a long property or end-to-end run: CI's slow step
 @given(st.lists(st.lists(rationals, min_size=1, max_size=3), min_size=1, max_size=3),
        st.lists(st.lists(rationals, min_size=1, max_size=3), min_size=1, max_size=3), rationals, rationals)
 def test_bivariate_against_evaluation(a, b, s, T):

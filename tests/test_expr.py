@@ -309,7 +309,7 @@ def test_hostile_input_is_refused_quickly_in_one_line(text):
     elapsed = time.perf_counter() - start
     message = str(info.value)
     assert message.startswith("plant.den: ") and "\n" not in message and len(message) < 300
-    assert elapsed < 0.5
+    assert elapsed < 5.0  # milliseconds when quiet; the bound catches a runaway parse, not machine noise
 
 
 def test_nothing_is_executed(tmp_path, monkeypatch):

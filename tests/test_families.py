@@ -361,6 +361,7 @@ def loops(draw):
     return IntervalPlantLoop(nc, dc, nlo, nhi, dlo, dhi)
 
 
+@pytest.mark.slow  # a long property or end-to-end run: CI's slow step
 @settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(loops())
 def test_random_loops_agree_with_edge_sampling(loop):

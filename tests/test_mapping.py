@@ -293,6 +293,7 @@ def multilinear_families(draw):
     return V[0] * (1 - q1) * (1 - q2) + V[1] * q1 * (1 - q2) + V[2] * (1 - q1) * q2 + V[3] * q1 * q2
 
 
+@pytest.mark.slow  # a long property or end-to-end run: CI's slow step
 @settings(max_examples=50, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(multilinear_families())
 def test_agrees_with_a_dense_grid(p):

@@ -652,6 +652,7 @@ T = 0.05
 """
 
 
+@pytest.mark.slow  # a long property or end-to-end run: CI's slow step
 def test_cli_plot_writes_png_and_keeps_the_verdict_exit_code(tmp_path, capsys):
     out = tmp_path / "servo.png"
     assert main(["--example", "servo", "--plot", str(out), "--samples", "200", "--plot-samples", "200"]) == 0

@@ -321,6 +321,7 @@ def test_region_and_tmax_maps_refuse_other_kinds_in_one_line():
         assert isinstance(info.value, TypeError)
 
 
+@pytest.mark.slow  # a long property or end-to-end run: CI's slow step
 @pytest.mark.parametrize("name, status", [("gkt-loop", 1), ("polytope-edges", 1), ("schur-interval", 1),
                                           ("servo-gain-filter", 0)])
 def test_cli_plot_draws_every_kind_of_spec(tmp_path, capsys, name, status):
@@ -331,6 +332,7 @@ def test_cli_plot_draws_every_kind_of_spec(tmp_path, capsys, name, status):
     assert f"figure written to {out}" in captured.out and captured.err == ""
 
 
+@pytest.mark.slow  # a long property or end-to-end run: CI's slow step
 @pytest.mark.parametrize("name, status, left", [("servo-physical", 0, "value sets"),
                                                 ("servo-lag", 0, "values of sampled members")])
 def test_cli_plot_draws_models_in_named_parameters(tmp_path, capsys, name, status, left):

@@ -478,6 +478,7 @@ def affine_families(draw, kind):
     return corners, edges, fam
 
 
+@pytest.mark.slow  # a long property or end-to-end run: CI's slow step
 @settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(affine_families("continuous"))
 def test_damping_ratio_against_sampling(case):

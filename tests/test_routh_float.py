@@ -198,6 +198,7 @@ def test_batch_equals_the_oracle_near_the_axis_and_across_scales(pairs, scale, t
     assert same(hurwitz_float_verdicts(c[:4], tol), (ref[0][:4], ref[1][:4]))
 
 
+@pytest.mark.slow  # a long property or end-to-end run: CI's slow step
 @pytest.mark.parametrize("m", [1, 2, 3, 4, 5, 7, 8, 11, 16, 31])
 @pytest.mark.parametrize("spread", [0.001, 0.05, 3.0])
 def test_batch_equals_the_oracle_across_chunks(m, spread):

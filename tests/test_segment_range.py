@@ -277,6 +277,7 @@ def test_random_segment_families_against_brute_force(families):
         assert all(segment_is_stable_exact(*segment_family(A, B).ends_at(mid)) for A, B in families)
 
 
+@pytest.mark.slow  # a long property or end-to-end run: CI's slow step
 def test_families_whose_interior_matters_against_brute_force():
     # Seeded: segments between two random Hurwitz polynomials of degree 4-5 moved by k, kept
     # only when the segment set differs from the set of its two ends (the interior decides).
@@ -455,6 +456,7 @@ def test_delta_positive_everywhere_gives_the_whole_range():
 # ----------------------------------------------------------------------------
 
 
+@pytest.mark.slow  # a long property or end-to-end run: CI's slow step
 def test_resultant_and_subresultant_against_sympy():
     import sympy as sp
 

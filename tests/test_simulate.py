@@ -145,6 +145,7 @@ def test_robust_linear_servo_matches_eq18_and_the_controller_of_eq16():
     assert np.max(np.abs(np.squeeze(via_controller.outputs) - result.y)) < 1e-7
 
 
+@pytest.mark.slow  # a long property or end-to-end run: CI's slow step
 @settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(
     n=st.integers(1, 3),

@@ -158,6 +158,7 @@ def test_narrower_than_the_back_off_designs_in_the_middle_and_says_why():
     assert ku.decays_faster_than(model.with_k(HOLE_GAINS).with_T(T_design), ALPHA)
 
 
+@pytest.mark.slow  # a long property or end-to-end run: CI's slow step
 def test_the_issue_spec_synthesises_a_set_it_meets(tmp_path, capsys):
     r = quiet(ku.synthesize, loop())
     assert r.robustly_stable and r.alpha == ALPHA and r.alpha_default

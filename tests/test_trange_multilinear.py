@@ -151,6 +151,7 @@ def test_a_tighter_tolerance_closes_the_gap():
     check_bounds(model, r, samples=1000)
 
 
+@pytest.mark.slow  # a long property or end-to-end run: CI's slow step
 def test_an_interior_member_that_limits_T_is_found():
     model = interior_family()
     r = ku.admissible_T(model)
