@@ -49,6 +49,7 @@ import numpy as np
 
 from ..exact._bivariate import interpolate_grid
 from ..exact._realroots import bareiss_det
+from ..exact._poly import denominator_lcm
 
 #: Subdivisions of the unit square allowed per polynomial before a certificate gives up.
 MAX_BOXES = 256
@@ -59,13 +60,6 @@ SCREEN_POINTS = 33
 # ----------------------------------------------------------------------------
 # the polynomials of a segment family in (k, l), exactly
 # ----------------------------------------------------------------------------
-
-
-def _lcm(values) -> int:
-    den = 1
-    for x in values:
-        den = den * x.denominator // math.gcd(den, x.denominator)
-    return den
 
 
 def segment_polynomials(start, step) -> list[list[list[int]]]:
@@ -83,7 +77,7 @@ def segment_polynomials(start, step) -> list[list[list[int]]]:
     >>> segment_polynomials([[F(1), F(1)], [F(2), F(0)], [F(1), F(0)]], [[F(0), F(0)], [F(1), F(0)], [F(0), F(0)]])
     [[[1, 1]], [[1]], [[2], [1]]]
     """
-    den = _lcm(x for row in list(start) + list(step) for x in row)
+    den = denominator_lcm(x for row in list(start) + list(step) for x in row)
     A = [[int(x * den) for x in row] for row in start]
     B = [[int(x * den) for x in row] for row in step]
     m = max(i for i in range(len(A)) if any(A[i]) or any(B[i]))
