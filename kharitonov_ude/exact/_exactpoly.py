@@ -120,10 +120,22 @@ def sign_at_infinity(p: Poly, positive: bool) -> int:
     return s if positive or degree(p) % 2 == 0 else -s
 
 
-def sign_variations(signs) -> int:
-    """Number of sign changes in a sequence, zeros ignored."""
-    nonzero = [s for s in signs if s != 0]
-    return sum(1 for x, y in zip(nonzero, nonzero[1:]) if x != y)
+def sign_variations(values) -> int:
+    """Number of sign changes in a sequence of signs or numbers, zeros ignored (Descartes' count).
+
+    Examples
+    --------
+    >>> sign_variations([1, 0, -2, 3, 5]), sign_variations([-1, -1, 0, 1])
+    (2, 1)
+    """
+    last, count = 0, 0
+    for c in values:
+        if c:
+            s = 1 if c > 0 else -1
+            if last and s != last:
+                count += 1
+            last = s
+    return count
 
 
 def sturm_chain(p: Poly, q: Poly) -> list[Poly]:

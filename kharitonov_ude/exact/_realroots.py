@@ -305,22 +305,10 @@ def _taylor_shift1(p: list[int]) -> list[int]:
     return p
 
 
-def _variations(p) -> int:
-    last = 0
-    count = 0
-    for c in p:
-        if c:
-            s = 1 if c > 0 else -1
-            if last and s != last:
-                count += 1
-            last = s
-    return count
-
-
 def _descartes_01(p: list[int]) -> int:
     """Descartes' bound on the roots of ``p`` in ``(0, 1)``: sign variations of
     ``(x + 1)^d p(1 / (x + 1))``; exact when it is 0 or 1."""
-    return _variations(_taylor_shift1(p[::-1]))
+    return xp.sign_variations(_taylor_shift1(p[::-1]))
 
 
 def _roots_in_unit(p: list[int], max_depth: int = 4000):
@@ -552,7 +540,7 @@ def may_have_roots_in(p, lower: Fraction | None, upper: Fraction | None) -> bool
     if lower is not None and upper is not None:
         return _descartes_01(_affine_image(p, Fraction(lower), Fraction(upper) - Fraction(lower))) > 0
     q = _affine_image(p, Fraction(lower), Fraction(1)) if lower is not None else _affine_image(p, Fraction(upper), Fraction(-1))
-    return _variations(q) > 0
+    return xp.sign_variations(q) > 0
 
 
 def has_root_in_unit(p) -> bool:

@@ -11,6 +11,7 @@ from fractions import Fraction
 import numpy as np
 
 from .._errors import SpecError
+from ..exact import _exactpoly as xp
 from ..exact import _poly as kp
 from ..exact import _realroots as rr
 from ._oneparam import exact_coefficients, exact_number
@@ -39,17 +40,6 @@ def eval_int(p: list[int], x: Fraction) -> Fraction:
     return Fraction(kp.poly_eval(p, x))
 
 
-def _variations(p) -> int:
-    last, count = 0, 0
-    for c in p:
-        if c:
-            s = 1 if c > 0 else -1
-            if last and s != last:
-                count += 1
-            last = s
-    return count
-
-
 def _no_root_in(q: list[int], lo: Fraction, hi: Fraction) -> bool:
     """True only if ``q`` certainly has no root in ``[lo, hi]`` (``lo < hi``):
     no sign variation in ``(1 + t)^d q((lo + hi t) / (1 + t))`` (Descartes)."""
@@ -70,7 +60,7 @@ def _no_root_in(q: list[int], lo: Fraction, hi: Fraction) -> bool:
             for k, t in enumerate(term):
                 total[k] += w * t
         lin = int_multiply(lin, [A, B])
-    return _variations(total) == 0
+    return xp.sign_variations(total) == 0
 
 
 def sign_at_root(q: list[int], root: rr.RealRoot) -> int:
